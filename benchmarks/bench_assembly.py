@@ -1,6 +1,6 @@
 """Assembly time and peak memory per particle, N = 1e3 ... 1e6 (1e7 when it fits), with the growth exponent.
 
-``sph1d.model.assemble`` of the reference case (ghosts, stencil and neighbour
+``sph1d.fixed.assembly.assemble`` of the reference case (ghosts, stencil and neighbour
 pairs, Brookshaw operator, kernel-gradient correction, ``A`` and ``b``):
 best wall time, and the peak of Python-tracked memory during the call
 (tracemalloc, which sees numpy's and scipy.sparse's buffers) per particle.
@@ -29,8 +29,9 @@ TIME_BUDGET = 120.0  # seconds for the 1e7 runs (two timed, one traced)
 
 
 def assemble_args(n: int):
-    from sph1d import boundaries, corrections, kernels, laplacians, physics
-    from sph1d.model import uniform_particles
+    from sph1d import kernels
+    from sph1d.fixed import boundaries, corrections, laplacians, physics
+    from sph1d.fixed.assembly import uniform_particles
 
     ph = physics.create("film_flow", depth=0.6, reynolds=1.0)
     y, V = uniform_particles(0.6, n)
@@ -47,7 +48,7 @@ def assemble_args(n: int):
 
 
 def measure(n: int, repeat: int) -> tuple[float, int]:
-    from sph1d.model import assemble
+    from sph1d.fixed.assembly import assemble
 
     args = assemble_args(n)
     best = np.inf
@@ -68,7 +69,7 @@ def measure(n: int, repeat: int) -> tuple[float, int]:
 
 def profile(n: int) -> dict[str, float]:
     """Own time per function of one ``assemble`` at ``n`` (cProfile)."""
-    from sph1d.model import assemble
+    from sph1d.fixed.assembly import assemble
 
     args = assemble_args(n)
     prof = cProfile.Profile()
@@ -142,7 +143,7 @@ def main() -> None:
     prof_sizes = [r["n"] for r in results if r["n"] >= 1_000_000] or [results[-1]["n"]]
     prof = profile_table(prof_sizes)
     text = (
-        "`sph1d.model.assemble` of the reference case (ghosts, stencil, neighbour pairs, Brookshaw,"
+        "`sph1d.fixed.assembly.assemble` of the reference case (ghosts, stencil, neighbour pairs, Brookshaw,"
         " kernel-gradient correction, A and b). Time: best of 5 (3 at N = 1e6, 2 at 1e7). Peak: the"
         " largest Python-tracked allocation total during one call (tracemalloc; numpy and scipy.sparse"
         " buffers included).\n\n"

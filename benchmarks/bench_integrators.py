@@ -78,7 +78,7 @@ def cold_exponential() -> tuple[float, float]:
 def main() -> None:
     args = _common.parser(__doc__.splitlines()[0]).parse_args()
     from sph1d import integrators as integ
-    from sph1d.model import LinearSystem
+    from sph1d.system import LinearSystem
 
     t0 = time.perf_counter()
     integ.cf_poles(16)

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import sph1d
-from sph1d.lagrangian.analysis import l1_norms, totals
+from sph1d.moving.analysis import l1_norms, totals
 from sph1d.neighbours import find_pairs
 
 PYSPH = {720: (3.7e-3, 4.4), 7200: (1.1e-3, 25.0)}  # L1 density, seconds (issue 5)
@@ -96,7 +96,7 @@ def figure(runs: list[dict], path: Path = FIGURE) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sph1d.lagrangian.riemann import State, solve
+    from sph1d.moving.riemann import State, solve
 
     exact = solve(State(1.0, 0.0, 1.0), State(0.125, 0.0, 0.1), 1.4)
     xe = np.linspace(-0.5, 0.5, 4001)

@@ -26,9 +26,12 @@ from pathlib import Path
 import numpy as np
 
 import sph1d
-from sph1d import analysis, plotting
+from sph1d import plotting
 from sph1d.convergence import BoundaryMismatchWarning, convergence
 from sph1d.errors import SPH1DError
+from sph1d.fixed import analysis
+from sph1d.fixed import plotting as fixed_plotting
+from sph1d.moving import plotting as moving_plotting
 
 DOCS = Path(__file__).resolve().parent
 FIGURES = DOCS / "figures"
@@ -88,7 +91,7 @@ CASES = [
         "stokes_film",
         "Stokes' second problem in a film (oscillating bed, free surface)",
         "A time-dependent wall value (an expression of t); the exact solution includes the start-up "
-        "transient derived in sph1d.exact.stokes_film_transient.",
+        "transient derived in sph1d.fixed.exact.stokes_film_transient.",
     ),
     (
         "heat_dirichlet",
@@ -225,7 +228,7 @@ def run_all() -> dict:
                     studies.append((label, study))
             title = f"{name}: {family} ghosts, largest error over the output times"
             plotting.save(
-                plotting.comparison_figure(studies, title=title),
+                fixed_plotting.comparison_figure(studies, title=title),
                 DOCS / fig_name(f"convergence_{name}_{family}"),
             )
         print(f"  {name}: {len(OPERATORS) * len(BOUNDARIES)} combinations done", file=sys.stderr)
@@ -263,7 +266,7 @@ def main() -> int:
     for name, caption in PROFILES:
         ds = sph1d.run(name)
         n = ds.sph1d.norms()
-        plotting.save(plotting.profile_figure(ds), DOCS / fig_name(f"profile_{name}"))
+        plotting.save(fixed_plotting.profile_figure(ds), DOCS / fig_name(f"profile_{name}"))
         profile_rows.append((name, caption, ds, n))
         print(f"  profile {name}: max error {float(n['linf'].max()):.3e}", file=sys.stderr)
     results = run_all()
@@ -437,7 +440,7 @@ PYSPH_L1_DENSITY = {720: 3.7e-3, 7200: 1.1e-3}
 
 def sod_section(w) -> None:
     """Moving particles: Sod's shock tube at t = 0.15 against the exact Riemann solution."""
-    from sph1d.lagrangian.analysis import l1_norms
+    from sph1d.moving.analysis import l1_norms
 
     w("## Moving particles: Sod's shock tube")
     w("")
@@ -474,7 +477,7 @@ def sod_section(w) -> None:
     )
     w("")
     for n in SOD_PARTICLES:
-        plotting.save(plotting.gas_profile_figure(runs[n]), DOCS / fig_name(f"sod_{n}"))
+        plotting.save(moving_plotting.gas_profile_figure(runs[n]), DOCS / fig_name(f"sod_{n}"))
         figure = fig_name(f"sod_{n}")
         w(f"![Sod's shock tube at t = 0.15 with {n} particles, over the exact solution]({figure})")
         w("")

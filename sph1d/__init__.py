@@ -8,6 +8,12 @@ The component registries are submodules, imported on first use::
 
 Importing ``sph1d`` itself is cheap: numpy, scipy and xarray are loaded only
 when a submodule needs them, and SymPy and matplotlib never by a run.
+
+The layout shows the architecture: the top-level modules are the core (the
+registries, case files, the model and system interfaces, the runner, results,
+the command line) and the integrators; ``sph1d.fixed`` is the fixed-particle
+engine and ``sph1d.moving`` the moving-particle one. Imports point from the
+engines to the core, never back (docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -18,30 +24,31 @@ from typing import Any
 __version__ = "0.1.0"
 
 _SUBMODULES = {
-    "kernels",
-    "laplacians",
-    "corrections",
+    # the core
+    "accessor",
     "boundaries",
-    "integrators",
-    "physics",
-    "registry",
-    "neighbours",
-    "stencil",
-    "model",
-    "exact",
     "case",
+    "casefile",
+    "cli",
+    "convergence",
+    "errors",
+    "expressions",
+    "files",
+    "integrators",
+    "kernel_checks",
+    "kernels",
+    "model",
+    "neighbours",
+    "plotting",
+    "polynomial",
+    "registry",
     "results",
     "runner",
-    "errors",
-    "kernel_checks",
-    "analysis",
-    "accessor",
-    "convergence",
-    "plotting",
-    "expressions",
-    "casefile",
-    "polynomial",
-    "lagrangian",
+    "system",
+    "validators",
+    # the engines
+    "fixed",
+    "moving",
 }
 _FUNCTIONS = {
     "run": "runner",

@@ -20,38 +20,23 @@ from typing import Any
 from . import __version__
 from .errors import ResultError, SPH1DError
 
-#: the kinds ``sph1d list`` shows: kind -> (module, registry attribute)
-_REGISTRIES = {
-    "kernel": ("kernels", "registry"),
-    "laplacian": ("laplacians", "registry"),
-    "correction": ("corrections", "registry"),
-    "boundary": ("boundaries", "registry"),
-    "integrator": ("integrators", "registry"),
-    "physics": ("physics", "registry"),
-    "model": ("case", "models"),
-    "problem": ("lagrangian.problems", "registry"),
-    "eos": ("lagrangian.eos", "registry"),
-    "density": ("lagrangian.density", "registry"),
-    "viscosity": ("lagrangian.forces", "viscosities"),
-    "conductivity": ("lagrangian.forces", "conductivities"),
-}
-KINDS = tuple(_REGISTRIES)
-_PLURAL = {
-    "boundary": "boundaries",
-    "physics": "physics",
-    "problem": "problems (gas model)",
-    "eos": "equations of state (gas model)",
-    "density": "density estimates (gas model)",
-    "viscosity": "artificial viscosities (gas model)",
-    "conductivity": "artificial conductivities (gas model)",
-}
+
+def _registries() -> dict[str, Any]:
+    """Every registry, by its command-line key, built-ins and plugins loaded (from :mod:`sph1d.registry`)."""
+    from . import boundaries, integrators, kernels, model  # noqa: F401  (the core registries)
+    from .registry import REGISTRIES, load_bundles
+
+    load_bundles()
+    return dict(REGISTRIES)
 
 
-def _registry(kind: str) -> Any:
-    import importlib
-
-    module, attr = _REGISTRIES[kind]
-    return getattr(importlib.import_module(f"sph1d.{module}"), attr)
+def _kind(text: str) -> str:
+    """A registry key from ``sph1d list`` 's argument: a key (``kernel``) or its plural (``kernels``)."""
+    regs = _registries()
+    for key, reg in regs.items():
+        if text in (key, reg.plural.split(" (")[0], key + "s"):
+            return key
+    raise argparse.ArgumentTypeError(f"unknown kind {text!r}; choose from {', '.join(regs)}")
 
 
 # -- subcommands ---------------------------------------------------------------
@@ -61,10 +46,11 @@ def cmd_list(args: argparse.Namespace) -> int:
     from .casefile import bundled_cases
     from .registry import describe
 
-    kinds = KINDS if args.kind is None else (args.kind,)
+    regs = _registries()
+    kinds = list(regs) if args.kind is None else [_kind(args.kind)]
     for kind in kinds:
-        print(f"{_PLURAL.get(kind, kind + 's')}:")
-        for entry in _registry(kind).entries():
+        print(f"{regs[kind].plural}:")
+        for entry in regs[kind].entries():
             print(f"  {entry.name:<22} {describe(entry)}  [{entry.origin}]")
     if args.kind is None:
         print("cases (bundled):")
@@ -119,7 +105,6 @@ def _duration(seconds: float) -> str:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from .analysis import error_table
     from .case import load_case
     from .results import open_result
     from .runner import RunStoppedError, run
@@ -150,10 +135,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     print(f"{case.title}  [{case.source}]")
     print(_component_line(case))
-    if hasattr(case, "error_table"):  # a model with its own error measure (L1 for shocks)
-        print(case.error_table(ds))
-    elif f"{ds.attrs['sph1d_variable']}_exact" in ds:
-        print(error_table(ds))
+    table = type(case).error_table(ds)
+    if table:
+        print(table)
     print(f"{len(case.times)} output times in {elapsed:.2f} s", end="")
     print(f"; written to {args.output}" if args.output else " (use -o FILE.nc to save the result)")
     return 0
@@ -186,7 +170,7 @@ def _component_line(case: Any) -> str:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    from .analysis import error_table
+    from .model import is_study, model_of
     from .results import open_result
 
     ds = open_result(args.result)
@@ -211,12 +195,10 @@ def cmd_info(args: argparse.Namespace) -> int:
             + (f" ({params})" if params else "")
             + (f" [{origin}]" if origin != "sph1d" else "")
         )
-    if a.get("sph1d_model") == "gas" and "x" in ds.coords:
-        from .lagrangian.analysis import error_table as gas_table
-
-        print(gas_table(ds))
-    elif f"{a.get('sph1d_variable')}_exact" in ds and "y" in ds.coords:
-        print(error_table(ds))
+    model = model_of(ds)
+    table = model.study_table(ds) if is_study(ds) else model.error_table(ds)
+    if table:
+        print(table)
     return 0
 
 
@@ -238,8 +220,8 @@ def _particle_list(text: str) -> list[int]:
 
 
 def cmd_convergence(args: argparse.Namespace) -> int:
-    from .analysis import convergence_table
     from .convergence import convergence
+    from .model import model_of
 
     def progress(n: int, ds: Any) -> None:
         if not args.quiet:
@@ -248,20 +230,26 @@ def cmd_convergence(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     study = convergence(args.case, args.particles, args.set, output=args.output, progress=progress)
     print(f"{study.attrs['title']}  [{study.attrs['sph1d_case_source']}]")
-    if study.attrs.get("sph1d_model") == "gas":
-        from .lagrangian.analysis import convergence_table as gas_table
-
-        print(gas_table(study))
-    else:
-        print(convergence_table(study))
+    print(model_of(study).study_table(study))
     print(f"{study.sizes['particles']} resolutions in {time.perf_counter() - start:.2f} s", end="")
     print(f"; written to {args.output}" if args.output else " (use -o FILE.nc to save the study)")
     return 0
 
 
-def cmd_plot(args: argparse.Namespace) -> int:
-    from .plotting import plot_file
+def plot_file(result: str | Path, output: str | Path | None = None) -> Path:
+    """Read an sph1d result (run or study) and write its figure; default ``RESULT.png`` beside it."""
+    from .plotting import plot
+    from .results import open_result
 
+    ds = open_result(result)
+    out = Path(output) if output is not None else Path(result).with_suffix(".png")
+    if out.suffix.lower() != ".png":
+        raise ResultError(f"figure {str(out)!r}: sph1d writes PNG figures; give a name ending in .png")
+    plot(ds, out)
+    return out
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
     out = plot_file(args.result, args.output)
     print(f"figure written to {out}")
     return 0
@@ -292,7 +280,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     s = sub.add_parser("list", help="list registered components (and where each came from)")
-    s.add_argument("kind", nargs="?", choices=KINDS, help="only this kind of component")
+    s.add_argument(
+        "kind", nargs="?", help="only this kind of component (e.g. kernel, laplacians, integrator)"
+    )
     s.set_defaults(func=cmd_list)
 
     s = sub.add_parser("run", help="run a case and print its error against the exact solution")

@@ -88,6 +88,9 @@ class Kernel:
         raise NotImplementedError
 
 
+registry.base = Kernel
+
+
 @attrs.frozen
 class PiecewisePolynomialKernel(Kernel):
     """A kernel whose shape ``w(q)`` is an exact polynomial on each piece.

@@ -1,136 +1,155 @@
-"""The diffusion model on fixed particles: ``dv/dt = A v + b``, assembled once.
+"""The model interface: what every model (fixed particles, moving particles, a plugin's) provides.
 
-With ghost values ``v_g = G v + offset * value`` and a Laplacian ``L`` over
-real and ghost points, ``L = [L_r | L_g]``, the semi-discrete equation
-``dv/dt = kappa (L_r v + L_g v_g) + s`` collapses into
+A *model* is an engine plus a physics, read from a case document. The runner,
+the command line, convergence studies, results and figures talk to a model
+only through :class:`Model`, the way xarray's backends implement one
+``BackendEntrypoint``; nothing outside a model branches on its name.
 
-    A = kappa (L_r + L_g G),   b = kappa L_g (offset * value) + s,
+Reading and writing a case:
+    :meth:`Model.from_document` (validate a TOML document, every error naming
+    the file, the key and what is allowed), :meth:`Model.document` (the
+    resolved case, re-runnable), :meth:`Model.components` (provenance),
+    :meth:`Model.at_resolution` (the same case with another particle count).
+Running:
+    :meth:`Model.simulate` yields ``(t, {field: values})`` at each output time;
+    :meth:`Model.to_dataset` turns those into an xarray Dataset.
+Results (class methods, so a result file needs only its model's name, the
+``sph1d_model`` attribute):
+    :meth:`Model.error_table`, :meth:`Model.norms`, :meth:`Model.figure`,
+    :meth:`Model.study` (a convergence study from runs at several
+    resolutions), :meth:`Model.study_table` and :meth:`Model.study_figure`.
 
-a constant sparse matrix and vector (ARCHITECTURE, "Fixed particles are a
-linear operator"). Every integrator sees this :class:`LinearSystem`.
+Models are registered in :data:`registry` like any component (entry-point
+group ``sph1d.models`` for a plugin's).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Any, ClassVar
 
-import attrs
 import numpy as np
-import scipy.sparse as sp
 
-from .boundaries import Boundary, Ghosts, Wall, check_ends
-from .corrections import Correction
-from .kernels import Kernel
-from .laplacians import Laplacian
-from .physics import Physics
-from .stencil import Stencil
+from .errors import ResultError
+from .registry import Registry
+
+Progress = Callable[[float], None]
 
 
-@attrs.frozen(eq=False)
-class LinearSystem:
-    """``dv/dt = A @ v + b(t)`` with ``A`` sparse CSR, plus the scales integrators need.
+class Model:
+    """Base class of models; see the module docstring for the contract.
 
-    ``b(t) = b + sum_k vector_k * f_k(t)`` where ``forcing`` holds the
-    ``(vector_k, f_k)`` of time-dependent boundary values (an oscillating
-    wall); it is empty for an autonomous system. ``h`` is the smoothing
-    length and ``diffusivity`` the coefficient, so ``h**2 / diffusivity`` is
-    the explicit time-step scale.
+    Subclasses are attrs classes with (at least) the fields ``source`` (where
+    the case came from), ``title`` and ``times`` (the output times in s).
     """
 
-    A: sp.csr_matrix
-    b: np.ndarray
-    h: float
-    diffusivity: float
-    forcing: tuple[tuple[np.ndarray, Callable[[float], float]], ...] = ()
+    source: str
+    title: str
+    times: np.ndarray
+    particles: int
 
-    @property
-    def autonomous(self) -> bool:
-        """True when ``b`` does not depend on time."""
-        return not self.forcing
+    #: the model's analysis namespace (a module or object of functions of a result Dataset),
+    #: offered by the ``ds.sph1d`` accessor; None if it has none
+    analysis: ClassVar[Any] = None
 
-    def b_at(self, t: float) -> np.ndarray:
-        """The source vector ``b(t)``."""
-        if not self.forcing:
-            return self.b
-        out = self.b.copy()
-        for vec, fn in self.forcing:
-            out += vec * fn(t)
-        return out
+    #: component sections: registry, and keys of the section that are not parameters of its
+    #: component (``--set SECTION.name=OTHER`` drops the file's parameters OTHER does not take)
+    COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
 
-    def rhs(self, t: float, v: np.ndarray) -> np.ndarray:
-        """The right-hand side ``A @ v + b(t)``."""
-        if not self.forcing:
-            return self.A @ v + self.b
-        return self.A @ v + self.b_at(t)
+    # -- reading and writing a case ---------------------------------------------
+    @classmethod
+    def from_document(cls, doc: Mapping[str, Any], source: str) -> Model:
+        """A validated model from a case document; a bad one raises :class:`~sph1d.errors.CaseError`."""
+        raise NotImplementedError
+
+    def document(self) -> dict[str, Any]:
+        """The fully resolved case (every component parameter), re-runnable as is."""
+        raise NotImplementedError
+
+    def components(self) -> dict[str, Any]:
+        """Each component by its role (``kernel``, ``boundary_bottom``, ...), for provenance."""
+        raise NotImplementedError
+
+    def at_resolution(self, particles: int) -> Model:
+        """The same case with ``particles`` particles (``[domain] particles``), re-validated."""
+        import attrs
+
+        doc = self.document()
+        doc.setdefault("domain", {})["particles"] = int(particles)
+        case = type(self).from_document(doc, self.source)
+        if attrs.has(type(case)) and "source" in attrs.fields_dict(type(case)):
+            case = attrs.evolve(case, source=self.source)
+        return case
+
+    # -- running -------------------------------------------------------------------
+    def simulate(self, progress: Progress | None = None) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
+        """Build the system and yield ``(t, {field: values})`` at each output time."""
+        raise NotImplementedError
+
+    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
+        """The states on ``(time, particle)`` as a Dataset, exact solution beside them where known."""
+        raise NotImplementedError
+
+    # -- results ---------------------------------------------------------------------
+    @classmethod
+    def error_table(cls, ds: Any) -> str:
+        """The errors against the exact solution at each output time, as printed by ``sph1d run``."""
+        return ""
+
+    @classmethod
+    def norms(cls, ds: Any) -> Any:
+        """Error norms of a result at each output time (a Dataset on ``time``)."""
+        raise ResultError(f"model {cls.registered_name!r} defines no error norms")  # type: ignore[attr-defined]
+
+    @classmethod
+    def figure(cls, ds: Any, **kwargs: Any) -> Any:
+        """A matplotlib Figure of a result (``sph1d plot``)."""
+        raise ResultError(f"model {cls.registered_name!r} draws no figures")  # type: ignore[attr-defined]
+
+    def check_study(self) -> None:
+        """Refuse (with :class:`~sph1d.errors.CaseError`) a case a convergence study cannot measure."""
+
+    @classmethod
+    def study(cls, runs: Sequence[tuple[Model, Any]]) -> Any:
+        """A convergence study (a Dataset on ``particles``) from runs at several resolutions."""
+        raise ResultError(f"model {cls.registered_name!r} defines no convergence study")  # type: ignore[attr-defined]
+
+    @classmethod
+    def study_table(cls, study: Any) -> str:
+        """A convergence study's errors and observed orders, as printed by ``sph1d convergence``."""
+        return ""
+
+    @classmethod
+    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
+        """A matplotlib Figure of a convergence study."""
+        raise ResultError(f"model {cls.registered_name!r} draws no study figures")  # type: ignore[attr-defined]
 
 
-@attrs.frozen(eq=False)
-class Discretisation:
-    """Everything assembled for a run: particles, ghosts, stencil and system."""
+registry: Registry[Model] = Registry("model", "sph1d.models", base=Model)
+register = registry.register
 
-    y: np.ndarray
-    volume: np.ndarray
-    ghosts: dict[str, Ghosts]
-    stencil: Stencil
-    laplacian_matrix: sp.csr_matrix
-    system: LinearSystem
+#: the model of a case file without a ``[model]`` section, and of results written before
+#: results named their model
+DEFAULT = "fixed"
+registry.alias("diffusion", "fixed")  # the fixed-particle model's name before it solved any PDE
 
-
-def uniform_particles(depth: float, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` particles at ``y_i = (i - 1/2) dy`` with volumes ``dy = depth / n``.
-
-    No particle sits on the bed or the free surface (the paper's section 4.2).
-    """
-    dy = depth / n
-    return (np.arange(n) + 0.5) * dy, np.full(n, dy)
+#: the ``sph1d_kind`` attribute of convergence studies
+STUDY = "convergence"
 
 
-def assemble(
-    physics: Physics,
-    kernel: Kernel,
-    laplacian: Laplacian,
-    correction: Correction,
-    bottom: Boundary,
-    top: Boundary,
-    y: np.ndarray,
-    volume: np.ndarray,
-) -> Discretisation:
-    """Build the ghosts, the stencil, the operator and ``A, b`` for a diffusion run."""
-    check_ends(bottom, top)
-    n = y.size
-    ghosts = {
-        side: bc.ghosts(Wall(side, pos, y, volume, kernel, physics, opposite=other))
-        for side, bc, pos, other in (
-            ("bottom", bottom, 0.0, physics.depth),
-            ("top", top, physics.depth, 0.0),
-        )
-    }
-    layers = list(ghosts.values())
-    stencil = Stencil(
-        np.concatenate([y] + [g.y for g in layers]),
-        np.concatenate([volume] + [g.volume for g in layers]),
-        n,
-        kernel,
-    )
-    L = correction.apply(stencil, laplacian.matrix(stencil)).tocsr()
-    L_real, L_ghost = L[:, :n], L[:, n:]
-    G = sp.vstack([g.G for g in layers], format="csr") if layers else sp.csr_matrix((0, n))
-    kappa = physics.diffusivity()
-    A = (kappa * (L_real + L_ghost @ G)).tocsr()
-    A.sum_duplicates()
-    A.sort_indices()
-    # each layer's offset enters b through its columns of L_ghost; a callable
-    # value (a wall moving in time) becomes a forcing term instead
-    b = physics.source(y).astype(float)
-    forcing = []
-    start = 0
-    for g in layers:
-        cols = slice(start, start + len(g))
-        start += len(g)
-        vec = kappa * (L_ghost[:, cols] @ g.offset)
-        if callable(g.value):
-            forcing.append((vec, g.value))
-        else:
-            b = b + vec * g.value
-    system = LinearSystem(A, b, kernel.h, kappa, tuple(forcing))
-    return Discretisation(y, volume, ghosts, stencil, L, system)
+def model_of(ds: Any) -> type[Model]:
+    """The model class that wrote a result (its ``sph1d_model`` attribute)."""
+    name = ds.attrs.get("sph1d_model", DEFAULT)
+    if not isinstance(name, str):
+        raise ResultError(f"the result's sph1d_model attribute is {name!r}, not a model name")
+    try:
+        return registry.get(name)
+    except Exception as exc:
+        raise ResultError(
+            f"the result was written by model {name!r}, which is not available: {exc}"
+        ) from None
+
+
+def is_study(ds: Any) -> bool:
+    """True for a convergence study (rather than a single run)."""
+    return str(ds.attrs.get("sph1d_kind", "")).endswith(STUDY)

@@ -7,6 +7,17 @@ party components are found through an entry-point group (``sph1d.kernels``,
 does not know or for its full list, the way xarray merges its backends:
 a broken plugin becomes a warning, and a plugin that clashes with a built-in
 name warns and loses.
+
+A registry is typed: it accepts only subclasses of its kind's base class
+(``Registry("kernel", "sph1d.kernels", base=Kernel)``), so a plugin that
+registers the wrong thing is refused when it registers, not when it runs.
+
+Bundles. The engines (``sph1d.fixed``, ``sph1d.moving``) register components
+of several kinds when imported. They are named by the entry-point group
+:data:`BUNDLES` (``sph1d.bundles``) in sph1d's own ``pyproject.toml``, and a
+third-party package may add a bundle the same way. Every registry imports
+all bundles before its first lookup of an unknown name, so the core never
+names an engine: imports point from the engines to the core only.
 """
 
 from __future__ import annotations
@@ -24,8 +35,12 @@ from .errors import ParameterError, UnknownComponentError
 
 T = TypeVar("T")
 
-#: Every registry, by kind; the command line lists them in this order.
+#: Every registry, by kind, in the order they were created (the command line lists them so).
 REGISTRIES: dict[str, Registry[Any]] = {}
+
+#: Entry-point group of modules that register components of several kinds when imported.
+BUNDLES = "sph1d.bundles"
+_bundles_loaded = False
 
 
 class PluginWarning(UserWarning):
@@ -50,23 +65,36 @@ class Registry(Generic[T]):
         Singular noun used in messages (``"kernel"``).
     group:
         Entry-point group scanned for plugins (``"sph1d.kernels"``).
+    base:
+        The class every component of this kind derives from (may be set after
+        the base class is defined, as ``registry.base = Kernel``).
+    key, plural:
+        The registry's name on the command line (``sph1d list KEY``; default
+        ``kind``) and the heading of its list (default ``kind + "s"``).
     """
 
-    def __init__(self, kind: str, group: str) -> None:
+    def __init__(
+        self,
+        kind: str,
+        group: str,
+        *,
+        base: type | None = None,
+        key: str | None = None,
+        plural: str | None = None,
+    ) -> None:
         self.kind = kind
         self.group = group
+        self.base = base
+        self.key = key or kind
+        self.plural = plural or (kind + "s")
         self._entries: dict[str, Entry] = {}
+        self._aliases: dict[str, str] = {}
         self._plugins_loaded = False
-        self._modules: list[str] = []
-        REGISTRIES[kind] = self
+        REGISTRIES[self.key] = self
 
-    def include(self, module: str) -> None:
-        """Import ``module`` (which registers built-ins of this kind) on first lookup.
-
-        Lets a subpackage (e.g. the Lagrangian gas model) register components
-        in a shared registry without being imported by every run.
-        """
-        self._modules.append(module)
+    def alias(self, old: str, name: str) -> None:
+        """Accept ``old`` as another name of ``name`` (kept for files written before a rename)."""
+        self._aliases[old] = name
 
     # -- registration -------------------------------------------------------
     def register(
@@ -88,6 +116,11 @@ class Registry(Generic[T]):
     def _add(self, name: str, cls: type, *, replace: bool, origin: str) -> None:
         if not isinstance(cls, type):
             raise TypeError(f"a {self.kind} must be a class, got {cls!r}")
+        if self.base is not None and not issubclass(cls, self.base):
+            raise TypeError(
+                f"{self.kind} {name!r}: {cls.__module__}.{cls.__qualname__} is not a subclass of"
+                f" {self.base.__module__}.{self.base.__qualname__}, the base class of every {self.kind}"
+            )
         old = self._entries.get(name)
         if old is not None and old.cls is not cls and not replace:
             raise ValueError(
@@ -100,8 +133,7 @@ class Registry(Generic[T]):
 
     # -- plugins ------------------------------------------------------------
     def _load_plugins(self) -> None:
-        while self._modules:
-            importlib.import_module(self._modules.pop(0))
+        load_bundles()
         if self._plugins_loaded:
             return
         self._plugins_loaded = True
@@ -152,6 +184,7 @@ class Registry(Generic[T]):
         return [self._entries[n] for n in self.names()]
 
     def __contains__(self, name: object) -> bool:
+        name = self._aliases.get(name, name) if isinstance(name, str) else name
         if name not in self._entries:
             self._load_plugins()
         return name in self._entries
@@ -160,6 +193,7 @@ class Registry(Generic[T]):
         """The class registered as ``name``; unknown names list the known ones."""
         if not isinstance(name, str):
             raise UnknownComponentError(f"a {self.kind} name must be a string, got {name!r}")
+        name = self._aliases.get(name, name)
         if name not in self._entries:
             self._load_plugins()
         try:
@@ -202,6 +236,38 @@ class Registry(Generic[T]):
             return cls(**params) if instance is None else attrs.evolve(instance, **params)
         except (TypeError, ValueError) as exc:
             raise ParameterError(f"{self.kind} {_name_of(cls)!r}: {exc}") from None
+
+
+def load_bundles() -> None:
+    """Import every module of the :data:`BUNDLES` entry-point group, once.
+
+    A bundle that fails to import becomes a :class:`PluginWarning` naming it;
+    the built-in ones (sph1d's own) are expected to import, so their failure
+    is raised.
+    """
+    global _bundles_loaded
+    if _bundles_loaded:
+        return
+    _bundles_loaded = True
+    try:
+        eps = importlib.metadata.entry_points(group=BUNDLES)
+    except Exception as exc:  # pragma: no cover - broken metadata
+        warnings.warn(f"cannot read entry points of {BUNDLES}: {exc}", PluginWarning, stacklevel=3)
+        return
+    for ep in sorted(eps, key=lambda e: (getattr(e.dist, "name", "") != "sph1d", e.name)):
+        dist = getattr(ep.dist, "name", None) or "?"
+        if dist == "sph1d":
+            importlib.import_module(ep.value)
+            continue
+        try:
+            importlib.import_module(ep.value)
+        except Exception as exc:
+            warnings.warn(
+                f"plugin {dist} failed to load its bundle {ep.name!r} ({ep.value}):"
+                f" {type(exc).__name__}: {exc}",
+                PluginWarning,
+                stacklevel=3,
+            )
 
 
 def parameter_names(cls: type) -> list[str]:

@@ -9,9 +9,6 @@ component's parameters flattened into prefixed attributes
 from __future__ import annotations
 
 import datetime as _dt
-import os
-import stat
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -20,7 +17,10 @@ import numpy as np
 from . import __version__
 from .casefile import dumps
 from .errors import ResultError
+from .files import atomic_path, check_writable, partial_path
 from .registry import parameters
+
+__all__ = ["check_writable", "finalise", "open_result", "partial_path", "write"]
 
 CONVENTIONS = "CF-1.10"
 REFERENCES = (
@@ -63,11 +63,10 @@ def finalise(
             "source": f"sph1d {__version__}",
             "history": (history + "\n" if history else "") + f"{_now()}: {command} ({case.source})",
             "references": REFERENCES,
-            "comment": "Re = V_m H / nu with V_m the steady film's mean velocity"
-            if doc.get("physics", {}).get("name") == "film_flow"
-            else "",
+            "comment": str(getattr(case, "comment", "")),
             "featureType": "trajectory",
             "sph1d_version": __version__,
+            "sph1d_model": type(case).registered_name,
             "sph1d_status": status,
             "sph1d_case": dumps(doc),
             "sph1d_case_source": case.source,
@@ -82,46 +81,14 @@ def finalise(
     return ds
 
 
-def check_writable(path: str | Path) -> Path:
-    """Fail early, before a run, if ``path`` cannot be written."""
-    p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise ResultError(
-            f"output {str(p)!r} is a directory; give a file name such as {str(p / 'result.nc')!r}"
-        )
-    if not parent.is_dir():
-        raise ResultError(f"cannot write {str(p)!r}: directory {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise ResultError(f"cannot write {str(p)!r}: permission denied")
-    return p
-
-
 def write(ds: Any, path: str | Path) -> Path:
     """Write ``ds`` to netCDF4 atomically: a temporary file beside ``path``, then a rename.
 
     An existing file at ``path`` is replaced only once the new one is complete.
     """
-    p = check_writable(path)
-    # mkstemp makes the file private (0600); the result gets the mode a plain open() would give
-    # it (0666 less the umask), or keeps the mode of the file it replaces
-    mode = stat.S_IMODE(p.stat().st_mode) if p.is_file() else 0o666 & ~_umask()
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
-        os.chmod(tmp, mode)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return p
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
+    return Path(path)
 
 
 def open_result(path: str | Path) -> Any:
@@ -143,9 +110,3 @@ def open_result(path: str | Path) -> Any:
     if "sph1d_case" not in ds.attrs:
         raise ResultError(f"{p}: not an sph1d result (it has no 'sph1d_case' attribute)")
     return ds
-
-
-def partial_path(path: str | Path) -> Path:
-    """Where an interrupted or failed run keeps what it computed: ``NAME.partial.nc``."""
-    p = Path(path)
-    return p.with_name(p.stem + ".partial" + (p.suffix or ".nc"))

@@ -7,8 +7,8 @@ import pytest
 import xarray as xr
 
 import sph1d
-from sph1d import analysis as an
 from sph1d.errors import ResultError
+from sph1d.fixed import analysis as an
 
 SHORT = ["domain.particles=12", "output.t_star=[0.5, 2.0]"]
 

@@ -14,10 +14,11 @@ import pytest
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-from sph1d import boundaries, corrections, expressions, kernels, laplacians, physics
-from sph1d.boundaries import Wall
+from sph1d import expressions, kernels
 from sph1d.errors import ParameterError
-from sph1d.model import assemble, uniform_particles
+from sph1d.fixed import boundaries, corrections, laplacians, physics
+from sph1d.fixed.assembly import assemble, uniform_particles
+from sph1d.fixed.boundaries import Wall
 
 DEPTH = 0.6
 N = 25

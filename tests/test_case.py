@@ -5,14 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sph1d.case import DiffusionCase, load_case
+from sph1d.case import load_case
 from sph1d.casefile import apply_overrides, dumps, parse_case, parse_value, read_case
 from sph1d.errors import CaseError
+from sph1d.fixed.model import FixedModel
 
 
 def test_bundled_case_loads(channel_doc):
     case = load_case("channel_flow")
-    assert isinstance(case, DiffusionCase)
+    assert isinstance(case, FixedModel)
     assert case.particles == 25
     assert case.kernel.h == pytest.approx(1.2 * 0.6 / 25)
     assert type(case.correction).registered_name == "none"
@@ -229,7 +230,7 @@ def test_a_callable_wall_value_is_not_silently_dropped_from_the_resolved_case():
     # a wall value given from Python has no TOML form; leaving it out made a re-run use value = 0
     import attrs
 
-    from sph1d import boundaries
+    from sph1d.fixed import boundaries
 
     case = load_case("channel_flow")
     case = attrs.evolve(case, bottom=boundaries.create("shepard_ghost", value=lambda t: 0.1))

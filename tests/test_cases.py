@@ -34,7 +34,7 @@ import pytest
 import sph1d
 from sph1d.casefile import bundled_cases, read_case
 from sph1d.convergence import convergence
-from sph1d.physics import boundary_mismatches
+from sph1d.fixed.physics import boundary_mismatches
 
 EPS_B = float(Fraction(29, 1296))
 BIAS = EPS_B / (1 + EPS_B) * 1.5  # V_max = 1.5 V_m
@@ -205,7 +205,7 @@ def test_stokes_start_up_matches_the_derived_transient():
     v = ds["velocity"].values
     full = ph.exact(y, t)
     transient = np.abs(
-        full - sph1d.exact.stokes_film_periodic(y, t, ph.depth, ph.viscosity, ph.amplitude, ph.omega)
+        full - sph1d.fixed.exact.stokes_film_periodic(y, t, ph.depth, ph.viscosity, ph.amplitude, ph.omega)
     )
     err = np.abs(v[0] - full).max() / ph.value_scale
     assert err <= EXPECT["stokes_film"].constant / 80**2

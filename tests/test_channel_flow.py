@@ -21,8 +21,8 @@ import pytest
 import scipy.sparse.linalg as sla
 
 import sph1d
-from sph1d.analysis import norms
 from sph1d.case import load_case
+from sph1d.fixed.analysis import norms
 
 EPS_B = Fraction(29, 1296)
 PLATEAU = float(EPS_B / (1 + EPS_B)) * 1.5  # V_max = 1.5 V_m
@@ -131,7 +131,7 @@ def test_exact_solution_is_zero_at_start_and_steady_at_the_end(runs):
 @pytest.mark.parametrize("tau", [1e-5, 1e-4, 1e-3, 1e-2, 0.05])
 def test_film_series_and_image_sum_agree(monkeypatch, tau):
     """The two forms of the exact solution, forced one at a time, agree to round-off of V_m."""
-    from sph1d import exact
+    from sph1d.fixed import exact
 
     H, nu, G = 0.6, 0.35, 9.81 * np.sin(0.1745)
     y = np.linspace(0.0, H, 101)

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 import sph1d
-from sph1d import analysis, cli, physics
+from sph1d import cli
 from sph1d.convergence import BoundaryMismatchWarning, convergence
 from sph1d.errors import CaseError, ParameterError, ResultError
+from sph1d.fixed import analysis, physics
 from sph1d.registry import Entry
 
 SHORT = {"output.t_star": [0.1, 0.5]}

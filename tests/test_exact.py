@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sph1d import exact, physics
+from sph1d.fixed import exact, physics
 
 STEP = 1e-3
 RESIDUAL = 1e-5
@@ -177,7 +177,7 @@ def test_stokes_start_up_against_duhamel(t):
 
     u(y, t) = g(0) theta(y, t) + int_0^t g'(s) theta(y, t - s) ds with g = U0 cos(omega t)
     and theta the unit-step response of the Dirichlet-Neumann slab
-    (:func:`sph1d.exact.slab_step_insulated`): an independent route to the same
+    (:func:`sph1d.fixed.exact.slab_step_insulated`): an independent route to the same
     function, integrated by adaptive quadrature to 1e-15 m/s (1e-13 U0).
     """
     H, nu, U0, om = 2e-3, 1e-6, 0.01, 2 * math.pi
@@ -286,7 +286,7 @@ def test_negative_time_is_refused():
 
 
 def test_expected_boundaries_and_mismatch_messages():
-    from sph1d import boundaries
+    from sph1d.fixed import boundaries
 
     ph = physics.create("stokes_film", depth=2e-3, viscosity=1e-6, amplitude=0.01, period=1.0)
     good = boundaries.create("antisymmetric_ghost", value="0.01*cos(2*pi*t)")

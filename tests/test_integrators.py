@@ -3,7 +3,7 @@
 References are exact: ``expm`` of the system augmented with the constant
 source (and, for a time-dependent source, with the oscillator that generates
 it), ``expm_multiply`` for the exponential integrator, and the film-flow
-solution of sph1d.exact. Tolerances follow from the methods' orders and the
+solution of sph1d.fixed.exact. Tolerances follow from the methods' orders and the
 approximation errors stated in their docstrings.
 """
 
@@ -25,7 +25,7 @@ from sph1d.case import load_case
 from sph1d.errors import ParameterError, SimulationError
 from sph1d.integrators.explicit import ExplicitIntegrator
 from sph1d.integrators.linalg import LinearSolver
-from sph1d.model import LinearSystem
+from sph1d.system import LinearSystem
 
 FIXED_STEP = {"euler": 1, "rk2": 2, "ssprk3": 3, "rk4": 4, "backward_euler": 1, "crank_nicolson": 2}
 EXPLICIT = ("euler", "rk2", "ssprk3", "rk4")

@@ -13,9 +13,9 @@ import sph1d
 from sph1d import results
 from sph1d.casefile import read_case
 from sph1d.errors import CaseError, ParameterError, ResultError
-from sph1d.lagrangian import analysis
-from sph1d.lagrangian.case import GasCase
-from sph1d.lagrangian.integrators import LeapfrogKDK
+from sph1d.moving import analysis
+from sph1d.moving.integrators import LeapfrogKDK
+from sph1d.moving.model import GasCase
 from sph1d.runner import RunStoppedError
 
 SHORT = ["domain.particles=90", "output.time=[0.01, 0.02]"]

@@ -14,12 +14,12 @@ import pytest
 
 from sph1d import kernels
 from sph1d.errors import CaseError, ParameterError, SimulationError
-from sph1d.lagrangian import eos as eos_mod
-from sph1d.lagrangian import forces
-from sph1d.lagrangian.boundaries import Buffer, End, GasPeriodic, ReflectingWall
-from sph1d.lagrangian.density import ContinuityDensity, SummationDensity, lattice_ratio
-from sph1d.lagrangian.pairs import KernelTable, gather_pairs
-from sph1d.lagrangian.system import GasSystem
+from sph1d.moving import eos as eos_mod
+from sph1d.moving import forces
+from sph1d.moving.boundaries import Buffer, End, GasPeriodic, ReflectingWall
+from sph1d.moving.density import ContinuityDensity, SummationDensity, lattice_ratio
+from sph1d.moving.pairs import KernelTable, gather_pairs
+from sph1d.moving.system import GasSystem
 
 GAMMA = 1.4
 
@@ -279,7 +279,7 @@ def test_signal_velocity_viscosity_formula():
 
 def test_pressure_gradient_converges_at_second_order():
     """a = -grad p / rho for a smooth pressure on a smoothly stretched lattice: error ~ dx^2."""
-    from sph1d.lagrangian.problems import AcousticWave
+    from sph1d.moving.problems import AcousticWave
 
     wave = AcousticWave(density=1.0, pressure=1.0 / GAMMA, amplitude=1e-3)
     g = eos_mod.IdealGas(gamma=GAMMA)

@@ -20,7 +20,7 @@ import pytest
 
 import sph1d
 from sph1d.casefile import read_case
-from sph1d.lagrangian.analysis import l1_norms, observed_order, totals
+from sph1d.moving.analysis import l1_norms, observed_order, totals
 
 FIELDS = ("density", "velocity", "pressure")
 

@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from sph1d import corrections, kernels, laplacians
-from sph1d.stencil import Stencil
+from sph1d import kernels
+from sph1d.fixed import corrections, laplacians
+from sph1d.fixed.stencil import Stencil
 
 EPS = np.finfo(float).eps
 #: Round-off allowance per unit of ``eps * sum_j |L_ij f_j|`` (a few terms per row, each a few operations).

@@ -12,6 +12,7 @@ import sph1d
 from sph1d import cli, plotting
 from sph1d.convergence import convergence
 from sph1d.errors import ResultError
+from sph1d.fixed import plotting as fixed_plotting
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -33,7 +34,7 @@ def _png_size(path):
 
 
 def test_profile_figure(run_ds, tmp_path):
-    fig = plotting.profile_figure(run_ds)
+    fig = fixed_plotting.profile_figure(run_ds)
     (ax,) = fig.axes
     assert ax.get_xlabel() == "$V$ / $V_m$" and ax.get_ylabel() == "$y$ / $H$"
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
@@ -51,12 +52,12 @@ def test_profile_figure(run_ds, tmp_path):
 
 def test_temperature_profile_is_normalised(tmp_path):
     ds = sph1d.run("heat_dirichlet", {"domain.particles": 10, "output.t_star": [0.02, 0.2]})
-    fig = plotting.profile_figure(ds)
+    fig = fixed_plotting.profile_figure(ds)
     assert fig.axes[0].get_xlabel() == r"($T$ $-$ 273.15 K) / $\Delta T$"
 
 
 def test_convergence_figure(study, tmp_path):
-    fig = plotting.convergence_figure(study)
+    fig = fixed_plotting.convergence_figure(study)
     ax = fig.axes[0]
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
     assert ax.get_xlabel() == "$dy$ / $H$" and "$t^*$ = 0.2" in ax.get_ylabel()
@@ -92,12 +93,12 @@ def test_plot_bad_input(run_ds, tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
     good = sph1d.results.write(run_ds, tmp_path / "r.nc")
     with pytest.raises(ResultError, match="PNG"):
-        plotting.plot_file(good, tmp_path / "r.pdf")
+        cli.plot_file(good, tmp_path / "r.pdf")
 
 
 def test_a_run_never_imports_matplotlib():
     code = (
-        "import sys, sph1d, sph1d.analysis, sph1d.convergence;"
+        "import sys, sph1d, sph1d.fixed.analysis, sph1d.convergence;"
         "ds = sph1d.run('couette', {'domain.particles': 8}); ds.sph1d.norms();"
         "assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
     )
@@ -108,7 +109,7 @@ def test_comparison_figure(study, tmp_path):
     other = convergence(
         "couette", [8, 16, 32], {"output.t_star": [0.05, 0.2], "laplacian": {"name": "brookshaw"}}
     )
-    fig = plotting.comparison_figure([("corrected", study), ("uncorrected", other)], title="couette")
+    fig = fixed_plotting.comparison_figure([("corrected", study), ("uncorrected", other)], title="couette")
     ax = fig.axes[0]
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels[0].startswith("corrected  (order ") and labels[1].startswith("uncorrected  (order ")
@@ -117,7 +118,7 @@ def test_comparison_figure(study, tmp_path):
     plotting.save(fig, tmp_path / "cmp.png")
     assert _png_size(tmp_path / "cmp.png")[0] > 900
     with pytest.raises(ResultError, match="not a convergence study"):
-        plotting.comparison_figure([("run", sph1d.run("couette", {"domain.particles": 8}))])
+        fixed_plotting.comparison_figure([("run", sph1d.run("couette", {"domain.particles": 8}))])
 
 
 def test_profile_without_an_exact_solution(run_ds):
@@ -126,9 +127,9 @@ def test_profile_without_an_exact_solution(run_ds):
     SPH markers only."""
     foreign = run_ds.copy()
     foreign.attrs["sph1d_case"] = foreign.attrs["sph1d_case"].replace("film_flow", "not_installed_here")
-    fig = plotting.profile_figure(foreign)
+    fig = fixed_plotting.profile_figure(foreign)
     curves = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "-" and len(ln.get_xdata()) == 12]
     assert len(curves) == 3
-    fig = plotting.profile_figure(foreign.drop_vars("velocity_exact"))
+    fig = fixed_plotting.profile_figure(foreign.drop_vars("velocity_exact"))
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert "exact solution" not in labels and labels == ["$t^*$ = 0.5", "$t^*$ = 2", "$t^*$ = 8"]

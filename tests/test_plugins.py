@@ -40,10 +40,11 @@ import pytest
 import scipy.sparse.linalg as spla
 
 import sph1d
-from sph1d import boundaries, corrections, integrators, kernels, laplacians, physics, registry
+from sph1d import integrators, kernels, registry
 from sph1d.case import load_case, models
 from sph1d.errors import CaseError, ParameterError, UnknownComponentError
-from sph1d.model import assemble, uniform_particles
+from sph1d.fixed import boundaries, corrections, laplacians, physics
+from sph1d.fixed.assembly import assemble, uniform_particles
 from sph1d.registry import PluginWarning, Registry
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -127,6 +128,16 @@ def fresh_kernels(monkeypatch) -> Registry:
     monkeypatch.setattr(reg, "_plugins_loaded", False)
     return reg
 
+
+#: a kernel plugin: a kernel registry takes only subclasses of sph1d.kernels.Kernel
+GOOD_KERNEL_SRC = '''
+    import attrs
+    from sph1d.kernels import CubicSpline
+
+    @attrs.frozen
+    class Good(CubicSpline):
+        """A plugin kernel."""
+'''
 
 GOOD_SRC = '''
     import attrs
@@ -269,7 +280,7 @@ def test_plugin_reusing_a_builtin_kernel_name_is_not_even_imported(fresh_kernels
 def test_unknown_kernel_lists_builtins_and_plugins_and_suggests(fresh_kernels, fake_dist, uid):
     mod = f"fake_{uid}_spiky"
     spiky = f"spiky_{uid}"
-    fake_dist(f"fake-{uid}", {"sph1d.kernels": {spiky: f"{mod}:Good"}}, {mod: GOOD_SRC})
+    fake_dist(f"fake-{uid}", {"sph1d.kernels": {spiky: f"{mod}:Good"}}, {mod: GOOD_KERNEL_SRC})
     with pytest.raises(UnknownComponentError) as exc:
         kernels.get("cubic_splin")
     msg = str(exc.value)
@@ -278,6 +289,37 @@ def test_unknown_kernel_lists_builtins_and_plugins_and_suggests(fresh_kernels, f
     assert msg.endswith("did you mean 'cubic'?")
     with pytest.raises(UnknownComponentError, match=rf"did you mean '{spiky}'\?$"):
         kernels.get(spiky[:-2])
+
+
+def test_a_bundle_registers_components_of_several_kinds_on_first_lookup(fake_dist, uid, monkeypatch):
+    """A third-party bundle (group sph1d.bundles) is imported before a registry's first unknown lookup."""
+    from sph1d import registry as reg_mod
+
+    mod = f"fake_{uid}_bundle"
+    src = f"""
+    import attrs
+    from sph1d.kernels import CubicSpline, register
+    from sph1d.integrators import RK4
+    from sph1d.integrators import register as register_integrator
+
+    @register("bundled_{uid}")
+    @attrs.frozen
+    class BundledKernel(CubicSpline):
+        \"\"\"A kernel from a bundle.\"\"\"
+
+    @register_integrator("bundled_rk4_{uid}")
+    @attrs.frozen
+    class BundledRK4(RK4):
+        \"\"\"An integrator from the same bundle.\"\"\"
+    """
+    fake_dist(f"fake-{uid}", {"sph1d.bundles": {"extra": mod}}, {mod: src})
+    monkeypatch.setattr(reg_mod, "_bundles_loaded", False)
+    assert mod not in sys.modules
+    assert f"bundled_{uid}" in kernels.names()
+    assert mod in sys.modules
+    assert integrators.get(f"bundled_rk4_{uid}").__module__ == mod
+    kernels.registry._entries.pop(f"bundled_{uid}")
+    integrators.registry._entries.pop(f"bundled_rk4_{uid}")
 
 
 def test_unknown_kernel_in_a_case_names_the_section(channel_doc):
@@ -483,13 +525,13 @@ def test_installed_plugin_is_imported_lazily(installed):
     script = textwrap.dedent(
         """
         import sys
-        import sph1d.boundaries, sph1d.kernels
+        import sph1d.fixed.boundaries, sph1d.kernels
         sph1d.kernels.create("cubic", h=0.1)          # a built-in name: no scan
         assert "sph1d_example" not in sys.modules, "imported by a built-in lookup"
         assert "lucy" in sph1d.kernels.names()       # listing the kernels loads the kernel group only
         assert "sph1d_example.kernels" in sys.modules
         assert "sph1d_example.boundaries" not in sys.modules, "another group was imported"
-        assert sph1d.boundaries.get("dummy_wall").__module__ == "sph1d_example.boundaries"
+        assert sph1d.fixed.boundaries.get("dummy_wall").__module__ == "sph1d_example.boundaries"
         print("lazy ok")
         """
     )

@@ -98,27 +98,29 @@ def test_parameters_round_trip(reg):
     assert parameters(w) == {"side": 2.0}
 
 
-def test_include_imports_lazily(reg, tmp_path, monkeypatch):
-    mod = tmp_path / "lazy_widgets_mod.py"
-    mod.write_text(
-        "import attrs\n"
-        "from tests_lazy_registry import REG\n"
-        "@REG.register('lazy_widget')\n"
-        "@attrs.frozen\n"
-        "class Lazy:\n"
-        "    pass\n"
-    )
-    import sys
-    import types
+def test_registry_refuses_a_class_of_the_wrong_kind():
+    from sph1d.kernels import Kernel
 
-    holder = types.ModuleType("tests_lazy_registry")
-    holder.REG = reg
-    monkeypatch.setitem(sys.modules, "tests_lazy_registry", holder)
-    monkeypatch.syspath_prepend(str(tmp_path))
-    reg.include("lazy_widgets_mod")
-    assert "lazy_widgets_mod" not in sys.modules
-    assert "lazy_widget" in reg.names()
-    assert "lazy_widgets_mod" in sys.modules
+    typed = Registry("typed widget", "sph1d.test_typed_widgets", base=Kernel)
+
+    @attrs.frozen
+    class NotAKernel:
+        pass
+
+    with pytest.raises(TypeError, match=r"is not a subclass of sph1d\.kernels\.Kernel"):
+        typed.register("wrong", NotAKernel)
+    assert "wrong" not in typed._entries
+
+
+def test_alias_resolves_to_the_registered_name(reg):
+    @attrs.frozen
+    class Thing:
+        pass
+
+    reg.register("thing", Thing)
+    reg.alias("old_thing", "thing")
+    assert reg.get("old_thing") is Thing and "old_thing" in reg
+    assert "thing" in reg.names() and "old_thing" not in reg.names()
 
 
 def test_two_plugins_with_one_name_warn_and_the_first_is_kept(reg, monkeypatch):

@@ -74,6 +74,3 @@ __all__ = [
     "steady_state",
     "system_spectral_radius",
 ]
-
-
-registry.include("sph1d.lagrangian.integrators")

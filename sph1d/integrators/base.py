@@ -17,8 +17,8 @@ import attrs
 import numpy as np
 
 from ..errors import ParameterError, SimulationError
-from ..model import LinearSystem
 from ..registry import Registry
+from ..system import LinearSystem
 
 registry: Registry[Integrator] = Registry("integrator", "sph1d.integrators")
 register = registry.register
@@ -53,6 +53,9 @@ class Integrator:
         self, system: LinearSystem, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
         raise NotImplementedError
+
+
+registry.base = Integrator
 
 
 def label(integrator: Any) -> str:

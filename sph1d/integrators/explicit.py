@@ -35,7 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import ParameterError, SimulationError
-from ..model import LinearSystem
+from ..system import LinearSystem
 from ..validators import optional_float
 from ..validators import positive as positive_or_none
 from .base import (

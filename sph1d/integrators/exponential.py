@@ -41,7 +41,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..model import LinearSystem
+from ..system import LinearSystem
 from .base import (
     Integrator,
     Progress,

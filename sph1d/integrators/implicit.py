@@ -17,7 +17,7 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from ..model import LinearSystem
+from ..system import LinearSystem
 from ..validators import optional_float
 from ..validators import positive as positive_or_none
 from .base import (

@@ -22,7 +22,7 @@ import attrs
 import numpy as np
 
 from ..errors import SimulationError
-from ..model import LinearSystem
+from ..system import LinearSystem
 from ..validators import optional_float
 from ..validators import positive as _positive
 from ..validators import positive as positive_or_none

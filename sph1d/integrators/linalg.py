@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import SimulationError
-from ..model import LinearSystem
+from ..system import LinearSystem
 from .base import cached, same_step
 
 #: Largest ``kl + ku`` for which the banded LU is preferred to SuperLU.

@@ -30,7 +30,7 @@ from collections.abc import Callable
 import numpy as np
 import scipy.sparse as sp
 
-from ..model import LinearSystem
+from ..system import LinearSystem
 from .base import cached
 
 ARNOLDI_STEPS = 20

@@ -16,7 +16,7 @@ import attrs
 import numpy as np
 import scipy.sparse as sp
 
-from sph1d.boundaries import Boundary, Ghosts, Wall
+from sph1d.fixed.boundaries import Boundary, Ghosts, Wall
 
 
 def _finite(instance: Any, attribute: attrs.Attribute, value: float) -> None:

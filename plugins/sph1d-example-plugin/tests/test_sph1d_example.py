@@ -15,8 +15,9 @@ from sph1d_example.boundaries import DummyWall
 from sph1d_example.kernels import Lucy
 
 import sph1d
-from sph1d import boundaries, kernels
-from sph1d.analysis import norms
+from sph1d import kernels
+from sph1d.fixed import boundaries
+from sph1d.fixed.analysis import norms
 
 CASE = Path(__file__).resolve().parents[1] / "cases" / "channel_flow_lucy.toml"
 

@@ -55,8 +55,15 @@ import numpy as np
 
 from ..registry import Registry
 
-viscosities: Registry[Viscosity] = Registry("artificial viscosity", "sph1d.viscosities")
-conductivities: Registry[Conductivity] = Registry("artificial conductivity", "sph1d.conductivities")
+viscosities: Registry[Viscosity] = Registry(
+    "artificial viscosity", "sph1d.viscosities", key="viscosity", plural="artificial viscosities (gas model)"
+)
+conductivities: Registry[Conductivity] = Registry(
+    "artificial conductivity",
+    "sph1d.conductivities",
+    key="conductivity",
+    plural="artificial conductivities (gas model)",
+)
 
 
 def _non_negative(instance: Any, attribute: attrs.Attribute, value: float) -> None:
@@ -79,6 +86,9 @@ class Viscosity:
 
     def pi(self, w_approach: np.ndarray, c_sum: np.ndarray, inv_rhobar: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+
+viscosities.base = Viscosity
 
 
 @viscosities.register("signal_velocity")
@@ -121,6 +131,9 @@ class Conductivity:
 
     def coefficient(self, p_i: np.ndarray, p_j: np.ndarray, inv_rhobar: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+
+conductivities.base = Conductivity
 
 
 @conductivities.register("price")

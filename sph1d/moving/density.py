@@ -43,7 +43,9 @@ from ..registry import Registry
 from ..validators import positive as _positive
 from .pairs import KernelTable
 
-registry: Registry[DensityEstimate] = Registry("density estimate", "sph1d.density")
+registry: Registry[DensityEstimate] = Registry(
+    "density estimate", "sph1d.density", key="density", plural="density estimates (gas model)"
+)
 register = registry.register
 create = registry.create
 names = registry.names
@@ -104,6 +106,9 @@ class DensityEstimate:
         h_max: np.ndarray | None = None,
     ) -> Density:
         raise NotImplementedError
+
+
+registry.base = DensityEstimate
 
 
 @register("summation")

@@ -5,7 +5,7 @@ An equation of state gives the pressure and the sound speed from the density
 inverts it for setting up initial states. Registered: ``ideal_gas`` (gamma-law
 gas) and ``tait`` (weakly compressible liquid, barotropic).
 
->>> from sph1d.lagrangian import eos
+>>> from sph1d.moving import eos
 >>> g = eos.create("ideal_gas", gamma=1.4)
 >>> float(g.pressure(1.0, 2.5))   # (gamma - 1) rho u
 1.0
@@ -23,7 +23,9 @@ from ..errors import ParameterError
 from ..registry import Registry
 from ..validators import positive as _positive
 
-registry: Registry[Eos] = Registry("equation of state", "sph1d.eos")
+registry: Registry[Eos] = Registry(
+    "equation of state", "sph1d.eos", key="eos", plural="equations of state (gas model)"
+)
 register = registry.register
 create = registry.create
 names = registry.names
@@ -61,6 +63,9 @@ class Eos:
             raise ParameterError(f"{where}: density must be a positive finite number, got {rho!r}")
         if not math.isfinite(p):
             raise ParameterError(f"{where}: pressure must be a finite number, got {p!r}")
+
+
+registry.base = Eos
 
 
 @register("ideal_gas")

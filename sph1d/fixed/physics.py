@@ -23,13 +23,13 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
+from ..registry import Registry
+from ..validators import finite as _finite
+from ..validators import optional_float as _optional_float
+from ..validators import positive as _positive
 from . import exact
-from .registry import Registry
-from .validators import finite as _finite
-from .validators import optional_float as _optional_float
-from .validators import positive as _positive
 
-registry: Registry[Physics] = Registry("physics", "sph1d.physics")
+registry: Registry[Physics] = Registry("physics", "sph1d.physics", plural="physics")
 register = registry.register
 create = registry.create
 names = registry.names
@@ -117,7 +117,7 @@ class Physics:
         given = getattr(boundary, kind, None)
         if given is None:
             return f"[boundary.{side}] {name!r} has no {kind!r} parameter to compare with {want!r}"
-        from . import expressions
+        from .. import expressions
 
         g, w = _as_function(expressions.evaluate(given)), _as_function(expressions.evaluate(want))
         scale = self.value_scale if kind == "value" else self.value_scale / self.depth
@@ -129,6 +129,9 @@ class Physics:
                     f" exact solution assumes {kind} = {want!r} ({b!r} there)"
                 )
         return None
+
+
+registry.base = Physics
 
 
 def _check_side(side: str) -> None:
@@ -171,6 +174,7 @@ class FilmFlow(Physics):
     long_name = "along-slope velocity"
     has_exact = True
     value_scale_name = "V_m"
+    comment = "Re = V_m H / nu with V_m the steady film's mean velocity"
 
     def __attrs_post_init__(self) -> None:
         if (self.reynolds is None) == (self.viscosity is None):
@@ -309,7 +313,7 @@ class StokesFilm(Physics):
 
     ``du/dt = nu d2u/dy2``; ``u(0, t) = U0 cos(omega t)``, ``du/dy(H) = 0``,
     fluid at rest at t = 0 (NUMERICS_REFERENCE 3d gives the periodic state;
-    the start-up transient is derived in :func:`sph1d.exact.stokes_film_transient`).
+    the start-up transient is derived in :func:`sph1d.fixed.exact.stokes_film_transient`).
     The bed ghosts need ``value = "U0*cos(2*pi*t/period)"`` (an expression of t,
     any equivalent form), the surface ``gradient = 0``. Time in periods,
     velocity in units of ``U0``; ``delta = sqrt(2 nu / omega)`` is the

@@ -1,6 +1,6 @@
 """The ``gas`` model of the case files: Lagrangian SPH gas dynamics through the common runner.
 
-Registered as ``[model] name = "gas"`` in :data:`sph1d.case.models`, so
+Registered as ``[model] name = "gas"`` in :data:`sph1d.model.registry`, so
 ``sph1d run sod`` goes through the same :func:`sph1d.run`, results and
 command line as the fixed-particle cases. Sections:
 
@@ -29,7 +29,9 @@ import numpy as np
 from .. import boundaries as shared_boundaries
 from .. import integrators as shared_integrators
 from .. import kernels
-from ..case import Reader, component_table, models
+from ..case import Reader, component_table, for_engine
+from ..model import Model, register
+from . import analysis as _analysis
 from . import density as density_mod
 from . import eos as eos_mod
 from . import forces, problems
@@ -46,15 +48,9 @@ FIELDS: dict[str, tuple[str, str]] = {
 }
 
 
-def _moving_names(registry: Any) -> str:
-    return ", ".join(
-        n for n in registry.names() if getattr(registry.get(n), "applies_to", "fixed") == "moving"
-    )
-
-
-@models.register("gas")
+@register("gas")
 @attrs.frozen
-class GasCase:
+class GasCase(Model):
     """A Lagrangian gas-dynamics case: moving particles, an equation of state, an exact solution."""
 
     source: str
@@ -126,14 +122,7 @@ class GasCase:
             t = bnd.get(side)
             if not isinstance(t, dict):
                 raise rd.fail(f"[boundary.{side}]", "missing section (a table with a 'name')")
-            bc = rd.component(f"[boundary.{side}]", t, shared_boundaries.registry)
-            if getattr(bc, "applies_to", "fixed") != "moving":
-                raise rd.fail(
-                    f"[boundary.{side}] name = {t.get('name')!r}",
-                    "is a fixed-particle boundary; the gas model moves its particles and needs one of:"
-                    f" {_moving_names(shared_boundaries.registry)}",
-                )
-            sides[side] = bc
+            sides[side] = for_engine(rd, f"[boundary.{side}]", t, shared_boundaries.registry, "moving")
         periodic = [sides[s].periodic for s in ("left", "right")]
         if periodic[0] != periodic[1]:
             raise rd.fail("[boundary]", "gas_periodic must be used at both ends or at neither")
@@ -149,14 +138,9 @@ class GasCase:
                 " buffer",
             )
 
-        itab = rd.table(doc, "integrator")
-        integ = rd.component("[integrator]", itab, shared_integrators.registry)
-        if getattr(integ, "applies_to", "fixed") != "moving":
-            raise rd.fail(
-                f"[integrator] name = {itab.get('name')!r}",
-                "is a fixed-particle integrator; the gas model needs one of:"
-                f" {_moving_names(shared_integrators.registry)}",
-            )
+        integ = for_engine(
+            rd, "[integrator]", rd.table(doc, "integrator"), shared_integrators.registry, "moving"
+        )
 
         out = rd.table(doc, "output")
         rd.only("[output]", out, ["time", "window"])
@@ -335,8 +319,34 @@ class GasCase:
         )
         return ds
 
-    def error_table(self, ds: Any) -> str:
-        """L1 errors over the window at each output time, and the conservation totals."""
-        from .analysis import error_table
+    # -- results: the model interface ------------------------------------------
+    analysis: ClassVar[Any] = _analysis
 
-        return error_table(ds)
+    @classmethod
+    def error_table(cls, ds: Any) -> str:
+        """L1 errors over the window at each output time, and the conservation totals."""
+        return _analysis.error_table(ds)
+
+    @classmethod
+    def norms(cls, ds: Any) -> Any:
+        return _analysis.l1_norms(ds)
+
+    @classmethod
+    def figure(cls, ds: Any, **kwargs: Any) -> Any:
+        from .plotting import gas_profile_figure
+
+        return gas_profile_figure(ds, **kwargs)
+
+    @classmethod
+    def study(cls, runs: Any) -> Any:
+        return _analysis.study(runs)
+
+    @classmethod
+    def study_table(cls, study: Any) -> str:
+        return _analysis.convergence_table(study)
+
+    @classmethod
+    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
+        from .plotting import gas_convergence_figure
+
+        return gas_convergence_figure(study, **kwargs)

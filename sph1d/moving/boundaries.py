@@ -30,7 +30,7 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from ..boundaries import registry
+from ..boundaries import BoundaryTreatment, registry
 from ..errors import CaseError
 from ..validators import positive as _positive
 
@@ -69,7 +69,7 @@ class Frozen:
 
 
 @attrs.frozen
-class GasBoundary:
+class GasBoundary(BoundaryTreatment):
     """Base class of the moving-particle boundaries (``applies_to = "moving"``)."""
 
     applies_to: ClassVar[str] = "moving"

@@ -37,7 +37,7 @@ import attrs
 import numpy as np
 import scipy.sparse as sp
 
-from .registry import Registry
+from ..registry import Registry
 from .stencil import Stencil
 
 registry: Registry[Laplacian] = Registry("laplacian", "sph1d.laplacians")
@@ -53,6 +53,9 @@ class Laplacian:
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
         raise NotImplementedError
+
+
+registry.base = Laplacian
 
 
 def pair_matrix(

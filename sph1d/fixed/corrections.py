@@ -10,7 +10,7 @@ import attrs
 import numpy as np
 import scipy.sparse as sp
 
-from .registry import Registry
+from ..registry import Registry
 from .stencil import Stencil
 
 registry: Registry[Correction] = Registry("correction", "sph1d.corrections")
@@ -30,6 +30,9 @@ class Correction:
     def apply(self, stencil: Stencil, L: sp.csr_matrix) -> sp.csr_matrix:
         """``diag(factors) @ L``."""
         return sp.diags_array(self.factors(stencil)) @ L
+
+
+registry.base = Correction
 
 
 @register("none")

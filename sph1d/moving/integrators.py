@@ -2,7 +2,7 @@
 
 Both advance positions ``x``, velocities ``v``, internal energies ``u`` (and
 the density, when it is advanced by the continuity equation) of a
-:class:`~sph1d.lagrangian.system.GasSystem`, and land exactly on the output
+:class:`~sph1d.moving.system.GasSystem`, and land exactly on the output
 times. They carry ``applies_to = "moving"``.
 
 * ``leapfrog_kdk``: kick-drift-kick leapfrog, one force evaluation per step
@@ -25,7 +25,7 @@ with an error if it ever exceeds those limits.
 
 **Energy.** Each kick changes ``u`` by the work of that kick's forces taken
 at the mean of the velocities before and after it (see
-:mod:`sph1d.lagrangian.forces`), so the total energy
+:mod:`sph1d.moving.forces`), so the total energy
 ``sum m (v**2 / 2 + u)`` is conserved to rounding with reflecting or periodic
 ends, by either integrator.
 """

@@ -4,8 +4,9 @@ Functions take a result Dataset (from :func:`sph1d.run` or
 :func:`sph1d.open_result`) and return xarray objects, so post-processing is
 ordinary xarray. Norms are normalised by the case's value scale (the film's
 mean velocity V_m for the channel flow), stored in ``sph1d_value_scale``.
-Importing this module also registers the ``ds.sph1d`` accessor
-(:mod:`sph1d.accessor`): ``ds.sph1d.norms()``, ``ds.sph1d.profiles()``, ...
+This module is the fixed model's ``analysis`` namespace, so the ``ds.sph1d``
+accessor (:mod:`sph1d.accessor`) offers its functions as methods:
+``ds.sph1d.norms()``, ``ds.sph1d.profiles()``, ...
 
 Definitions (on the N real particles, error ``e_i = v_i - v_exact(y_i)``,
 value scale ``S``):
@@ -25,11 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from . import accessor as _accessor  # noqa: F401  (registers ds.sph1d)
-from .errors import ResultError
+from ..case import case_of
+from ..errors import ResultError
+from ..model import STUDY as CONVERGENCE
 
-#: ``sph1d_kind`` attribute of a convergence study's Dataset (a run has none).
-CONVERGENCE = "convergence"
+__all__ = ["case_of"]
 
 
 def variable(ds: Any) -> str:
@@ -111,17 +112,6 @@ def norms(ds: Any) -> Any:
         }
     )
     return out
-
-
-def case_of(ds: Any) -> Any:
-    """The case a result was run from, rebuilt from its ``sph1d_case`` attribute."""
-    from .case import load_case
-    from .casefile import parse_case
-
-    text = ds.attrs.get("sph1d_case")
-    if not isinstance(text, str):
-        raise ResultError("not an sph1d result: it has no 'sph1d_case' attribute")
-    return load_case(parse_case(text, "sph1d_case attribute"))
 
 
 def _reference(ds: Any) -> float:
@@ -272,5 +262,110 @@ def convergence_table(ds: Any) -> str:
     return "\n".join(lines)
 
 
+def study_order(ds: Any, norm: str = "linf") -> Any:
+    """Observed order of a study's ``norm`` (``"linf"`` or ``"l2"``) per resolution and output time."""
+    if not is_convergence(ds):
+        raise ResultError(
+            f"{ds.attrs.get('title', 'this result')}: one run has one resolution; the observed"
+            " order needs a convergence study (sph1d convergence CASE --particles 25,50,100)"
+        )
+    if norm not in ("linf", "l2"):
+        raise ValueError(f"norm must be 'linf' or 'l2', got {norm!r}")
+    return observed_order(ds[norm], ds["dy"])
+
+
+def study_fitted_order(ds: Any, norm: str = "linf", time: int = -1) -> float:
+    """Least-squares order of a study's ``norm`` over all resolutions at output ``time`` (an index)."""
+    study_order(ds, norm)  # the same checks
+    return fitted_order(ds[norm].isel(time=time).values, ds["dy"].values)
+
+
 def _fmt(p: float) -> str:
     return "-" if not np.isfinite(p) else f"{p:.2f}"
+
+
+def study(runs: Any) -> Any:
+    """A convergence study of fixed-particle runs: error norms and observed orders on ``(particles, time)``.
+
+    ``runs`` are ``(case, result)`` pairs at increasing particle counts
+    (:func:`sph1d.convergence.convergence` makes them); see that module for
+    the variables.
+    """
+    import xarray as xr
+
+    from .. import results
+
+    ns = [int(c.particles) for c, _ in runs]
+    linf, l2, linf_abs, l2_abs, dys, hs = [], [], [], [], [], []
+    first = None
+    for c, ds in runs:
+        nm = norms(ds)
+        linf.append(nm["linf"].values)
+        l2.append(nm["l2"].values)
+        linf_abs.append(nm["linf_abs"].values)
+        l2_abs.append(nm["l2_abs"].values)
+        dys.append(float(ds.attrs["sph1d_dy"]))
+        hs.append(float(getattr(getattr(c, "kernel", None), "h", np.nan)))
+        if first is None:
+            first = (c, ds)
+    case0, ds0 = first
+    dy = np.array(dys)
+    dims = ("particles", "time")
+    linf_a, l2_a = np.array(linf), np.array(l2)
+    units = ds0[variable(ds0)].attrs.get("units", "")
+    scale_name = str(ds0.attrs.get("sph1d_value_scale_name", "scale"))
+    order_inf = observed_order(linf_a, dy)
+    order_2 = observed_order(l2_a, dy)
+    out = xr.Dataset(
+        {
+            "linf": (dims, linf_a, {"units": "1", "long_name": f"max |error| / {scale_name}"}),
+            "l2": (dims, l2_a, {"units": "1", "long_name": f"RMS error / {scale_name}"}),
+            "linf_abs": (dims, np.array(linf_abs), {"units": units, "long_name": "max |error|"}),
+            "l2_abs": (dims, np.array(l2_abs), {"units": units, "long_name": "RMS error"}),
+            "linf_final": (
+                "particles",
+                linf_a[:, -1],
+                {"units": "1", "long_name": "linf at the last output time"},
+            ),
+            "l2_final": ("particles", l2_a[:, -1], {"units": "1", "long_name": "l2 at the last output time"}),
+            "order_linf": (dims, order_inf, {"units": "1", "long_name": "observed order of linf"}),
+            "order_l2": (dims, order_2, {"units": "1", "long_name": "observed order of l2"}),
+            "order_linf_final": (
+                "particles",
+                order_inf[:, -1],
+                {"units": "1", "long_name": "observed order of linf_final"},
+            ),
+            "order_l2_final": (
+                "particles",
+                order_2[:, -1],
+                {"units": "1", "long_name": "observed order of l2_final"},
+            ),
+        },
+        coords={
+            "particles": ("particles", np.array(ns), {"long_name": "number of particles", "units": "1"}),
+            "dy": ("particles", dy, {"long_name": "particle spacing", "units": "m"}),
+            "h": ("particles", np.array(hs), {"long_name": "smoothing length", "units": "m"}),
+            "time": ("time", ds0["time"].values, ds0["time"].attrs),
+            "t_star": ("time", ds0["t_star"].values, ds0["t_star"].attrs),
+        },
+    )
+    results.finalise(out, case0, command="sph1d convergence")
+    for key in [k for k in out.attrs if k in ("featureType", "kernel_h")]:
+        del out.attrs[key]
+    out.attrs.update(
+        {
+            "sph1d_kind": CONVERGENCE,
+            "sph1d_solved_variable": variable(ds0),
+            "sph1d_value_scale": float(ds0.attrs["sph1d_value_scale"]),
+            "sph1d_value_scale_name": scale_name,
+            "sph1d_time_scale": float(ds0.attrs["sph1d_time_scale"]),
+            "sph1d_depth": float(ds0.attrs["sph1d_depth"]),
+            "sph1d_smoothing_ratio": float(ds0.attrs["sph1d_smoothing_ratio"]),
+            "sph1d_particles": np.array(ns),
+            "fitted_order_linf": fitted_order(linf_a[:, -1], dy),
+            "fitted_order_l2": fitted_order(l2_a[:, -1], dy),
+            "comment": "errors against the exact solution at each resolution; sph1d_case is the case at the"
+            " first resolution, re-run with domain.particles = each of sph1d_particles",
+        }
+    )
+    return out

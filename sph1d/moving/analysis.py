@@ -114,30 +114,43 @@ def observed_order(particles: Sequence[float], errors: Sequence[float]) -> float
     return float(-slope)
 
 
-def convergence(case: Any, particles: Sequence[int], overrides: list[str] | None = None) -> Any:
-    """Run a gas case at several particle counts: L1 errors on (particles, time) and observed orders.
+#: ``sph1d_kind`` of a moving-particle convergence study
+STUDY_KIND = "gas_convergence"
 
-    ``case`` is a bundled name, a path or a document; ``overrides`` apply to every run. The
-    ``order_<field>`` variables are the orders between successive particle counts (nan for the
-    first), at each output time.
+
+def study(runs: Any) -> Any:
+    """L1 errors on (particles, time) and observed orders, from ``(case, result)`` pairs.
+
+    The ``order_<field>`` variables are the orders between successive particle
+    counts (nan for the first), at each output time.
     """
     import xarray as xr
 
-    import sph1d
+    from .. import results
 
-    rows = [l1_norms(sph1d.run(case, [*(overrides or []), f"domain.particles={int(n)}"])) for n in particles]
-    study = xr.concat(rows, dim="particles").assign_coords(particles=("particles", np.asarray(particles)))
+    particles = [int(c.particles) for c, _ in runs]
+    rows = [l1_norms(ds) for _, ds in runs]
+    out = xr.concat(rows, dim="particles").assign_coords(particles=("particles", np.asarray(particles)))
     logn = np.log(np.asarray(particles, dtype=float))
-    for name in list(study.data_vars):
-        e = study[name].values
+    for name in list(out.data_vars):
+        e = out[name].values
         with np.errstate(divide="ignore", invalid="ignore"):
             order = -np.diff(np.log(e), axis=0) / np.diff(logn)[:, None]
-        study[f"order_{name[3:]}"] = (
+        out[f"order_{name[3:]}"] = (
             ("particles", "time"),
             np.vstack([np.full((1, e.shape[1]), np.nan), order]),
             {"long_name": f"observed order of the L1 {name[3:]} error", "units": "1"},
         )
-    return study
+    results.finalise(out, runs[0][0], command="sph1d convergence")
+    out.attrs["sph1d_kind"] = STUDY_KIND
+    return out
+
+
+def convergence(case: Any, particles: Sequence[int], overrides: list[str] | None = None) -> Any:
+    """Run a gas case at several particle counts (:func:`sph1d.convergence.convergence`): :func:`study`."""
+    from ..convergence import convergence as run_study
+
+    return run_study(case, particles, overrides)
 
 
 def convergence_table(study: Any) -> str:

@@ -13,13 +13,13 @@ The order of operations (the same at every evaluation):
    frozen buffer particles;
 2. gather pairs of all particles (real and ghost) within ``(1 + MARGIN)``
    times the support of their predicted ``h``, by sorted search
-   (:func:`sph1d.lagrangian.pairs.gather_pairs`);
+   (:func:`sph1d.moving.pairs.gather_pairs`);
 3. density and ``h`` of the real particles (Newton on ``h = eta m / rho``),
    repeating the search if some ``h`` outgrew the margin;
 4. ghost states copied from their sources, pressure and sound speed from
    the equation of state;
 5. the momentum equation and the energy-rate coefficients
-   (:func:`sph1d.lagrangian.forces.pair_forces`).
+   (:func:`sph1d.moving.forces.pair_forces`).
 """
 
 from __future__ import annotations

@@ -5,14 +5,14 @@ gives their initial velocity and internal energy, and the exact density,
 velocity, pressure and internal energy at any ``(x, t)``.
 
 * ``riemann``: two uniform states meeting at ``interface`` (Sod's shock tube
-  by default); exact solution from :mod:`sph1d.lagrangian.riemann`.
+  by default); exact solution from :mod:`sph1d.moving.riemann`.
   Particles of (nearly) equal mass: the ``n`` particles are shared between
   the two sides in proportion to their masses, each side a uniform lattice
   with its first particle half a spacing from the end (so mirror ghosts
   continue it exactly). Sod with 720 particles gives 640 on the left and 80
   on the right, all of mass 1/1280.
 * ``acoustic_wave``: a small-amplitude right-running sound wave on a
-  periodic tube; exact solution :func:`sph1d.lagrangian.exact.acoustic_wave`.
+  periodic tube; exact solution :func:`sph1d.moving.exact.acoustic_wave`.
   Particles sit where the cumulative mass of the perturbed density reaches
   ``(k + 1/2) m`` (equal masses), with the linear wave's velocity and energy.
 """
@@ -34,7 +34,7 @@ from .eos import Eos, IdealGas
 from .exact import acoustic_wave
 from .riemann import RiemannSolution, State, solve
 
-registry: Registry[Problem] = Registry("problem", "sph1d.problems")
+registry: Registry[Problem] = Registry("problem", "sph1d.problems", plural="problems (gas model)")
 register = registry.register
 create = registry.create
 names = registry.names
@@ -77,6 +77,9 @@ class Problem:
 
     def default_window(self, left: float, right: float) -> tuple[float, float]:
         return left, right
+
+
+registry.base = Problem
 
 
 @register("riemann")

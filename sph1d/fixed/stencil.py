@@ -15,8 +15,8 @@ import attrs
 import numpy as np
 import scipy.sparse as sp
 
-from .kernels import Kernel
-from .neighbours import Pairs, find_pairs
+from ..kernels import Kernel
+from ..neighbours import Pairs, find_pairs
 
 
 @attrs.define(slots=False, eq=False)

@@ -1,0 +1,18 @@
+"""The fixed-particle engine: particles that do not move, every SPH sum a sparse matrix built once.
+
+Importing this package registers its components (it is the ``fixed`` entry of
+the ``sph1d.bundles`` entry-point group):
+
+* :mod:`~sph1d.fixed.stencil` -- real and ghost points, their pairs and kernel values;
+* :mod:`~sph1d.fixed.laplacians`, :mod:`~sph1d.fixed.corrections` -- Laplacian operators and
+  their corrections, as sparse matrices;
+* :mod:`~sph1d.fixed.boundaries` -- ghost particles and the rules for their values;
+* :mod:`~sph1d.fixed.physics`, :mod:`~sph1d.fixed.exact` -- the PDEs and their exact solutions;
+* :mod:`~sph1d.fixed.assembly` -- ghosts, stencil and operator into the system ``A, b``;
+* :mod:`~sph1d.fixed.model` -- the ``fixed`` model of the case files;
+* :mod:`~sph1d.fixed.analysis` -- errors, profiles, convergence orders of fixed-particle results.
+
+Imports point one way: this package imports the core (``sph1d.*``), never the reverse.
+"""
+
+from . import boundaries, corrections, laplacians, model, physics  # noqa: F401  (they register)
