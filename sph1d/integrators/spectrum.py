@@ -1,4 +1,4 @@
-"""The operator's spectral radius and a method's real-axis stability limit.
+"""The operator's spectral radius and a method's real- and imaginary-axis stability limits.
 
 An explicit Runge-Kutta step on ``dv/dt = A v + b`` multiplies each
 eigencomponent of ``v - v_s`` by ``R(dt lambda)``, with ``R`` the method's
@@ -20,6 +20,23 @@ margin and capped by ``min(||A||_inf, ||A||_1)``, a guaranteed upper bound
 ``|lambda_max|`` for these operators. Cost: 20 mat-vecs and ``20 x N`` doubles,
 once per system. Up to N = 64 the run spans the whole space and the Ritz
 values are the eigenvalues (no margin).
+
+Advection. A central first-derivative operator has imaginary eigenvalues
+(``i c k`` for a Fourier mode, up to ``|c| / dx`` in magnitude), so a method
+also needs ``z_i``, the length of its stability interval on the imaginary
+axis: ``|R(iy)| <= 1`` for ``0 <= y <= z_i``. From
+``|R(iy)|**2 - 1 = E(y)``, an even polynomial: ``z_i = 0`` for forward Euler
+(``E = y**2``) and every two-stage second-order method (``E = y**4 / 4``),
+``sqrt(3)`` for three-stage third-order methods (``E = -y**4/12 + y**6/36``)
+and ``2 sqrt(2)`` for four-stage fourth-order ones
+(``E = -y**6/72 + y**8/576``) (Hairer & Wanner, *Solving ODEs II*, IV.2,
+Fig. 2.1). A method with ``z_i = 0`` amplifies every advected mode at any
+step. With diffusive and advective rates ``d`` and ``a`` (spectral radii of
+the two parts), the step is taken from
+``dt (d / z_r + a / z_i) <= 1``: the segment between ``-z_r / dt`` and
+``i z_i / dt`` lies inside the stability regions of these methods, and the
+eigenvalues of a central advection-diffusion operator lie on or to the left
+of it.
 """
 
 from __future__ import annotations
@@ -132,3 +149,80 @@ def real_stability_limit(R: Callable[[np.ndarray], np.ndarray], x_max: float = 1
         else:
             hi = mid
     return lo
+
+
+def _exact_zeros(c: np.ndarray) -> np.ndarray:
+    """``c`` with coefficients below round-off of its largest set to 0."""
+    c = np.array(c, dtype=float)
+    c[np.abs(c) <= 1e-12 * max(np.abs(c).max(initial=0.0), np.finfo(float).tiny)] = 0.0
+    return c
+
+
+def polynomial_imaginary_limit(coeffs: tuple[float, ...] | np.ndarray) -> float:
+    """``z_i`` of a stability polynomial: the largest ``Y`` with ``|R(iy)| <= 1`` for ``0 <= y <= Y``.
+
+    ``E(y) = |R(iy)|**2 - 1`` is a real even polynomial (module notes); ``z_i``
+    is 0 when its lowest non-zero coefficient is positive (``|R| > 1`` just off
+    0), else its first positive root after which it turns positive, and
+    ``inf`` if it never does.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    k = np.arange(c.size)
+    re = c * np.array([1.0, 0.0, -1.0, 0.0])[k % 4]  # Re(i^k) c_k
+    im = c * np.array([0.0, 1.0, 0.0, -1.0])[k % 4]  # Im(i^k) c_k
+    poly = np.polynomial.polynomial
+    E = poly.polyadd(poly.polymul(re, re), poly.polymul(im, im))
+    E[0] -= 1.0
+    E = _exact_zeros(E)
+    nonzero = np.flatnonzero(E)
+    if nonzero.size == 0:
+        return math.inf
+    if E[nonzero[0]] > 0:
+        return 0.0
+    roots = poly.polyroots(E[: nonzero[-1] + 1])
+    real = np.sort(roots[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots))].real)
+    real = real[real > 1e-12]
+    for j, r in enumerate(real):
+        after = 0.5 * (r + real[j + 1]) if j + 1 < real.size else 2.0 * r
+        if poly.polyval(after, E) > 0:
+            return float(r)
+    return math.inf
+
+
+def fitted_polynomial(R: Callable[[np.ndarray], np.ndarray], degree: int = 31) -> np.ndarray | None:
+    """The coefficients of ``R`` if it is a polynomial of degree ``<= degree`` (explicit RK), else None.
+
+    ``R`` is sampled at the ``degree + 1`` roots of unity, whose discrete
+    Fourier transform gives the coefficients exactly (to round-off) for a
+    polynomial of that degree; the fit is accepted when it reproduces ``R`` at
+    points off the circle (``-2.5``, ``2.5i``, ``-1 + 1.5i``) to ``1e-10``.
+    """
+    m = degree + 1
+    w = np.exp(2j * np.pi * np.arange(m) / m)
+    try:
+        values = np.asarray(R(w), dtype=complex)
+        c = np.fft.fft(values) / m
+        probe = np.array([-2.5, 2.5j, -1.0 + 1.5j])
+        ref = np.asarray(R(probe), dtype=complex)
+    except Exception:
+        return None
+    c = _exact_zeros(c.real) if np.abs(c.imag).max() <= 1e-12 * np.abs(c).max() else None
+    if c is None:
+        return None
+    fit = np.polynomial.polynomial.polyval(probe, c)
+    if not np.all(np.abs(fit - ref) <= 1e-10 * np.maximum(1.0, np.abs(ref))):
+        return None
+    return np.trim_zeros(c, "b")
+
+
+def step_limit(diffusive: float, advective: float, z_r: float, z_i: float) -> float:
+    """The largest stable step ``1 / (diffusive / z_r + advective / z_i)`` (module notes).
+
+    ``inf`` for a zero rate; 0 for an advective rate with ``z_i = 0`` (no step is stable).
+    """
+    total = 0.0
+    if diffusive > 0:
+        total += diffusive / z_r if z_r > 0 else math.inf
+    if advective > 0:
+        total += advective / z_i if z_i > 0 else math.inf
+    return 1.0 / total if total > 0 else math.inf
