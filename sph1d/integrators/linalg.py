@@ -139,12 +139,31 @@ class FactorCache:
         return value
 
 
+def factorise(M: sp.spmatrix, method: str = "auto") -> Factor:
+    """LU factors of a sparse matrix ``M`` (a Newton matrix ``I - theta h J``): banded LU or SuperLU.
+
+    ``method`` as for :class:`LinearSolver`; ``auto`` takes the banded LU when
+    ``kl + ku <= MAX_BAND`` (a periodic system's corner entries make the band
+    the whole matrix, and so take SuperLU).
+    """
+    M = sp.csr_matrix(M)
+    kl, ku = bandwidths(M)
+    if method == "auto":
+        method = "banded" if kl + ku <= MAX_BAND else "splu"
+    if method == "banded":
+        n = M.shape[0]
+        ab = np.zeros((2 * kl + ku + 1, n), dtype=M.dtype)
+        ab[kl:] = _band(M, kl, ku)
+        return BandedLU(ab, kl, ku)
+    return SparseLU(M)
+
+
 def _band(A: sp.spmatrix, kl: int, ku: int) -> np.ndarray:
     """``A`` in LAPACK band storage: ``band[ku + i - j, j] = A[i, j]``."""
     B = sp.csr_matrix(A, copy=True)
     B.sum_duplicates()  # canonical: at most one entry per (i, j)
     coo = B.tocoo()
-    band = np.zeros((kl + ku + 1, A.shape[0]))
+    band = np.zeros((kl + ku + 1, A.shape[0]), dtype=np.result_type(A.dtype, np.float64))
     band[ku + coo.row - coo.col, coo.col] = coo.data
     return band
 
