@@ -79,6 +79,7 @@ class System:
     scale: float = 1.0
     h: float = 1.0
     diffusivity: float = 0.0
+    describe: str = ""  # what the system is (operator, kernel, ratio, boundaries), for messages
 
     @property
     def capabilities(self) -> frozenset[str]:
@@ -134,7 +135,7 @@ class LinearSystem(System):
     real_spectrum: bool = True
     advective: float = 0.0
     diffusive: float | None = None
-    describe: str = ""  # the operator, kernel, ratio and boundaries, for messages
+    describe: str = ""  # type: ignore[misc]  # the operator, kernel, ratio and boundaries, for messages
 
     @property
     def n(self) -> int:  # type: ignore[override]
@@ -194,7 +195,7 @@ class NonlinearSystem(System):
     diffusivity: float  # type: ignore[misc]
     fields: tuple[str, ...] = ("value",)  # type: ignore[misc]
     scale: float = 1.0  # type: ignore[misc]
-    describe: str = ""
+    describe: str = ""  # type: ignore[misc]
 
     @property
     def capabilities(self) -> frozenset[str]:

@@ -25,7 +25,7 @@ from sph1d.case import load_case
 from sph1d.errors import ParameterError, SimulationError
 from sph1d.integrators.explicit import ExplicitIntegrator
 from sph1d.integrators.linalg import LinearSolver
-from sph1d.system import LinearSystem
+from sph1d.system import LinearSystem, NonlinearSystem
 
 FIXED_STEP = {"euler": 1, "rk2": 2, "ssprk3": 3, "rk4": 4, "backward_euler": 1, "crank_nicolson": 2}
 EXPLICIT = ("euler", "rk2", "ssprk3", "rk4")
@@ -411,15 +411,39 @@ def test_an_explicit_step_above_the_limit_is_refused_with_the_limit():
         I.create("rk4", dt=0.6 * scale).solve(system, np.zeros(25), [1.0])
 
 
-def test_non_finite_values_are_detected():
+def test_a_growing_mode_is_stopped_or_refused():
     A = sp.csr_matrix(np.diag([50.0, -1.0]))  # a growing mode (not a diffusion operator)
     system = LinearSystem(A, np.zeros(2), 1.0, 1.0)
-    with pytest.raises(SimulationError, match="non-finite"):
+    # euler multiplies the mode by 1 + 50 dt = 1.05 per step: past the growth bound
+    # 1e6 x max|y0| at the first step k with 1.05^k > 1e6, k = 284 (was: overflow, much later)
+    with pytest.raises(
+        SimulationError, match=r"grew beyond 1e\+06 times its data .* at step 284 \(t = 0\.284 s\)"
+    ):
         final(I.create("euler", dt=1e-3), system, np.ones(2), [20.0])
-    with pytest.raises(SimulationError, match="non-finite"):
-        final(I.create("backward_euler", dt=1e-3), system, np.ones(2), [20.0])
+    # an implicit integrator damps the mode instead: refused before it runs, naming the eigenvalue
+    with pytest.raises(ParameterError, match=r"growing mode, an eigenvalue 50 s-1"):
+        I.create("backward_euler", dt=1e-3).solve(system, np.ones(2), [20.0])
     with pytest.raises(ParameterError, match="non-finite"):
         I.create("rk4").solve(system, np.array([1.0, np.nan]), [1.0])
+
+
+def test_non_finite_values_are_detected():
+    # a right-hand side that turns non-finite at t > 0.5 without growing first: named at the
+    # first step whose state holds a NaN (step 52, from t = 0.51 to 0.52; the rhs at t = 0.5
+    # is still finite), with the particle (the first non-finite one) and the field
+    def rhs(t, y):
+        out = -y
+        if t > 0.5:
+            out = out.copy()
+            out[3:] = np.nan
+        return out
+
+    system = NonlinearSystem(rhs, None, None, n=5, h=1.0, diffusivity=1.0)
+    with pytest.raises(
+        SimulationError,
+        match=r"non-finite \(nan at particle 3 \(of 5\) of field 'value'.*step 52 \(t = 0\.52 s\)",
+    ):
+        final(I.create("euler", dt=0.01), system, np.ones(5), [1.0])
 
 
 # -- implicit, exponential and steady specifics --------------------------------
@@ -444,9 +468,14 @@ def test_implicit_factorises_once_per_step_size(monkeypatch):
 
 
 def test_constant_source_integrators_refuse_a_time_dependent_one():
+    # refused before the run (an input error), with the integrators that can take it
     system = small_system(omega=2.0)
     for name in ("exponential", "steady"):
-        with pytest.raises(SimulationError, match="constant source"):
+        with pytest.raises(ParameterError, match="constant source") as info:
+            I.create(name).check(system, np.zeros(6), [1.0])
+        fits = str(info.value).split("integrators that fit it: ")[1].split(", ")
+        assert "crank_nicolson" in fits and "rk4" in fits and "exponential" not in fits
+        with pytest.raises(ParameterError, match="constant source"):
             I.create(name).solve(system, np.zeros(6), [1.0])
 
 

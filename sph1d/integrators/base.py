@@ -1,9 +1,20 @@
 """The integrator registry, the base class, and what every integrator shares.
 
-An integrator advances a :class:`~sph1d.model.LinearSystem` ``dv/dt = A v + b(t)``
-from ``v0`` at ``t = 0`` and yields ``(t, v)`` at each requested output time,
+An integrator advances a :class:`~sph1d.system.System` ``dy/dt = rhs(t, y)``
+from ``y0`` at ``t = 0`` and yields ``(t, y)`` at each requested output time,
 landing on it exactly. Being a generator, it lets the caller keep every output
 already reached when a run is interrupted.
+
+Declared needs. Each integrator class declares the capabilities it needs of a
+system (``needs``, see :data:`sph1d.system.CAPABILITIES`), and
+:meth:`Integrator.check` refuses a system that lacks one, before anything
+runs, with a :class:`~sph1d.errors.ParameterError` that names what is missing
+and the registered integrators that would fit (:func:`fitting`), the way
+scipy's ``OdeSolver`` takes an optional ``jac`` and says when it needs one.
+Integrators with further conditions (a stable step, a constant source, no
+growing mode) add them to ``check``; ``solve`` runs the same checks (they are
+idempotent and their expensive parts cached per system), so calling ``check``
+first only moves the refusal earlier.
 """
 
 from __future__ import annotations
@@ -16,9 +27,9 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from ..errors import ParameterError, SimulationError
+from ..errors import ParameterError
 from ..registry import Registry
-from ..system import LinearSystem
+from ..system import CAPABILITIES, LinearSystem, System, missing
 
 registry: Registry[Integrator] = Registry("integrator", "sph1d.integrators")
 register = registry.register
@@ -41,13 +52,48 @@ def linear_solver_name(instance: Any, attribute: attrs.Attribute, value: str) ->
 
 @attrs.frozen
 class Integrator:
-    """Base class: ``solve(system, v0, times, progress) -> iterator of (t, v)``.
+    """Base class: ``solve(system, y0, times, progress) -> iterator of (t, y)``.
 
     ``order`` is the order of accuracy in time (``math.inf`` for an integrator
-    that is exact in time, ``0`` for the steady solver).
+    that is exact in time, ``0`` for the steady solver). ``needs`` are the
+    capabilities it requires of a system (:data:`sph1d.system.CAPABILITIES`);
+    :meth:`check` refuses a system without them before anything runs.
     """
 
     order: ClassVar[float] = 0
+    needs: ClassVar[frozenset[str]] = frozenset({"rhs"})
+
+    def unmet(self, system: Any, y0: np.ndarray | None = None) -> str | None:
+        """Why this integrator cannot run ``system`` at all (None if it can), whatever its parameters.
+
+        The base checks :attr:`needs`; subclasses add structural conditions
+        (a constant source, a stability region that covers the spectrum).
+        :func:`fitting` asks this of every registered integrator.
+        """
+        lacking = missing(system, declared_needs(type(self)))
+        if not lacking:
+            return None
+        what = "; ".join(f"{c!r} ({CAPABILITIES.get(c, c)})" for c in lacking)
+        return f"it needs {what}, which this system does not declare"
+
+    def require(self, system: Any, y0: Any = None) -> None:
+        """Raise :class:`ParameterError` when :meth:`unmet` gives a reason, listing the integrators that fit.
+
+        ``y0`` (unchecked; None if unknown) lets a nonlinear system's rates be judged at the initial state.
+        """
+        state = as_state(y0)
+        reason = self.unmet(system, state)
+        if reason is not None:
+            raise refusal(self, system, reason, state)
+
+    def check(self, system: Any, y0: Any, times: Sequence[float]) -> None:
+        """Raise :class:`ParameterError` before the run when this integrator cannot give the right answer.
+
+        The base checks only :attr:`needs` (moving-particle integrators take
+        other states and times); the fixed-system integrators also check the
+        output times, the initial state, the step and the operator.
+        """
+        self.require(system, y0)
 
     def solve(
         self, system: LinearSystem, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
@@ -60,7 +106,65 @@ registry.base = Integrator
 
 def label(integrator: Any) -> str:
     """The registered name of an integrator (for messages)."""
-    return getattr(type(integrator), "registered_name", type(integrator).__name__)
+    cls = integrator if isinstance(integrator, type) else type(integrator)
+    return getattr(cls, "registered_name", cls.__name__)
+
+
+def as_state(y0: Any) -> np.ndarray | None:
+    """``y0`` as a float vector, or None when it is not one (it is checked properly later)."""
+    if y0 is None:
+        return None
+    try:
+        y = np.asarray(y0, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return y if y.ndim == 1 else None
+
+
+def declared_needs(cls: type) -> frozenset[str]:
+    """``cls.needs``, plus ``"moving"`` for a class marked ``applies_to = "moving"``.
+
+    The moving-particle integrators (sph1d.moving) carry ``applies_to``; until
+    they declare ``needs = {"moving"}`` themselves this keeps them off the list
+    of integrators that fit a fixed-particle system.
+    """
+    needs = frozenset(getattr(cls, "needs", frozenset({"rhs"})))
+    if getattr(cls, "applies_to", None) == "moving":
+        needs |= {"moving"}
+    return needs
+
+
+def fitting(system: Any, y0: np.ndarray | None = None) -> list[str]:
+    """The registered integrators that can run ``system`` (their :meth:`Integrator.unmet` is None)."""
+    out = []
+    for name in names():
+        try:
+            cls = get(name)
+        except Exception:
+            continue
+        try:
+            reason = cls().unmet(system, y0)
+        except Exception:
+            reason = "unmet" if missing(system, declared_needs(cls)) else None
+        if reason is None:
+            out.append(name)
+    return out
+
+
+def describe_system(system: Any) -> str:
+    """``system.describe`` when the model filled it in, else the system's class."""
+    text = str(getattr(system, "describe", "") or "")
+    return text if text else f"a {type(system).__name__}"
+
+
+def refusal(integrator: Any, system: Any, reason: str, y0: np.ndarray | None = None) -> ParameterError:
+    """The :class:`ParameterError` for a system this integrator cannot run, with those that can."""
+    fits = [n for n in fitting(system, y0) if n != label(integrator)]
+    listed = ", ".join(fits) if fits else "none of the registered integrators"
+    return ParameterError(
+        f"integrator {label(integrator)!r} cannot run this system ({describe_system(system)}): {reason};"
+        f" integrators that fit it: {listed}"
+    )
 
 
 def output_times(times: Sequence[float]) -> np.ndarray:
@@ -75,12 +179,13 @@ def output_times(times: Sequence[float]) -> np.ndarray:
     return t
 
 
-def initial_state(system: LinearSystem, v0: np.ndarray) -> np.ndarray:
+def initial_state(system: System, v0: np.ndarray) -> np.ndarray:
     """``v0`` as a fresh float array of the system's size, checked finite."""
     v = np.array(v0, dtype=float)
-    n = system.A.shape[0]
+    n = system.size
     if v.shape != (n,):
-        raise ParameterError(f"initial state must have shape ({n},) (one value per particle), got {v.shape}")
+        per = "one value per particle" if len(system.fields) == 1 else f"fields {', '.join(system.fields)}"
+        raise ParameterError(f"initial state must have shape ({n},) ({per}), got {v.shape}")
     if not np.isfinite(v).all():
         raise ParameterError("initial state has non-finite values")
     return v
@@ -118,33 +223,36 @@ def same_step(a: float | None, b: float) -> bool:
     return a is not None and abs(a - b) <= SAME_STEP * max(abs(a), abs(b))
 
 
-def check_finite(v: np.ndarray, t: float, step: int, hint: str = "") -> None:
-    """Raise :class:`SimulationError` naming the first non-finite particles."""
-    if not np.isfinite(v).all():
-        bad = np.flatnonzero(~np.isfinite(v))
-        raise SimulationError(
-            f"the solution became non-finite at step {step} (t = {t:.6g} s), particles {bad[:10].tolist()}"
-            f"{' ...' if bad.size > 10 else ''}{'; ' + hint if hint else ''}"
-        )
+def autonomous_reason(system: Any) -> str | None:
+    """Why a system fails an integrator that needs a constant source ``b`` (None if it is constant)."""
+    if getattr(system, "autonomous", False):
+        return None
+    count = len(getattr(system, "forcing", ()))
+    return (
+        f"it needs a constant source b (dv/dt = A v + b), but this system has {count} time-dependent"
+        " boundary value(s)"
+    )
 
 
 def require_autonomous(integrator: Any, system: LinearSystem) -> None:
-    """Refuse a time-dependent source for integrators that need a constant ``b``."""
-    if not system.autonomous:
-        raise SimulationError(
-            f"integrator {label(integrator)!r} needs a constant source b (dv/dt = A v + b), but this system"
-            f" has {len(system.forcing)} time-dependent boundary value(s); use crank_nicolson, bdf, radau"
-            " or an explicit integrator (rk4) for it"
-        )
+    """Refuse (:class:`ParameterError`) a time-dependent source for integrators that need a constant ``b``."""
+    reason = autonomous_reason(system)
+    if reason is not None:
+        raise refusal(integrator, system, reason)
+
+
+def check_inputs(system: System, y0: np.ndarray, times: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    """The output times and the initial state, checked (:func:`output_times`, :func:`initial_state`)."""
+    return output_times(times), initial_state(system, y0)
 
 
 # Quantities derived from an assembled system (its spectral radius, steady
 # state, banded form) are cached per system object: a LinearSystem is frozen
 # and its matrix is not modified after assembly.
-_CACHE: weakref.WeakKeyDictionary[LinearSystem, dict[Any, Any]] = weakref.WeakKeyDictionary()
+_CACHE: weakref.WeakKeyDictionary[System, dict[Any, Any]] = weakref.WeakKeyDictionary()
 
 
-def cached(system: LinearSystem, key: Any, compute: Callable[[], Any]) -> Any:
+def cached(system: System, key: Any, compute: Callable[[], Any]) -> Any:
     """``compute()`` once per ``(system, key)``; later calls return the stored value."""
     store = _CACHE.setdefault(system, {})
     if key not in store:

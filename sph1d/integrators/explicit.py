@@ -1,11 +1,21 @@
 """Explicit Runge-Kutta integrators: ``euler``, ``rk2``, ``ssprk3``, ``rk4``.
 
 Each output interval is cut into equal steps no longer than ``dt``, so every
-output time is reached exactly. The step is, in order of precedence, ``dt``,
+output time is reached exactly (:mod:`.loop` drives the steps and checks the
+states). The step is, in order of precedence, ``dt``,
 ``dt_factor * h**2 / kappa``, or (the default) ``safety`` times the stability
-limit ``z_stab / |lambda_max(A)|`` measured on the operator itself
-(:mod:`.spectrum`). A given step above the limit is refused with a
-:class:`~sph1d.errors.ParameterError` that states the limit.
+limit ``1 / (d / z_r + a / z_i)`` from the system's rates (``rates(t, y)``:
+``d`` the diffusive, ``a`` the advective spectral radius) and the method's
+stability intervals on the negative real axis (``z_r``) and on the
+imaginary axis (``z_i``) (:mod:`.spectrum`). For a linear diffusion operator
+``d = |lambda_max(A)|``, measured on the operator itself, and ``a = 0``:
+``z_r / |lambda_max|``. A given step above the limit is refused with a
+:class:`~sph1d.errors.ParameterError` that states the limit, and so is a
+method with ``z_i = 0`` (Euler, Heun's RK2) on a system with an advective
+rate: it amplifies every advected mode at any step. For a nonlinear system
+the rates follow the state: they are measured again before every step, and
+the default step never exceeds the current limit (a given ``dt`` that comes
+to exceed it stops the run).
 
 The fast path. On an autonomous system (constant ``b``) one step of any
 Runge-Kutta method is ``v' - v_s = R(dt A) (v - v_s)``: ``v_s = -A^{-1} b`` is
@@ -35,26 +45,39 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import ParameterError, SimulationError
-from ..system import LinearSystem
+from ..system import Rates
 from ..validators import optional_float
 from ..validators import positive as positive_or_none
+from . import loop
 from .base import (
     Integrator,
     Progress,
-    check_finite,
+    check_inputs,
     check_step_count,
-    initial_state,
     label,
     output_times,
+    refusal,
     register,
     same_step,
     substeps,
 )
 from .linalg import steady_state
-from .spectrum import norm_bound, polynomial_stability_limit, real_stability_limit, system_spectral_radius
+from .spectrum import (
+    fitted_polynomial,
+    norm_bound,
+    polynomial_imaginary_limit,
+    polynomial_stability_limit,
+    real_stability_limit,
+    step_limit,
+)
 
-_UNSTABLE_HINT = "the time step is probably above the stability limit"
+_LINEAR_HINT = (
+    "the operator may have a growing mode (an eigenvalue with a positive real part; the exponential"
+    " integrator checks for one and names it)"
+)
+_NONLINEAR_HINT = "the solution of these equations may blow up, or the step may be too large for the state"
 _LIMITS: dict[type, float | None] = {}
+_IMAGINARY: dict[type, float | None] = {}
 
 
 def _fraction(instance: Any, attribute: attrs.Attribute, value: float) -> None:
@@ -76,10 +99,10 @@ class ExplicitIntegrator(Integrator):
 
     Parameters: ``dt`` [s] or ``dt_factor`` (``dt = dt_factor h^2 / kappa``;
     ``dt`` wins if both are given), or neither for ``safety`` times the
-    stability limit of the operator. A subclass may declare its
-    ``stability_polynomial`` (coefficients of ``R(z)``, ascending) to get the
-    fast path; without it the stability interval is measured by applying
-    ``step`` to ``v' = z v``.
+    stability limit from the system's rates (which needs the capability
+    ``step_limit``). A subclass may declare its ``stability_polynomial``
+    (coefficients of ``R(z)``, ascending) to get the fast path; without it
+    the stability intervals are measured by applying ``step`` to ``v' = z v``.
     """
 
     dt_factor: float | None = attrs.field(default=None, converter=optional_float, validator=positive_or_none)
@@ -87,8 +110,9 @@ class ExplicitIntegrator(Integrator):
     safety: float = attrs.field(default=0.9, converter=float, validator=_fraction)
 
     order: ClassVar[int] = 1
+    needs: ClassVar[frozenset[str]] = frozenset({"rhs"})
     stability_polynomial: ClassVar[tuple[float, ...] | None] = None
-    check_every: ClassVar[int] = 1024
+    check_every: ClassVar[int] = loop.CHUNK
 
     # -- the method -----------------------------------------------------------
     def step(
@@ -109,7 +133,7 @@ class ExplicitIntegrator(Integrator):
         return probe
 
     def stability_interval(self) -> float | None:
-        """``z_stab``: ``|R(-x)| <= 1`` for ``0 <= x <= z_stab`` (None if it cannot be measured)."""
+        """``z_r``: ``|R(-x)| <= 1`` for ``0 <= x <= z_r`` (None if it cannot be measured)."""
         cls = type(self)
         if cls not in _LIMITS:
             try:
@@ -121,127 +145,321 @@ class ExplicitIntegrator(Integrator):
                 _LIMITS[cls] = None
         return _LIMITS[cls]
 
-    # -- the step size --------------------------------------------------------
-    def stable_step(self, system: LinearSystem) -> float | None:
-        """The stability limit ``z_stab / |lambda_max(A)|`` in seconds (``inf`` if ``A = 0``)."""
-        z = self.stability_interval()
-        if z is None:
-            return None
-        rho = system_spectral_radius(system)
-        return z / rho if rho > 0 else math.inf
+    def imaginary_interval(self) -> float | None:
+        """``z_i``: ``|R(iy)| <= 1`` for ``0 <= y <= z_i`` (None if it cannot be measured).
 
-    def time_step(self, system: LinearSystem) -> float:
-        """The largest step used: ``dt``, else ``dt_factor h^2 / kappa``, else ``safety`` x the limit."""
-        scale = system.h**2 / system.diffusivity
+        From the declared polynomial, else from the polynomial fitted to
+        ``step`` applied to ``v' = z v`` on complex arrays
+        (:func:`.spectrum.fitted_polynomial`).
+        """
+        cls = type(self)
+        if cls not in _IMAGINARY:
+            coeffs: Any = self.stability_polynomial
+            if coeffs is None:
+
+                def probe(z: np.ndarray) -> np.ndarray:
+                    return np.asarray(self.step(lambda t, v: z * v, 0.0, np.ones_like(z), 1.0))
+
+                coeffs = fitted_polynomial(probe)
+            _IMAGINARY[cls] = None if coeffs is None else polynomial_imaginary_limit(coeffs)
+        return _IMAGINARY[cls]
+
+    # -- the step size --------------------------------------------------------
+    def rates(self, system: Any, t: float = 0.0, y: np.ndarray | None = None) -> Rates | None:
+        """The system's rates at ``(t, y)`` (None without the capability ``step_limit``)."""
+        if not system.has("step_limit"):
+            return None
+        return system.rates(t, y)
+
+    def stable_step(self, system: Any, t: float = 0.0, y: np.ndarray | None = None) -> float | None:
+        """The stability limit ``1 / (d / z_r + a / z_i)`` in seconds at ``(t, y)`` (``inf`` for zero rates).
+
+        None when it cannot be known: no rates, or an interval that cannot be measured.
+        """
+        rates = self.rates(system, t, y)
+        if rates is None:
+            return None
+        z_r = self.stability_interval() if rates.diffusive > 0 else math.inf
+        z_i = self.imaginary_interval() if rates.advective > 0 else math.inf
+        if z_r is None or z_i is None:
+            return None
+        return step_limit(rates.diffusive, rates.advective, z_r, z_i)
+
+    def unmet(self, system: Any, y0: np.ndarray | None = None) -> str | None:
+        """The needs, and a stability region that reaches the imaginary axis when the system advects."""
+        reason = super().unmet(system, y0)
+        if reason is not None or not system.has("step_limit"):
+            return reason
+        if y0 is None and not system.has("linear"):
+            return None  # a nonlinear system's rates need a state
+        try:
+            rates = system.rates(0.0, y0)
+        except Exception:
+            return None
+        if rates.advective > 0 and self.imaginary_interval() == 0.0:
+            return (
+                f"it advects (advective rate {rates.advective:.4g} s-1: eigenvalues on the imaginary axis, as"
+                f" a central advection operator has), and {label(self)}'s stability region holds no part of"
+                " the imaginary axis (|R(iy)| > 1 for every y > 0), so every step would amplify the advected"
+                " modes, whatever dt"
+            )
+        return None
+
+    def time_step(self, system: Any, y0: np.ndarray | None = None) -> float:
+        """The largest step used: ``dt``, else ``dt_factor h^2 / kappa``, else ``safety`` x the limit.
+
+        A given step above the limit at ``(0, y0)`` is refused (:class:`ParameterError`).
+        """
         name = label(self)
+        kappa = float(system.diffusivity)
+        scale = system.h**2 / kappa if kappa > 0 else None
         if self.dt is not None or self.dt_factor is not None:
-            dt = self.dt if self.dt is not None else self.dt_factor * scale
-            z = self.stability_interval()
-            # the norm bound is cheap and certain: below it no spectrum estimate is needed
-            if z is None or dt * norm_bound(system.A) <= z:
-                return dt
-            limit = self.stable_step(system)
-            if dt > limit:
-                rho = system_spectral_radius(system)
+            if self.dt is not None:
+                dt = self.dt
+            elif scale is None:
                 raise ParameterError(
-                    f"integrator {name!r}: dt = {dt:.4g} s (dt_factor = {dt / scale:.4g}) is above the"
-                    f" stability limit of this operator, {_floor_sig(limit):.3g} s (dt_factor ="
-                    f" {_floor_sig(limit / scale):.3g}): dt |lambda_max| must not exceed {z:.4f} ({name}'s"
-                    f" stability interval on the negative real axis), and |lambda_max| = {rho:.4g} s-1"
-                    f" (estimated from the spectrum of A); give dt <= {_floor_sig(limit):.3g} s or"
-                    f" dt_factor <= {_floor_sig(limit / scale):.3g}, leave both unset for {self.safety:g} x"
-                    " the limit, or use an implicit or exponential integrator"
+                    f"integrator {name!r}: dt_factor = {self.dt_factor:g} means"
+                    " dt = dt_factor h^2 / diffusivity,"
+                    " but this system has no diffusivity (diffusivity = 0); give dt in seconds, or leave both"
+                    f" unset for {self.safety:g} x the stability limit"
                 )
+            else:
+                dt = self.dt_factor * scale
+            z = self.stability_interval()
+            # the norm bound is cheap and certain for a real spectrum: below it no estimate is needed
+            if system.has("real_spectrum") and z is not None and dt * norm_bound(system.A) <= z:
+                return dt
+            limit = self.stable_step(system, 0.0, y0)
+            if limit is not None and dt > limit:
+                raise self._above_limit(system, y0, dt, limit, scale)
             return dt
-        limit = self.stable_step(system)
+        limit = self.stable_step(system, 0.0, y0)
         if limit is None:
+            if not system.has("step_limit"):
+                raise ParameterError(
+                    f"integrator {name!r}: its default step is {self.safety:g} x the stability limit, from"
+                    " the"
+                    " system's rates (capability 'step_limit'), which this system does not declare; give dt"
+                    " (or dt_factor)"
+                )
             raise ParameterError(
                 f"integrator {name!r}: its stability interval cannot be measured from its step;"
                 " give dt or dt_factor"
             )
+        if limit == 0.0:
+            raise refusal(self, system, str(self.unmet(system, y0)), y0)
         return self.safety * limit
 
+    def _above_limit(
+        self, system: Any, y0: np.ndarray | None, dt: float, limit: float, scale: float | None
+    ) -> ParameterError:
+        name = label(self)
+        rates = self.rates(system, 0.0, y0)
+        assert rates is not None
+        z_r, z_i = self.stability_interval(), self.imaginary_interval()
+        given = f" (dt_factor = {dt / scale:.4g})" if scale else ""
+        quoted = f" (dt_factor = {_floor_sig(limit / scale):.3g})" if scale else ""
+        allowed = f"give dt <= {_floor_sig(limit):.3g} s" + (
+            f" or dt_factor <= {_floor_sig(limit / scale):.3g}" if scale else ""
+        )
+        if rates.advective > 0:
+            why = (
+                "dt (d / z_r + a / z_i) must not exceed 1, with the diffusive rate"
+                f" d = {rates.diffusive:.4g} s-1,"
+                f" the advective rate a = {rates.advective:.4g} s-1 and {name}'s stability intervals z_r ="
+                f" {z_r:.4f} (negative real axis) and z_i = {z_i:.4f} (imaginary axis)"
+            )
+        else:
+            why = (
+                f"dt |lambda_max| must not exceed {z_r:.4f} ({name}'s stability interval on the negative real"
+                f" axis), and |lambda_max| = {rates.diffusive:.4g} s-1 (estimated from the spectrum of A)"
+            )
+        return ParameterError(
+            f"integrator {name!r}: dt = {dt:.4g} s{given} is above the stability limit of this operator,"
+            f" {_floor_sig(limit):.3g} s{quoted}: {why}; {allowed}, leave both unset for {self.safety:g} x"
+            " the limit, or use an implicit or exponential integrator"
+        )
+
     # -- the run --------------------------------------------------------------
-    def solve(
-        self, system: LinearSystem, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
-    ) -> Iterator[tuple[float, np.ndarray]]:
-        times = output_times(times)
-        v = initial_state(system, v0)
-        dt_max = self.time_step(system)
+    def _prepare(
+        self, system: Any, y0: np.ndarray, times: Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        self.require(system, y0)
+        times, y = check_inputs(system, y0, times)
+        dt_max = self.time_step(system, y)
         check_step_count(self, times, dt_max)
+        return times, y, dt_max
+
+    def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
+        """Needs, inputs, the step against the stability limit, and the step count."""
+        self._prepare(system, y0, times)
+
+    def solve(
+        self, system: Any, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
+    ) -> Iterator[tuple[float, np.ndarray]]:
+        times, v, dt_max = self._prepare(system, v0, times)
         coeffs = self.stability_polynomial
-        if system.autonomous and coeffs is not None and len(coeffs) >= 2 and coeffs[0] == 1.0:
+        if (
+            system.has("linear")
+            and system.autonomous
+            and coeffs is not None
+            and len(coeffs) >= 2
+            and coeffs[0] == 1.0
+        ):
             try:
                 vs = steady_state(system)
             except SimulationError:  # no steady state (singular A): the general path
                 pass
             else:
-                return self._run_linear(system, v, vs, times, dt_max, coeffs, progress)
-        return self._run_general(system, v, times, dt_max, progress)
+                stepper = _FastSteps(system.A, v, vs, dt_max, coeffs)
+                return loop.run(self, system, v, times, stepper, progress, chunk=self.check_every)
+        return loop.run(
+            self, system, v, times, self._stepper(system, v, dt_max), progress, chunk=self.check_every
+        )
 
-    def _run_linear(
-        self,
-        system: LinearSystem,
-        v: np.ndarray,
-        vs: np.ndarray,
-        times: np.ndarray,
-        dt_max: float,
-        coeffs: tuple[float, ...],
-        progress: Progress | None,
-    ) -> Iterator[tuple[float, np.ndarray]]:
-        u = v - vs
-        t, count, every, built, op = 0.0, 0, self.check_every, None, None
-        next_check = every
-        for target in times.tolist():
-            n = substeps(target - t, dt_max)
-            if n:
-                h = (target - t) / n
-                if op is None or not same_step(built, h):
-                    op, built = _StepOperator(system.A, coeffs, h), h
-                done = 0
-                for m in op.blocks(n):
-                    u = op.advance(u, m)
-                    done += m
-                    if count + done >= next_check:
-                        next_check = count + done + every
-                        check_finite(u, t + done * h, count + done, _UNSTABLE_HINT)
-                        if progress is not None:
-                            progress(t + done * h)
-                count += n
-            t = target
-            v = u + vs if count else v.copy()  # before the first step: v0 itself
-            check_finite(v, t, count, _UNSTABLE_HINT)
-            if progress is not None:
-                progress(t)
-            yield t, v
+    def _stepper(self, system: Any, v: np.ndarray, dt_max: float) -> loop.Stepper:
+        """The general path: the stage formulas on ``system.rhs``; per-step rates for a nonlinear system."""
+        if system.has("linear") or not system.has("step_limit"):
+            return _RKSteps(self, system, v, dt_max)
+        if self.dt is None and self.dt_factor is None:
+            return _AdaptiveRKSteps(self, system, v)
+        return _RKSteps(self, system, v, dt_max, verify=True)
 
     def _run_general(
-        self,
-        system: LinearSystem,
-        v: np.ndarray,
-        times: np.ndarray,
-        dt_max: float,
-        progress: Progress | None,
+        self, system: Any, v: np.ndarray, times: Sequence[float], dt_max: float, progress: Progress | None
     ) -> Iterator[tuple[float, np.ndarray]]:
-        f = system.rhs
-        t, count = 0.0, 0
-        for target in times.tolist():
-            span = target - t
-            n = substeps(span, dt_max)
-            for k in range(n):
-                # t0 + k * step, not repeated addition, so the last step lands on target
-                t_k = t + k * (span / n)
-                v = self.step(f, t_k, v, span / n)
-                count += 1
-                if count % self.check_every == 0:
-                    check_finite(v, t_k + span / n, count, _UNSTABLE_HINT)
-                    if progress is not None:
-                        progress(t_k + span / n)
-            t = target
-            check_finite(v, t, count, _UNSTABLE_HINT)
-            if progress is not None:
-                progress(t)
-            yield t, v.copy()
+        """The stage formulas with steps of at most ``dt_max``, unchecked (benchmarks time this path)."""
+        stepper = _RKSteps(self, system, np.array(v, dtype=float), dt_max)
+        return loop.run(self, system, v, output_times(times), stepper, progress, chunk=self.check_every)
+
+
+class _FastSteps(loop.FixedSteps):
+    """The fast path: ``u = v - v_s`` advanced by products with ``P = R(h A)`` (module notes)."""
+
+    hint = _LINEAR_HINT
+
+    def __init__(
+        self, A: sp.csr_matrix, v0: np.ndarray, vs: np.ndarray, dt_max: float, coeffs: tuple[float, ...]
+    ) -> None:
+        super().__init__(dt_max)
+        self.A, self.vs, self.coeffs, self.v0 = A, vs, coeffs, v0
+        self.u = v0 - vs
+        self.op: _StepOperator | None = None
+        self.built: float | None = None
+        self._state: tuple[np.ndarray, np.ndarray] | None = None
+
+    def begin(self, h: float) -> None:
+        if self.op is None or not same_step(self.built, h):
+            self.op, self.built = _StepOperator(self.A, self.coeffs, h), h
+
+    def take(self, m: int) -> None:
+        op, u = self.op, self.u
+        assert op is not None
+        for block in op.blocks(m):
+            u = op.advance(u, block)
+        self.u = u
+
+    def state(self) -> np.ndarray:
+        if self.steps == 0:
+            return self.v0  # before the first step: v0 itself
+        if self._state is None or self._state[0] is not self.u:
+            self._state = (self.u, self.u + self.vs)
+        return self._state[1]
+
+    def get(self) -> np.ndarray:
+        return self.u
+
+    def put(self, y: np.ndarray) -> None:
+        self.u = y
+
+
+class _RKSteps(loop.FixedSteps):
+    """The general path: ``integrator.step(f, t, v, h)`` with ``f = system.rhs``, equal steps.
+
+    ``verify``: measure the stability limit at every step and stop the run if
+    the given step has come to exceed it (a nonlinear system's rates follow
+    its state).
+    """
+
+    def __init__(
+        self, integrator: ExplicitIntegrator, system: Any, v: np.ndarray, dt_max: float, verify: bool = False
+    ) -> None:
+        super().__init__(dt_max)
+        self.integrator, self.system, self.v, self.verify = integrator, system, v, verify
+        self.hint = _LINEAR_HINT if system.has("linear") else _NONLINEAR_HINT
+
+    def take(self, m: int) -> None:
+        f, step, v = self.system.rhs, self.integrator.step, self.v
+        t0, h, k = self.t0, self.h, self.k
+        for j in range(m):
+            t_k = t0 + (k + j) * h  # t0 + k h, not repeated addition
+            if self.verify:
+                self._verify(t_k, v, h, self.steps + j + 1)
+            v = step(f, t_k, v, h)
+        self.v = v
+
+    def _verify(self, t: float, v: np.ndarray, h: float, step: int) -> None:
+        limit = self.integrator.stable_step(self.system, t, v)
+        if limit is not None and h > limit * (1.0 + 1e-12):
+            name = label(self.integrator)
+            raise SimulationError(
+                f"integrator {name!r}: dt = {h:.4g} s is above the stability limit {limit:.4g} s at step"
+                f" {step} (from t = {t:.6g} s): the system's rates have grown with its state; leave dt and"
+                f" dt_factor unset for {self.integrator.safety:g} x the current limit at every step"
+            )
+
+    def state(self) -> np.ndarray:
+        return self.v
+
+    def get(self) -> np.ndarray:
+        return self.v
+
+    def put(self, y: np.ndarray) -> None:
+        self.v = y
+
+
+class _AdaptiveRKSteps(loop.Stepper):
+    """A nonlinear system at its default step: ``safety`` x the limit measured before every step.
+
+    The rest of the interval to the output time is cut into equal steps no
+    longer than the current limit and the first of them is taken, so the
+    step never exceeds the limit and the last one lands on the output time.
+    """
+
+    replayable = True
+    hint = _NONLINEAR_HINT
+
+    def __init__(self, integrator: ExplicitIntegrator, system: Any, v: np.ndarray) -> None:
+        super().__init__()
+        self.integrator, self.system, self.v = integrator, system, v
+
+    def advance(self, target: float, limit: int) -> bool:
+        it, f = self.integrator, self.system.rhs
+        taken = 0
+        while self.t < target and taken < limit:
+            stable = it.stable_step(self.system, self.t, self.v)
+            if stable is None or not stable > 0:
+                raise SimulationError(
+                    f"integrator {label(it)!r}: no stable step at step {self.steps} (t = {self.t:.6g} s):"
+                    f" the stability limit is {stable}"
+                )
+            n = substeps(target - self.t, it.safety * stable)
+            h = (target - self.t) / n
+            self.v = it.step(f, self.t, self.v, h)
+            self.t = target if n == 1 else self.t + h
+            self.steps += 1
+            taken += 1
+        return self.t >= target
+
+    def state(self) -> np.ndarray:
+        return self.v
+
+    def snapshot(self) -> Any:
+        return (self.t, self.steps, self.v.copy())
+
+    def restore(self, snap: Any) -> None:
+        self.t, self.steps, v = snap
+        self.v = v.copy()
 
 
 #: Powers ``P^(2^k)`` of the step matrix are kept while they have at most this many

@@ -29,30 +29,50 @@ over one pole of each pair gives the other by symmetry.
 
 The approximation is accurate when the eigenvalues of ``A`` are real and
 non-positive (the SPH diffusion operators here, NUMERICS_REFERENCE 2.4) and
-``A`` is not far from normal; a time-dependent source is refused.
+``A`` is not far from normal. Off the negative axis it is not: on an
+eigenvalue with a positive real part it gives a bounded, converged-looking
+and wrong answer, so the operator is checked first for a growing mode
+(:mod:`.guard`), and a system that does not declare ``real_spectrum`` (an
+advection operator, whose eigenvalues are complex) is advanced instead by
+``scipy.sparse.linalg.expm_multiply`` (Al-Mohy & Higham, SIAM J. Sci.
+Comput. 33 (2011) 488: a truncated Taylor series with scaling, to double
+precision for any spectrum) applied to the augmented matrix
+``[[A, b], [0, 0]]`` and the vector ``[v, 1]``, whose exponential carries the
+constant source: ``exp(tau M) [v; 1] = [v(t + tau); 1]``. Its cost is about
+``tau ||A||_1 / 5`` products with ``A`` per output interval (fine for an
+advection-dominated operator; a stiff diffusive one with a complex spectrum
+is better served by crank_nicolson or bdf), and a run that would need more
+than ``MAX_STEPS`` products is refused. A time-dependent source is refused.
 """
 
 from __future__ import annotations
 
 import functools
 from collections.abc import Iterator, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import attrs
 import numpy as np
+import scipy.sparse as sp
 
+from ..errors import ParameterError
 from ..system import LinearSystem
+from . import loop
 from .base import (
+    MAX_STEPS,
     Integrator,
     Progress,
-    check_finite,
-    initial_state,
+    autonomous_reason,
+    check_inputs,
+    label,
     linear_solver_name,
-    output_times,
     register,
-    require_autonomous,
 )
+from .guard import check_no_growing_mode
 from .linalg import FactorCache, LinearSolver
+
+#: products with A per unit of tau ||A||_1 that expm_multiply takes, about (m* = 55, theta_55 ~ 5)
+EXPM_PRODUCTS_PER_NORM = 0.2
 
 
 @functools.cache
@@ -110,63 +130,122 @@ class Exponential(Integrator):
     ``v(t + tau) = v + tau phi_1(tau A)(A v + b)`` with ``phi_1`` from the
     degree-``degree`` Caratheodory-Fejer approximation of ``exp`` (error about
     ``2 x 9.29^-degree``: 1e-13 at 14, round-off at 16); ``degree/2``
-    complex sparse solves per output time. Refuses a time-dependent source.
+    complex sparse solves per output time. An operator without a real
+    spectrum goes through ``expm_multiply`` instead (module notes). Refuses a
+    time-dependent source and an operator with a growing mode.
     """
 
     degree: int = attrs.field(default=16, converter=int, validator=_validate_degree)
     linear_solver: str = attrs.field(default="auto", validator=linear_solver_name)
 
     order = float("inf")
+    needs: ClassVar[frozenset[str]] = frozenset({"linear"})
+
+    def unmet(self, system: Any, y0: np.ndarray | None = None) -> str | None:
+        return super().unmet(system, y0) or autonomous_reason(system)
+
+    def _prepare(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        self.require(system, y0)
+        times, v = check_inputs(system, y0, times)
+        if not system.has("real_spectrum") and times.size:
+            norm1 = float(abs(system.A).sum(axis=0).max()) if system.A.nnz else 0.0
+            products = EXPM_PRODUCTS_PER_NORM * float(times[-1]) * norm1
+            if not products <= MAX_STEPS:
+                raise ParameterError(
+                    f"integrator {label(self)!r}: this operator has no real spectrum, so it is advanced by"
+                    f" expm_multiply, which to t = {float(times[-1]):.4g} s with ||A||_1 = {norm1:.4g} s-1"
+                    f" takes about {products:.3g} products, more than the {MAX_STEPS:.0e} a run may take;"
+                    " use crank_nicolson or bdf"
+                )
+        check_no_growing_mode(self, system)
+        return times, v
+
+    def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
+        """Needs (a linear system, a constant source), inputs, the cost, and no growing mode."""
+        self._prepare(system, y0, times)
 
     def solve(
         self, system: LinearSystem, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
-        times = output_times(times)
-        v = initial_state(system, v0)
-        require_autonomous(self, system)
+        times, v = self._prepare(system, v0, times)
+        if not system.has("real_spectrum"):
+            return loop.run(self, system, v, times, _ExpmSteps(system, v), progress)
         zk, ck, _ = cf_poles(self.degree)
         # one pole of each conjugate pair (weight 2, real part taken) and the real poles (weight 1)
         upper = zk.imag > 1e-12 * np.abs(zk)
         real = np.abs(zk.imag) <= 1e-12 * np.abs(zk)
         poles = np.concatenate([zk[upper], zk[real].real.astype(complex)])
         weights = np.concatenate([2.0 * ck[upper] / zk[upper], (ck[real] / zk[real]).real.astype(complex)])
-        return self._run(system, v, times, poles, weights, LinearSolver(system, self.linear_solver), progress)
+        stepper = _CFSteps(system, v, poles, weights, LinearSolver(system, self.linear_solver))
+        return loop.run(self, system, v, times, stepper, progress)
 
-    def _run(
+
+class _CFSteps(loop.Stepper):
+    """One CF step per output interval: ``v += tau sum_j w_j (tau A - z_j I)^-1 (A v + b)``."""
+
+    hint = "the operator may have eigenvalues off the negative real axis"
+
+    def __init__(
         self,
         system: LinearSystem,
         v: np.ndarray,
-        times: np.ndarray,
         poles: np.ndarray,
         weights: np.ndarray,
         solver: LinearSolver,
-        progress: Progress | None,
-    ) -> Iterator[tuple[float, np.ndarray]]:
-        A, b = system.A, system.b
-        cache = FactorCache()
-        nbytes = solver.factor_bytes(True) * poles.size
+    ) -> None:
+        super().__init__()
+        self.system, self.v, self.poles, self.weights, self.solver = system, v, poles, weights, solver
+        self.cache = FactorCache()
+        self.nbytes = solver.factor_bytes(True) * poles.size
 
-        def factors(tau: float) -> tuple[list[Any], int]:
-            return [solver.factor(tau, -complex(z)) for z in poles], nbytes
+    def _factors(self, tau: float) -> Iterator[Any]:
+        solver, poles = self.solver, self.poles
+        if self.nbytes <= self.cache.budget:  # kept for later intervals of the same length
+            yield from self.cache.get(
+                tau, lambda: ([solver.factor(tau, -complex(z)) for z in poles], self.nbytes)
+            )
+        else:  # too large to keep: one factorisation alive at a time
+            for z in poles:
+                yield solver.factor(tau, -complex(z))
 
-        def lus(tau: float) -> Iterator[Any]:
-            if nbytes <= cache.budget:  # kept for later intervals of the same length
-                yield from cache.get(tau, lambda: factors(tau))
-            else:  # too large to keep: one factorisation alive at a time
-                for z in poles:
-                    yield solver.factor(tau, -complex(z))
+    def advance(self, target: float, limit: int) -> bool:
+        tau = target - self.t
+        if tau > 0:
+            A, b, v = self.system.A, self.system.b, self.v
+            r = (A @ v + b).astype(complex)
+            acc = np.zeros(v.size, dtype=complex)
+            for w, lu in zip(self.weights, self._factors(tau), strict=True):
+                acc += w * lu.solve(r)
+            self.v = v + tau * acc.real
+            self.steps += 1
+        self.t = target
+        return True
 
-        t = 0.0
-        for k, target in enumerate(times.tolist()):
-            tau = target - t
-            if tau > 0:
-                r = (A @ v + b).astype(complex)
-                acc = np.zeros(v.size, dtype=complex)
-                for w, lu in zip(weights, lus(tau), strict=True):
-                    acc += w * lu.solve(r)
-                v = v + tau * acc.real
-            t = target
-            check_finite(v, t, k + 1, "the operator may have eigenvalues off the negative real axis")
-            if progress is not None:
-                progress(t)
-            yield t, v.copy()
+    def state(self) -> np.ndarray:
+        return self.v
+
+
+class _ExpmSteps(loop.Stepper):
+    """``[v; 1] <- exp(tau M) [v; 1]`` with ``M = [[A, b], [0, 0]]`` (``expm_multiply``), any spectrum."""
+
+    hint = "the operator may have a growing mode"
+
+    def __init__(self, system: LinearSystem, v: np.ndarray) -> None:
+        super().__init__()
+        n = v.size
+        self.M = sp.bmat([[system.A, sp.csr_matrix(system.b.reshape(n, 1))], [None, sp.csr_matrix((1, 1))]],
+                         format="csr")  # fmt: skip
+        self.v = v
+
+    def advance(self, target: float, limit: int) -> bool:
+        tau = target - self.t
+        if tau > 0:
+            from scipy.sparse.linalg import expm_multiply
+
+            self.v = expm_multiply(tau * self.M, np.append(self.v, 1.0))[:-1]
+            self.steps += 1
+        self.t = target
+        return True
+
+    def state(self) -> np.ndarray:
+        return self.v
