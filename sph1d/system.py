@@ -221,6 +221,10 @@ class NonlinearSystem(System):
 
 
 def missing(system: Any, needs: frozenset[str]) -> list[str]:
-    """The capabilities in ``needs`` that ``system`` does not declare."""
-    have = system.capabilities if isinstance(system, System) else frozenset()
-    return sorted(needs - have)
+    """The capabilities in ``needs`` that ``system`` does not declare.
+
+    Any object may declare them with a ``capabilities`` attribute (a moving-particle
+    system need not derive from :class:`System`); one without declares none.
+    """
+    have = getattr(system, "capabilities", frozenset())
+    return sorted(needs - frozenset(have))

@@ -371,3 +371,18 @@ def test_a_given_step_that_comes_to_exceed_the_limit_stops_the_run():
         SimulationError, match=r"dt = 0\.2 s is above the stability limit .* at step 2 \(from t = 0\.2 s\)"
     ):
         final(I.create("rk4", dt=dt), system, np.array([1.0, 0.0]), [2.0])
+
+
+def test_an_undecided_operator_is_refused_not_passed(monkeypatch):
+    # if ARPACK converges at no shift above DENSE_FALLBACK particles, no verdict is a refusal
+    monkeypatch.setattr(guard, "_cayley", lambda system, sigma, ncv: (np.array([]), False))
+    monkeypatch.setattr(guard, "DENSE_FALLBACK", 300)
+    _, system, y0 = case_system([*FATEHI, "domain.particles=400"])
+    assert guard.rightmost(system) == (None, guard.UNDECIDED)
+    with pytest.raises(ParameterError, match=r"could not be decided .* use an explicit integrator or bdf"):
+        I.create("exponential").check(system, y0, [1.0])
+    # below DENSE_FALLBACK the dense eigenvalues decide instead
+    monkeypatch.setattr(guard, "DENSE_FALLBACK", 600)
+    _, system, y0 = case_system([*FATEHI, "domain.particles=401"])
+    lam, how = guard.rightmost(system)
+    assert how == "numpy.linalg.eigvals" and lam.real > 0

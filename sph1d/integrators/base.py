@@ -140,11 +140,11 @@ def fitting(system: Any, y0: np.ndarray | None = None) -> list[str]:
     for name in names():
         try:
             cls = get(name)
-        except Exception:
+        except Exception:  # a broken plugin is not a fit
             continue
         try:
             reason = cls().unmet(system, y0)
-        except Exception:
+        except Exception:  # no default instance: judge by the declared needs alone
             reason = "unmet" if missing(system, declared_needs(cls)) else None
         if reason is None:
             out.append(name)
@@ -221,6 +221,19 @@ def check_step_count(integrator: Any, times: np.ndarray, dt_max: float, max_step
 def same_step(a: float | None, b: float) -> bool:
     """True when two step sizes agree to a few ulps (so one factorisation serves both)."""
     return a is not None and abs(a - b) <= SAME_STEP * max(abs(a), abs(b))
+
+
+def advective_rate(system: Any, y: np.ndarray | None) -> float:
+    """The advective spectral radius at ``(0, y)``: a linear system's declared ``advective``, else
+    ``rates(0, y).advective`` (0 for a system that declares no rates, or a nonlinear one without ``y``).
+
+    A linear system's is read directly, so that asking it costs no spectrum estimate.
+    """
+    if isinstance(system, LinearSystem):
+        return float(system.advective)
+    if getattr(system, "has", lambda c: False)("step_limit") and y is not None:
+        return float(system.rates(0.0, y).advective)
+    return 0.0
 
 
 def autonomous_reason(system: Any) -> str | None:

@@ -52,6 +52,7 @@ from . import loop
 from .base import (
     Integrator,
     Progress,
+    advective_rate,
     check_inputs,
     check_step_count,
     label,
@@ -188,17 +189,15 @@ class ExplicitIntegrator(Integrator):
     def unmet(self, system: Any, y0: np.ndarray | None = None) -> str | None:
         """The needs, and a stability region that reaches the imaginary axis when the system advects."""
         reason = super().unmet(system, y0)
-        if reason is not None or not system.has("step_limit"):
+        if reason is not None:
             return reason
-        if y0 is None and not system.has("linear"):
-            return None  # a nonlinear system's rates need a state
         try:
-            rates = system.rates(0.0, y0)
-        except Exception:
+            advective = advective_rate(system, y0)  # 0 for a nonlinear system without a state
+        except Exception:  # a system whose rates fail is judged when it runs
             return None
-        if rates.advective > 0 and self.imaginary_interval() == 0.0:
+        if advective > 0 and self.imaginary_interval() == 0.0:
             return (
-                f"it advects (advective rate {rates.advective:.4g} s-1: eigenvalues on the imaginary axis, as"
+                f"it advects (advective rate {advective:.4g} s-1: eigenvalues on the imaginary axis, as"
                 f" a central advection operator has), and {label(self)}'s stability region holds no part of"
                 " the imaginary axis (|R(iy)| > 1 for every y > 0), so every step would amplify the advected"
                 " modes, whatever dt"

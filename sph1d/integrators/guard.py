@@ -31,19 +31,22 @@ damps or ignores the mode. So those integrators check the operator first
    (``scipy.sparse.linalg.eigs``, one banded solve per product) find a
    growing mode where Arnoldi on ``A`` itself, dominated by the large
    negative eigenvalues, would not. When ARPACK does not converge, smaller
-   shifts and a larger Krylov space are tried (:data:`ARPACK_ATTEMPTS`). Checked against step 3 on every
-   operator, kernel, correction and ghost rule of the library (1482
-   operators at N = 60 and 300, 68 of them unstable): the same verdict on
-   all, in about 6 ms at N = 300 (dense: 0.1 to 0.3 s). Without convergence
-   at any shift, up to ``DENSE_FALLBACK`` particles step 3 decides; beyond,
-   the operator is refused as unverifiable (not seen in the sweep).
+   shifts and a larger Krylov space are tried (:data:`ARPACK_ATTEMPTS`).
+   Measured on a sweep of sph1d's operators (7 Laplacians x 3 corrections x
+   6 ghost pairs x 4 kernels x h/dy = 1.2, 1.5): at N = 300 the 120 that
+   steps 1 and 2 cannot pass were all decided, with the verdict of step 3 on
+   every one (37 growing), in 15 ms on average (at most 0.14 s; dense: 0.1
+   to 0.3 s each); at N = 2000 all were decided, the same 37 growing, in
+   0.2 s on average (at most 0.6 s; dense: 24 s). Without a decision, up to
+   ``DENSE_FALLBACK`` particles step 3 decides; beyond, the operator is
+   refused as unverifiable (not seen in the sweep).
 
 **The tolerance**: an eigenvalue counts as growing when ``Re lambda > TOL *
 ||A||`` with ``||A|| = min(||A||_1, ||A||_inf)``. A singular but marginal
 operator (zero-gradient or no ghosts at both ends: constants, or constants
 and linear fields, in the null space) has eigenvalues computed at up to
 ``1.6e-9 ||A||`` (the rounding of a double eigenvalue, ``~ sqrt(eps)``,
-measured over the same sweep); the smallest growing mode found there is
+measured over the sweep at N = 60); the smallest growing mode found there is
 ``1.3e-2 ||A||``. ``TOL = 1e-6`` sits in the gap with a factor 600 above the
 rounding, and a mode it lets through grows by at most a factor ``e`` in
 ``1e6 / ||A||`` seconds, about a million steps of an explicit method.
@@ -72,6 +75,8 @@ ARPACK_K, ARPACK_TOL, ARPACK_MAXITER = 4, 1e-9, 100
 ARPACK_ATTEMPTS = ((0, 20), (1, 20), (2, 20), (0, 40), (1, 40), (2, 40))
 #: without ARPACK convergence, a dense fallback up to this size (else the operator is refused)
 DENSE_FALLBACK = 600
+#: what :func:`rightmost` says when it could not decide
+UNDECIDED = "undecided"
 
 
 def gershgorin_right(A: sp.spmatrix) -> float:
@@ -138,7 +143,9 @@ def rightmost(system: LinearSystem) -> tuple[complex | None, str]:
 
     ``(None, how)`` when a bound certifies ``Re lambda <= TOL ||A||`` (steps 1
     and 2 of the module notes); else the eigenvalue of largest real part
-    (step 3) or of largest Cayley magnitude (step 4). Cached per system.
+    (step 3) or a growing one, or ``-inf`` for none, from step 4;
+    ``(None, UNDECIDED)`` when step 4 decided nothing above
+    ``DENSE_FALLBACK`` particles. Cached per system.
     """
 
     def compute() -> tuple[complex | None, str]:
@@ -155,11 +162,7 @@ def rightmost(system: LinearSystem) -> tuple[complex | None, str]:
             if decided:
                 return lam, "ARPACK on the Cayley transform"
             if n > DENSE_FALLBACK:
-                raise ParameterError(
-                    f"the operator's rightmost eigenvalue could not be estimated (ARPACK did not converge at"
-                    f" N = {n}; Gershgorin's bound {g:.4g} s-1 is positive), so it may have a growing mode;"
-                    " use an explicit integrator or bdf, whose growth check stops a growing run"
-                )
+                return None, UNDECIDED
         ev = np.linalg.eigvals(A.toarray())
         return complex(ev[np.argmax(ev.real)]), "numpy.linalg.eigvals"
 
@@ -169,9 +172,16 @@ def rightmost(system: LinearSystem) -> tuple[complex | None, str]:
 def check_no_growing_mode(integrator: Any, system: LinearSystem) -> None:
     """Refuse (:class:`ParameterError`) an operator with an eigenvalue ``Re lambda > TOL ||A||``."""
     lam, how = rightmost(system)
+    norm = norm_bound(system.A)
+    if how == UNDECIDED:
+        raise ParameterError(
+            f"integrator {label(integrator)!r}: whether the operator has a growing mode could not be"
+            f" decided (Gershgorin's bound {gershgorin_right(system.A):.4g} s-1 is positive and ARPACK did"
+            f" not converge at N = {system.A.shape[0]}); use an explicit integrator or bdf, whose growth"
+            " check stops a growing run"
+        )
     if lam is None:
         return
-    norm = norm_bound(system.A)
     if not lam.real > TOL * norm:
         return
     imag = f" {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4g}i" if abs(lam.imag) > 1e-9 * norm else ""
@@ -180,6 +190,7 @@ def check_no_growing_mode(integrator: Any, system: LinearSystem) -> None:
         f"integrator {label(integrator)!r}: the operator has a growing mode, an eigenvalue"
         f" {lam.real:.6g}{imag} s-1 with a positive real part (found by {how}; ||A|| = {norm:.4g} s-1),"
         f" so the semi-discrete solution grows like exp({lam.real:.4g} t) whatever the time integration"
-        f"{' (' + what + ')' if what else ''}; a diffusion operator has none: try a different Laplacian"
-        " (brookshaw, schwaiger), ghost rule (mirror ghosts at both ends), kernel or smoothing ratio"
+        f"{' (' + what + ')' if what else ''}; a diffusion operator has none: try a different Laplacian,"
+        " ghost rule, kernel or smoothing ratio (among sph1d's operators the direct, direct_difference and"
+        " fatehi_manzari Laplacians have growing modes with some kernels, ratios and ghost rules)"
     )

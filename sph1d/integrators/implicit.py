@@ -45,6 +45,7 @@ from . import loop
 from .base import (
     Integrator,
     Progress,
+    advective_rate,
     autonomous_reason,
     check_inputs,
     check_step_count,
@@ -59,15 +60,6 @@ from .spectrum import norm_bound
 #: Newton's method: tolerance on the correction relative to the state's scale, and most iterations
 NEWTON_RTOL = 1e-10
 NEWTON_MAX = 20
-
-
-def advective_rate(system: Any, y: np.ndarray | None) -> float:
-    """The advective spectral radius at ``(0, y)`` (0 for a system that declares none)."""
-    if isinstance(system, LinearSystem):
-        return float(system.advective)
-    if system.has("step_limit") and y is not None:
-        return float(system.rates(0.0, y).advective)
-    return 0.0
 
 
 @attrs.frozen

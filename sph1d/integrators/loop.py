@@ -159,7 +159,7 @@ def source_norm(system: Any, t: float) -> float:
     try:
         with np.errstate(all="ignore"):
             s = np.asarray(system.rhs(t, np.zeros(system.size)), dtype=float)
-    except Exception:
+    except Exception:  # a system not defined at the zero state has no such bound
         return 0.0
     m = float(np.abs(s).max()) if s.size else 0.0
     return m if math.isfinite(m) else 0.0

@@ -204,7 +204,7 @@ def fitted_polynomial(R: Callable[[np.ndarray], np.ndarray], degree: int = 31) -
         c = np.fft.fft(values) / m
         probe = np.array([-2.5, 2.5j, -1.0 + 1.5j])
         ref = np.asarray(R(probe), dtype=complex)
-    except Exception:
+    except Exception:  # a step that does not take complex arrays
         return None
     c = _exact_zeros(c.real) if np.abs(c.imag).max() <= 1e-12 * np.abs(c).max() else None
     if c is None:
