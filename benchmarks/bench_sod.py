@@ -96,7 +96,7 @@ def figure(runs: list[dict], path: Path = FIGURE) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sph1d.moving.riemann import State, solve
+    from sph1d.moving.gas.riemann import State, solve
 
     exact = solve(State(1.0, 0.0, 1.0), State(0.125, 0.0, 0.1), 1.4)
     xe = np.linspace(-0.5, 0.5, 4001)

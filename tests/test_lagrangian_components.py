@@ -14,8 +14,8 @@ import pytest
 
 from sph1d import kernels
 from sph1d.errors import CaseError, ParameterError, SimulationError
-from sph1d.moving import eos as eos_mod
-from sph1d.moving import forces
+from sph1d.moving.gas import eos as eos_mod
+from sph1d.moving.gas import forces
 from sph1d.moving.boundaries import Buffer, End, GasPeriodic, ReflectingWall
 from sph1d.moving.density import ContinuityDensity, SummationDensity, lattice_ratio
 from sph1d.moving.pairs import KernelTable, gather_pairs
@@ -279,7 +279,7 @@ def test_signal_velocity_viscosity_formula():
 
 def test_pressure_gradient_converges_at_second_order():
     """a = -grad p / rho for a smooth pressure on a smoothly stretched lattice: error ~ dx^2."""
-    from sph1d.moving.problems import AcousticWave
+    from sph1d.moving.gas.problems import AcousticWave
 
     wave = AcousticWave(density=1.0, pressure=1.0 / GAMMA, amplitude=1e-3)
     g = eos_mod.IdealGas(gamma=GAMMA)

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from sph1d.errors import ParameterError
-from sph1d.moving.riemann import State, solve
+from sph1d.moving.gas.riemann import State, solve
 
 G = 1.4
 

@@ -27,4 +27,5 @@ of the ``sph1d.bundles`` entry-point group); it imports the core, never the
 reverse, and nothing of the fixed-particle engine.
 """
 
-from . import boundaries, density, eos, forces, integrators, model, problems  # noqa: F401  (they register)
+from . import boundaries, density, integrators, model  # noqa: F401  (they register)
+from .gas import eos, forces, problems  # noqa: F401

@@ -33,8 +33,8 @@ from ..case import Reader, component_table, for_engine
 from ..model import Model, register
 from . import analysis as _analysis
 from . import density as density_mod
-from . import eos as eos_mod
-from . import forces, problems
+from .gas import eos as eos_mod
+from .gas import forces, problems
 from .integrators import GasIntegrator, GasState
 from .pairs import KernelTable
 from .system import MARGIN, GasSystem

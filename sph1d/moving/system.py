@@ -31,8 +31,8 @@ from ..errors import SimulationError
 from ..kernels import Kernel
 from .boundaries import End, Frozen, GasBoundary
 from .density import DensityEstimate
-from .eos import Eos
-from .forces import Conductivity, PairForces, Viscosity, pair_forces
+from .gas.eos import Eos
+from .gas.forces import Conductivity, PairForces, Viscosity, pair_forces
 from .pairs import KernelTable, gather_pairs
 
 #: search radius in units of the support of the predicted h: room for h to grow within a step

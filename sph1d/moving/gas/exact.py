@@ -14,7 +14,7 @@ The neglected terms are O(A**2) (the wave steepens over a time of order
 1 / (A k c0)), so with A = 1e-6 the linear solution is exact to well below
 any discretisation error, and the SPH error converges cleanly.
 
-For the shock tubes see :mod:`sph1d.moving.riemann`.
+For the shock tubes see :mod:`sph1d.moving.gas.riemann`.
 """
 
 from __future__ import annotations

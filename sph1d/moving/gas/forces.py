@@ -53,7 +53,7 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from ..registry import Registry
+from ...registry import Registry
 
 viscosities: Registry[Viscosity] = Registry(
     "artificial viscosity", "sph1d.viscosities", key="viscosity", plural="artificial viscosities (gas model)"

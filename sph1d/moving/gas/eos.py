@@ -5,7 +5,7 @@ An equation of state gives the pressure and the sound speed from the density
 inverts it for setting up initial states. Registered: ``ideal_gas`` (gamma-law
 gas) and ``tait`` (weakly compressible liquid, barotropic).
 
->>> from sph1d.moving import eos
+>>> from sph1d.moving.gas import eos
 >>> g = eos.create("ideal_gas", gamma=1.4)
 >>> float(g.pressure(1.0, 2.5))   # (gamma - 1) rho u
 1.0
@@ -19,9 +19,9 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from ..errors import ParameterError
-from ..registry import Registry
-from ..validators import positive as _positive
+from ...errors import ParameterError
+from ...registry import Registry
+from ...validators import positive as _positive
 
 registry: Registry[Eos] = Registry(
     "equation of state", "sph1d.eos", key="eos", plural="equations of state (gas model)"

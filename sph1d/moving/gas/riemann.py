@@ -30,7 +30,7 @@ test     p*         u*          rho*L     rho*R
 5        1691.64    8.68975     14.2823   31.0426
 =======  =========  ==========  ========  ========
 
->>> from sph1d.moving.riemann import solve, State
+>>> from sph1d.moving.gas.riemann import solve, State
 >>> s = solve(State(1.0, 0.0, 1.0), State(0.125, 0.0, 0.1), 1.4)
 >>> round(s.p_star, 6), round(s.u_star, 6)
 (0.30313, 0.927453)
@@ -44,7 +44,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..errors import ParameterError
+from ...errors import ParameterError
 
 
 @attrs.frozen

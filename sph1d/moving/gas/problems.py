@@ -5,14 +5,14 @@ gives their initial velocity and internal energy, and the exact density,
 velocity, pressure and internal energy at any ``(x, t)``.
 
 * ``riemann``: two uniform states meeting at ``interface`` (Sod's shock tube
-  by default); exact solution from :mod:`sph1d.moving.riemann`.
+  by default); exact solution from :mod:`sph1d.moving.gas.riemann`.
   Particles of (nearly) equal mass: the ``n`` particles are shared between
   the two sides in proportion to their masses, each side a uniform lattice
   with its first particle half a spacing from the end (so mirror ghosts
   continue it exactly). Sod with 720 particles gives 640 on the left and 80
   on the right, all of mass 1/1280.
 * ``acoustic_wave``: a small-amplitude right-running sound wave on a
-  periodic tube; exact solution :func:`sph1d.moving.exact.acoustic_wave`.
+  periodic tube; exact solution :func:`sph1d.moving.gas.exact.acoustic_wave`.
   Particles sit where the cumulative mass of the perturbed density reaches
   ``(k + 1/2) m`` (equal masses), with the linear wave's velocity and energy.
 """
@@ -25,11 +25,11 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from ..errors import CaseError
-from ..registry import Registry
-from ..validators import finite as _finite
-from ..validators import optional_float as _optional_float
-from ..validators import positive as _positive
+from ...errors import CaseError
+from ...registry import Registry
+from ...validators import finite as _finite
+from ...validators import optional_float as _optional_float
+from ...validators import positive as _positive
 from .eos import Eos, IdealGas
 from .exact import acoustic_wave
 from .riemann import RiemannSolution, State, solve

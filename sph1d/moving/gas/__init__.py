@@ -1,0 +1,1 @@
+"""Gas dynamics on moving particles: equations of state, forces, problems and exact solutions."""
