@@ -14,8 +14,8 @@ from sph1d import results
 from sph1d.casefile import read_case
 from sph1d.errors import CaseError, ParameterError, ResultError
 from sph1d.moving import analysis
+from sph1d.moving.gas.model import GasModel
 from sph1d.moving.integrators import LeapfrogKDK
-from sph1d.moving.model import GasCase
 from sph1d.runner import RunStoppedError
 
 SHORT = ["domain.particles=90", "output.time=[0.01, 0.02]"]
@@ -28,7 +28,7 @@ def doc_of(name: str) -> dict:
 @pytest.mark.parametrize("name", ["sod", "strong_shock", "acoustic_wave"])
 def test_bundled_gas_cases_load_and_their_document_round_trips(name):
     case = sph1d.load_case(name)
-    assert isinstance(case, GasCase)
+    assert isinstance(case, GasModel)
     again = sph1d.load_case(case.document())
     assert again.document() == case.document()
     assert again.components().keys() == case.components().keys()

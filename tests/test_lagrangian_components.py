@@ -14,12 +14,13 @@ import pytest
 
 from sph1d import kernels
 from sph1d.errors import CaseError, ParameterError, SimulationError
+from sph1d.moving.boundaries import Buffer, End, MovingPeriodic, ReflectingWall
+from sph1d.moving.density import ContinuityDensity, SummationDensity, lattice_ratio
 from sph1d.moving.gas import eos as eos_mod
 from sph1d.moving.gas import forces
-from sph1d.moving.boundaries import Buffer, End, GasPeriodic, ReflectingWall
-from sph1d.moving.density import ContinuityDensity, SummationDensity, lattice_ratio
+from sph1d.moving.gas.physics import GasPhysics
 from sph1d.moving.pairs import KernelTable, gather_pairs
-from sph1d.moving.system import GasSystem
+from sph1d.moving.system import MovingSystem
 
 GAMMA = 1.4
 
@@ -34,15 +35,18 @@ def system(
     eos=None,
     kernel: str = "cubic",
     masses: np.ndarray | None = None,
-) -> GasSystem:
-    """A tube [0, 1] of ``n`` particles of mass 1/n (density 1 at uniform spacing)."""
-    bc = GasPeriodic() if ends == "periodic" else ReflectingWall()
-    return GasSystem(
-        kernels.create(kernel, h=1.2 / n),
+) -> MovingSystem:
+    """A tube [0, 1] of ``n`` particles of mass 1/n (density 1 at uniform spacing), the gas physics."""
+    bc = MovingPeriodic() if ends == "periodic" else ReflectingWall()
+    gas = GasPhysics(
         eos or eos_mod.IdealGas(gamma=GAMMA),
-        density or SummationDensity(eta=1.2, tolerance=1e-14),
         forces.viscosities.create(viscosity),
         forces.conductivities.create(conductivity),
+    )
+    return MovingSystem(
+        gas,
+        kernels.create(kernel, h=1.2 / n),
+        density or SummationDensity(eta=1.2, tolerance=1e-14),
         bc,
         bc,
         0.0,
@@ -110,12 +114,12 @@ def test_summation_density_of_a_lattice_and_the_mass_calibration():
     assert abs(table.sigma * table(np.abs(k) / xi)[0].sum() - 1.2) < 1e-14
     assert abs(1.2 / xi - 1 - 7 / 3888) < 1e-4  # NUMERICS_REFERENCE 5: 7/3888 at h = 1.2 dx exactly
     x = lattice(n)
-    ev = s.evaluate(x, np.zeros(n), np.full(n, 2.5), np.full(n, 1.2 / n))
+    ev = s.evaluate(x, np.zeros(n), {"u": np.full(n, 2.5)}, np.full(n, 1.2 / n))
     np.testing.assert_allclose(ev.rho, 1.2 / xi, rtol=1e-13)
     np.testing.assert_allclose(ev.h, xi / n, rtol=1e-13)
     # calibrated masses m xi / eta: the lattice's summation density is exactly the nominal 1
     s2 = system(n, masses=np.full(n, xi / 1.2 / n))
-    ev2 = s2.evaluate(x, np.zeros(n), np.full(n, 2.5), np.full(n, 1.2 / n))
+    ev2 = s2.evaluate(x, np.zeros(n), {"u": np.full(n, 2.5)}, np.full(n, 1.2 / n))
     np.testing.assert_allclose(ev2.rho, 1.0, rtol=1e-13)
 
 
@@ -123,8 +127,8 @@ def test_newton_iteration_converges_from_a_poor_guess():
     n = 40
     s = system(n)
     x = lattice(n, 0.3)
-    good = s.evaluate(x, np.zeros(n), np.ones(n), np.full(n, 1.2 / n))
-    poor = s.evaluate(x, np.zeros(n), np.ones(n), np.full(n, 1.6 / n))
+    good = s.evaluate(x, np.zeros(n), {"u": np.ones(n)}, np.full(n, 1.2 / n))
+    poor = s.evaluate(x, np.zeros(n), {"u": np.ones(n)}, np.full(n, 1.6 / n))
     np.testing.assert_allclose(poor.h, good.h, rtol=1e-13)
     np.testing.assert_allclose(poor.rho, good.rho, rtol=1e-13)
     np.testing.assert_allclose(good.rho * good.h, 1.2 / n, rtol=1e-13)  # h = eta m / rho
@@ -136,7 +140,7 @@ def test_omega_is_the_h_derivative_of_the_kernel_sum():
     n = 30
     s = system(n)
     x = lattice(n, 0.3, seed=3)
-    ev = s.evaluate(x, np.zeros(n), np.ones(n), np.full(n, 1.2 / n))
+    ev = s.evaluate(x, np.zeros(n), {"u": np.ones(n)}, np.full(n, 1.2 / n))
     table = KernelTable(s.kernel)
     xs = np.concatenate([x - 1.0, x, x + 1.0])  # periodic images
 
@@ -153,9 +157,9 @@ def test_omega_is_the_h_derivative_of_the_kernel_sum():
 def test_continuity_density_keeps_the_given_density_and_its_grad_h_factor():
     n = 30
     x = lattice(n, 0.2)
-    summ = system(n).evaluate(x, np.zeros(n), np.ones(n), np.full(n, 1.2 / n))
+    summ = system(n).evaluate(x, np.zeros(n), {"u": np.ones(n)}, np.full(n, 1.2 / n))
     cont = system(n, density=ContinuityDensity(eta=1.2)).evaluate(
-        x, np.zeros(n), np.ones(n), summ.h, summ.rho
+        x, np.zeros(n), {"u": np.ones(n)}, summ.h, summ.rho
     )
     np.testing.assert_array_equal(cont.rho, summ.rho)
     np.testing.assert_allclose(cont.omega, summ.omega, rtol=1e-12)  # same h, same kernel sum
@@ -173,12 +177,12 @@ def test_a_wrong_h_guess_is_widened_and_an_isolated_particle_is_reported():
     x = np.array([0.1, 0.11, 0.12, 0.9])
     s = system(4, ends="wall")
     # a guess 40 times too small: the search radius doubles until every particle has neighbours
-    ev = s.evaluate(x, np.zeros(4), np.ones(4), np.full(4, 1e-2))
-    good = s.evaluate(x, np.zeros(4), np.ones(4), np.full(4, 0.1))
+    ev = s.evaluate(x, np.zeros(4), {"u": np.ones(4)}, np.full(4, 1e-2))
+    good = s.evaluate(x, np.zeros(4), {"u": np.ones(4)}, np.full(4, 0.1))
     np.testing.assert_allclose(ev.h, good.h, rtol=1e-12)
     # ... but not without end: the last particle is 0.2 from its mirror image and 0.78 from the others
     with pytest.raises(SimulationError, match=r"particles 3 \(x = 0.9\) find no neighbours within 256 times"):
-        s.evaluate(x, np.zeros(4), np.ones(4), np.array([1e-2, 1e-2, 1e-2, 1e-5]))
+        s.evaluate(x, np.zeros(4), {"u": np.ones(4)}, np.array([1e-2, 1e-2, 1e-2, 1e-5]))
 
 
 # -- forces ----------------------------------------------------------------------------
@@ -195,12 +199,12 @@ def test_force_is_the_exact_gradient_of_the_thermal_energy():
     entropy = kk * (1 + 0.3 * np.sin(2 * np.pi * np.arange(n) / n))  # P = K rho^gamma, K per particle
 
     def thermal(xx):
-        ev = s.evaluate(xx, np.zeros(n), np.ones(n), np.full(n, 1.2 / n))
+        ev = s.evaluate(xx, np.zeros(n), {"u": np.ones(n)}, np.full(n, 1.2 / n))
         return float(np.sum(s.m * entropy * ev.rho ** (GAMMA - 1) / (GAMMA - 1))), ev
 
     _, ev0 = thermal(x)
     u = entropy * ev0.rho ** (GAMMA - 1) / (GAMMA - 1)
-    ev = s.evaluate(x, np.zeros(n), u, ev0.h)
+    ev = s.evaluate(x, np.zeros(n), {"u": u}, ev0.h)
     grad = np.empty(n)
     step = 1e-5 / n
     for k in range(n):  # a finite difference per particle: a test, not a hot path
@@ -215,9 +219,10 @@ def test_force_is_the_exact_gradient_of_the_thermal_energy():
 def test_uniform_pressure_on_a_lattice_gives_no_force():
     n = 32
     s = system(n, viscosity="signal_velocity", conductivity="price")
-    ev = s.evaluate(lattice(n), np.zeros(n), np.full(n, 2.5), np.full(n, 1.2 / n))
+    ev = s.evaluate(lattice(n), np.zeros(n), {"u": np.full(n, 2.5)}, np.full(n, 1.2 / n))
     assert np.abs(ev.acceleration).max() < 1e-12
-    du, drho = ev.energy_rates(np.zeros(n))
+    rates, drho = ev.rates(np.zeros(n))
+    du = rates["u"]
     assert np.abs(du).max() < 1e-12 and np.abs(drho).max() < 1e-12
 
 
@@ -231,15 +236,20 @@ def test_momentum_and_energy_rates_cancel_to_rounding(ends):
     x = lattice(n, 0.3, seed=6)
     v = rng.normal(0, 0.5, n)
     u = 1.0 + rng.random(n)
-    ev = s.evaluate(x, v, u, np.full(n, 1.2 / n))
+    ev = s.evaluate(x, v, {"u": u}, np.full(n, 1.2 / n))
     scale = float(np.abs(m * ev.acceleration).max())
     if ends == "periodic":
         assert abs(float(np.sum(m * ev.acceleration))) < 1e-13 * scale
     for _ in range(3):
         vbar = v + rng.normal(0, 0.2, n)
-        du, _ = ev.energy_rates(vbar)
+        du = ev.rates(vbar)[0]["u"]
         power = np.sum(m * vbar * ev.acceleration) + np.sum(m * du)
         assert abs(power) < 1e-13 * np.sum(np.abs(m * vbar * ev.acceleration)), power
+
+
+def du_dt(s: MovingSystem, x, v, u, h) -> np.ndarray:
+    """The gas's energy rate with the work taken at the particles' own velocities."""
+    return s.evaluate(x, v, {"u": u}, h).rates(v)[0]["u"]
 
 
 def test_viscosity_heats_a_compression_and_conduction_flows_from_hot_to_cold():
@@ -250,14 +260,13 @@ def test_viscosity_heats_a_compression_and_conduction_flows_from_hot_to_cold():
     none = system(n)
     u = np.full(n, 2.0)
     h = np.full(n, 1.2 / n)
-    du_visc = visc.evaluate(x, v, u, h).energy_rates(v)[0] - none.evaluate(x, v, u, h).energy_rates(v)[0]
+    du_visc = du_dt(visc, x, v, u, h) - du_dt(none, x, v, u, h)
     assert np.all(du_visc >= -1e-15) and du_visc.max() > 0
     squeezed = np.abs(x - 0.5) < 0.2  # approaching neighbours there
     assert np.all(du_visc[squeezed] > 0)
     cond = system(n, conductivity="price")
     uu = np.where(x < 0.5, 3.0, 1.0)
-    ev_c = cond.evaluate(x, np.zeros(n), uu, h)
-    du = ev_c.energy_rates(np.zeros(n))[0] - none.evaluate(x, np.zeros(n), uu, h).energy_rates(np.zeros(n))[0]
+    du = du_dt(cond, x, np.zeros(n), uu, h) - du_dt(none, x, np.zeros(n), uu, h)
     hot_edge = np.argmin(np.abs(x - 0.5 + 0.5 / n))
     assert du[hot_edge] < 0 and du[hot_edge + 1] > 0
     assert abs(np.sum(du)) < 1e-13 * np.abs(du).max()
@@ -288,7 +297,7 @@ def test_pressure_gradient_converges_at_second_order():
         place = wave.place(0.0, 1.0, n)
         v, u = wave.initial(place.x, g, 0.0, 1.0)
         s = system(n, masses=place.m)
-        ev = s.evaluate(place.x, v, u, np.full(n, 1.2 / n))
+        ev = s.evaluate(place.x, v, {"u": u}, np.full(n, 1.2 / n))
         exact = -np.cos(2 * np.pi * place.x) * 2 * np.pi * 1e-3 / (1 + 1e-3 * np.sin(2 * np.pi * place.x))
         errs.append(np.abs(ev.acceleration - exact).max() / (2 * np.pi * 1e-3))
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
@@ -310,8 +319,8 @@ def test_reflecting_wall_mirrors_the_particles_within_reach():
 
 def test_periodic_images_come_from_the_other_end():
     x = np.array([0.05, 0.5, 0.95])
-    left = GasPeriodic().images(End("left", 0.0, 1.0), x, 0.1)
-    right = GasPeriodic().images(End("right", 1.0, 0.0), x, 0.1)
+    left = MovingPeriodic().images(End("left", 0.0, 1.0), x, 0.1)
+    right = MovingPeriodic().images(End("right", 1.0, 0.0), x, 0.1)
     assert left.source.tolist() == [2] and left.sign == 1.0
     np.testing.assert_allclose(left.x, [-0.05])
     assert right.source.tolist() == [0]
@@ -321,13 +330,13 @@ def test_periodic_images_come_from_the_other_end():
 def test_buffer_continues_the_end_lattice():
     x = (np.arange(10) + 0.5) / 10
     f = Buffer(width=4.0).frozen(
-        End("left", 0.0, 1.0), x, np.full(10, 0.1), np.zeros(10), np.full(10, 2.0), 0.12
+        End("left", 0.0, 1.0), x, np.full(10, 0.1), np.zeros(10), {"u": np.full(10, 2.0)}, 0.12
     )
     np.testing.assert_allclose(f.x, -(np.arange(5) + 0.5) / 10)  # ceil(4 * 0.12 / 0.1) = 5 layers
-    assert f.m.tolist() == [0.1] * 5 and f.u.tolist() == [2.0] * 5
+    assert f.m.tolist() == [0.1] * 5 and f.evolved["u"].tolist() == [2.0] * 5
 
 
-@pytest.mark.parametrize("bc", [ReflectingWall(), GasPeriodic(), Buffer()])
+@pytest.mark.parametrize("bc", [ReflectingWall(), MovingPeriodic(), Buffer()])
 def test_moving_boundaries_refuse_fixed_particle_use(bc):
     assert bc.applies_to == "moving"
     with pytest.raises(CaseError, match="moving particles"):
@@ -338,7 +347,7 @@ def test_walls_keep_a_uniform_state_uniform():
     """Mirror ghosts continue a lattice exactly: no force anywhere, energy and density uniform."""
     n = 30
     s = system(n, ends="wall", viscosity="signal_velocity", conductivity="price")
-    ev = s.evaluate(lattice(n), np.zeros(n), np.full(n, 2.5), np.full(n, 1.2 / n))
+    ev = s.evaluate(lattice(n), np.zeros(n), {"u": np.full(n, 2.5)}, np.full(n, 1.2 / n))
     assert np.ptp(ev.rho) < 1e-14 and np.abs(ev.acceleration).max() < 1e-12
 
 

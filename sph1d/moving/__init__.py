@@ -1,31 +1,32 @@
-"""Lagrangian (moving-particle) SPH gas dynamics in one dimension.
+"""The moving-particle (Lagrangian) engine, and the physics bundled with it (gas dynamics).
 
-The particles move with the flow; density comes from the kernel sum (or the
-continuity equation), pressure from an equation of state, and the momentum
-and energy equations are the symmetric, grad-h corrected SPH forms of
-Price (2012), with Monaghan's signal-velocity artificial viscosity and
-Price's artificial conductivity. Shock tubes and acoustic waves are checked
-against their exact solutions.
+The particles move with the flow. The engine owns what every physics on
+moving particles shares, one module per concern:
 
-One module per concern:
-
-* :mod:`~sph1d.moving.eos` -- equations of state (ideal gas, Tait);
-* :mod:`~sph1d.moving.riemann` -- the exact Riemann solver (Toro ch. 4);
-* :mod:`~sph1d.moving.exact` -- the linear acoustic wave;
 * :mod:`~sph1d.moving.pairs` -- variable-h neighbour pairs and the tabulated kernel;
-* :mod:`~sph1d.moving.density` -- summation density with h = eta m / rho, or continuity;
-* :mod:`~sph1d.moving.forces` -- momentum and energy equations, viscosity, conductivity;
+* :mod:`~sph1d.moving.density` -- summation density with h = eta m / rho (Newton), or continuity;
 * :mod:`~sph1d.moving.boundaries` -- periodic images, reflecting walls, buffer particles;
-* :mod:`~sph1d.moving.system` -- one evaluation of all rates, with ghosts;
+* :mod:`~sph1d.moving.physics` -- the :class:`~sph1d.moving.physics.MovingPhysics` interface
+  (what a physics provides) and what the engine hands it;
+* :mod:`~sph1d.moving.state` -- the state the integrators advance;
+* :mod:`~sph1d.moving.system` -- one evaluation: ghosts, pairs, density, the physics' rates;
 * :mod:`~sph1d.moving.integrators` -- kick-drift-kick leapfrog and predictor-corrector;
-* :mod:`~sph1d.moving.problems` -- initial conditions with exact solutions;
-* :mod:`~sph1d.moving.model` -- the ``gas`` model of the case files;
-* :mod:`~sph1d.moving.analysis` -- L1 norms, conservation totals, the error table.
+* :mod:`~sph1d.moving.model` -- :class:`~sph1d.moving.model.MovingModel`, the model
+  interface for any moving physics;
+* :mod:`~sph1d.moving.analysis`, :mod:`~sph1d.moving.plotting` -- L1 norms,
+  conservation totals, error tables, studies and figures over the physics' fields.
 
-Importing this package registers its components (it is the ``moving`` entry
-of the ``sph1d.bundles`` entry-point group); it imports the core, never the
-reverse, and nothing of the fixed-particle engine.
+The physics: :mod:`sph1d.moving.gas` (the ``gas`` model: Sod, Toro's tests,
+acoustic waves). Shallow water comes next, as another package beside it
+(the :mod:`~sph1d.moving.physics` docstring says how it plugs in).
+
+Importing this package registers the engine's components and the bundled
+physics (it is the ``moving`` entry of the ``sph1d.bundles`` entry-point
+group). Imports point one way: ``sph1d.moving.gas`` -> the engine modules ->
+the core; no engine module imports a physics (only this ``__init__``
+registers the bundled one), the core never imports this package, and
+nothing here imports the fixed-particle engine.
 """
 
-from . import boundaries, density, integrators, model  # noqa: F401  (they register)
-from .gas import eos, forces, problems  # noqa: F401
+# the engine's components register, then the bundled physics registers the 'gas' model
+from . import boundaries, density, gas, integrators, model  # noqa: F401

@@ -1,10 +1,13 @@
 """Analysis of moving-particle results: L1 error norms over a window, conservation totals, the table.
 
-The L1 norm of a field ``q`` at one time is the integral over ``x`` of
-``|q - q_exact|``, by the trapezoid rule over the particle positions inside
-the window (the issue's definition; PySPH's Sod example and NUMERICS_REFERENCE
-section 3(f) use the same). Functions take a result Dataset and return
-xarray objects.
+For every moving physics: the fields, their labels and the conserved totals
+come from the physics of the model that wrote the result
+(:func:`physics_of`; :attr:`MovingPhysics.FIELDS
+<sph1d.moving.physics.MovingPhysics.FIELDS>` and ``TOTALS``). The L1 norm of a
+field ``q`` at one time is the integral over ``x`` of ``|q - q_exact|``, by
+the trapezoid rule over the particle positions inside the window (the
+issue's definition; PySPH's Sod example and NUMERICS_REFERENCE section 3(f)
+use the same). Functions take a result Dataset and return xarray objects.
 """
 
 from __future__ import annotations
@@ -15,9 +18,6 @@ from typing import Any
 import numpy as np
 
 from ..errors import ResultError
-
-#: the fields whose errors are tabulated
-FIELDS = ("density", "velocity", "pressure", "internal_energy")
 
 
 def l1(x: np.ndarray, q: np.ndarray, q_exact: np.ndarray, window: Sequence[float]) -> float:
@@ -30,20 +30,35 @@ def l1(x: np.ndarray, q: np.ndarray, q_exact: np.ndarray, window: Sequence[float
     return float(np.trapezoid(err[inside], xs[inside]))
 
 
-def _check(ds: Any) -> None:
-    if ds.attrs.get("sph1d_model") != "gas" or "x" not in ds.coords:
+def physics_of(ds: Any) -> Any:
+    """The :class:`~sph1d.moving.physics.MovingPhysics` class of the model that wrote a result.
+
+    Raises :class:`ResultError` for a result that is not a moving-particle one.
+    """
+    from ..model import model_of
+    from .model import MovingModel
+
+    model = model_of(ds)
+    if not (isinstance(model, type) and issubclass(model, MovingModel)) or "x" not in ds.coords:
         raise ResultError(
-            "not a moving-particle (gas model) result: it has no 'x' coordinate on (time, particle)"
+            f"not a moving-particle result (model {ds.attrs.get('sph1d_model', '?')!r}): it has no 'x'"
+            " coordinate on (time, particle)"
         )
+    return model.PHYSICS
 
 
-def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[str] = FIELDS) -> Any:
-    """Per output time, the L1 error of each field over ``window`` (default: the case's window)."""
+def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[str] | None = None) -> Any:
+    """Per output time, the L1 error of each field over ``window`` (default: the case's window).
+
+    ``fields`` default to the physics' fields that have an exact solution in the result.
+    """
     import xarray as xr
 
-    _check(ds)
+    physics = physics_of(ds)
     if window is None:
         window = [float(w) for w in np.atleast_1d(ds.attrs["sph1d_window"])]
+    if fields is None:
+        fields = [name for name in physics.FIELDS if f"{name}_exact" in ds]
     x = ds["x"].values
     out = {}
     for name in fields:
@@ -64,45 +79,54 @@ def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[st
 
 
 def totals(ds: Any) -> Any:
-    """Total mass, momentum and energy ``sum m (v**2 / 2 + u)`` of the real particles at each time."""
+    """Total mass, momentum and the physics' totals (a gas: energy ``sum m (v**2 / 2 + u)``) at each time."""
     import xarray as xr
 
-    _check(ds)
+    physics = physics_of(ds)
     m = ds["mass"]
-    v, u = ds["velocity"], ds["internal_energy"]
-    return xr.Dataset(
-        {
-            "mass": (m * xr.ones_like(v)).sum("particle").assign_attrs(long_name="total mass"),
-            "momentum": (m * v).sum("particle").assign_attrs(long_name="total momentum"),
-            "energy": (m * (0.5 * v * v + u)).sum("particle").assign_attrs(long_name="total energy"),
-        }
-    )
+    v = ds["velocity"]
+    out = {
+        "mass": (m * xr.ones_like(v)).sum("particle").assign_attrs(long_name="total mass"),
+        "momentum": (m * v).sum("particle").assign_attrs(long_name="total momentum"),
+    }
+    for name, per_particle in physics.totals(m, ds).items():
+        out[name] = per_particle.sum("particle").assign_attrs(long_name=f"total {name}")
+    return xr.Dataset(out)
 
 
 def error_table(ds: Any) -> str:
-    """The text table ``sph1d run`` prints for a gas result: L1 errors and conservation at each time."""
+    """The text table ``sph1d run`` prints: L1 errors and conservation at each time.
+
+    The conservation columns are the changes of the physics' totals and of the
+    momentum since t = 0, relative to the first of the physics' totals.
+    """
+    physics = physics_of(ds)
     n = l1_norms(ds)
     tot = totals(ds)
     w = n.attrs["window"]
+    conserved = {**physics.TOTALS, "momentum": ("P", "momentum")}
+    first = next(iter(conserved))
     # totals at t = 0 (stored by the case); older results fall back to the first output
-    since = "t = 0" if "sph1d_initial_energy" in ds.attrs else "the first output"
-    e0 = float(ds.attrs.get("sph1d_initial_energy", tot["energy"][0]))
-    p0 = float(ds.attrs.get("sph1d_initial_momentum", tot["momentum"][0]))
-    scale = abs(e0) if e0 != 0 else 1.0
+    since = "t = 0" if f"sph1d_initial_{first}" in ds.attrs else "the first output"
+    start = {k: float(ds.attrs.get(f"sph1d_initial_{k}", tot[k][0])) for k in conserved}
+    scale = abs(start[first]) if start[first] != 0 else 1.0
+    named = [f"{long} {sym}" for sym, long in conserved.values()]
+    names = ", ".join(named[:-1]) + " and " + named[-1]
+    sym0 = conserved[first][0]
+    fields = [name[3:] for name in n.data_vars]
+    labels = {name: physics.FIELDS[name].short if name in physics.FIELDS else name for name in fields}
     lines = [
-        f"L1 errors over [{w[0]:g}, {w[1]:g}] (integral of |q - q_exact| dx); changes of the total energy E"
-        f" and momentum P since {since}, relative to |E|",
-        f"{'time [s]':>10} {'L1 density':>11} {'L1 velocity':>11} {'L1 pressure':>11} {'L1 energy':>11}"
-        f" {'dE/|E|':>10} {'dP/|E|':>10}",
+        f"L1 errors over [{w[0]:g}, {w[1]:g}] (integral of |q - q_exact| dx); changes of the total {names}"
+        f" since {since}, relative to |{sym0}|",
+        f"{'time [s]':>10}"
+        + "".join(f" {'L1 ' + labels[f]:>11}" for f in fields)
+        + "".join(f" {'d' + sym + '/|' + sym0 + '|':>10}" for sym, _ in conserved.values()),
     ]
     for k in range(ds.sizes["time"]):
-        de = (float(tot["energy"][k]) - e0) / scale
-        dp = (float(tot["momentum"][k]) - p0) / scale
-        lines.append(
-            f"{float(ds['time'][k]):10.4g} {float(n['l1_density'][k]):11.3e}"
-            f" {float(n['l1_velocity'][k]):11.3e} {float(n['l1_pressure'][k]):11.3e}"
-            f" {float(n['l1_internal_energy'][k]):11.3e} {de:10.1e} {dp:10.1e}"
-        )
+        row = f"{float(ds['time'][k]):10.4g}" + "".join(f" {float(n[f'l1_{f}'][k]):11.3e}" for f in fields)
+        for name in conserved:
+            row += f" {(float(tot[name][k]) - start[name]) / scale:10.1e}"
+        lines.append(row)
     return "\n".join(lines)
 
 
@@ -114,8 +138,8 @@ def observed_order(particles: Sequence[float], errors: Sequence[float]) -> float
     return float(-slope)
 
 
-#: ``sph1d_kind`` of a moving-particle convergence study
-STUDY_KIND = "gas_convergence"
+#: the ``sph1d_kind`` of a moving-particle convergence study is ``<model>_convergence``
+STUDY_SUFFIX = "_convergence"
 
 
 def study(runs: Any) -> Any:
@@ -142,12 +166,12 @@ def study(runs: Any) -> Any:
             {"long_name": f"observed order of the L1 {name[3:]} error", "units": "1"},
         )
     results.finalise(out, runs[0][0], command="sph1d convergence")
-    out.attrs["sph1d_kind"] = STUDY_KIND
+    out.attrs["sph1d_kind"] = type(runs[0][0]).registered_name + STUDY_SUFFIX
     return out
 
 
 def convergence(case: Any, particles: Sequence[int], overrides: list[str] | None = None) -> Any:
-    """Run a gas case at several particle counts (:func:`sph1d.convergence.convergence`): :func:`study`."""
+    """Run a moving-particle case at several particle counts (:func:`sph1d.convergence.convergence`)."""
     from ..convergence import convergence as run_study
 
     return run_study(case, particles, overrides)
@@ -155,7 +179,7 @@ def convergence(case: Any, particles: Sequence[int], overrides: list[str] | None
 
 def convergence_table(study: Any) -> str:
     """L1 errors and observed orders at the last output time, one line per particle count."""
-    fields = [f for f in FIELDS if f"l1_{f}" in study]
+    fields = [str(v)[3:] for v in study.data_vars if str(v).startswith("l1_")]
     head = f"{'N':>7}" + "".join(f" {'L1 ' + f[:8]:>12} {'order':>6}" for f in fields)
     lines = [
         f"L1 errors at t = {float(study['time'][-1]):g} over {list(study.attrs.get('window', []))}",

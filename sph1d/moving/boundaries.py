@@ -1,16 +1,19 @@
 """Boundaries for moving particles: periodic images, reflecting walls, fixed buffer particles.
 
-They are registered in the shared boundary registry (:mod:`sph1d.boundaries`,
-through ``registry.include``) under names of their own, and carry
-``applies_to = "moving"`` so that a case can tell them from the
-fixed-particle ghost rules. Each end of the tube is an :class:`End`.
+They serve every moving-particle physics: a ghost copies its source's
+density, smoothing length and evolved fields (a gas's internal energy) and
+the physics' derived quantities, with the velocity reflected at a wall. They
+are registered in the shared boundary registry (:mod:`sph1d.boundaries`)
+under names of their own, and carry ``applies_to = "moving"`` so that a case
+can tell them from the fixed-particle ghost rules. Each end of the tube is an
+:class:`End`.
 
-* ``gas_periodic``: the images of the particles near the *other* end,
-  shifted by the period ``L = right - left``, with the same state (both ends
-  must be periodic).
+* ``gas_periodic`` (named when the gas was the only physics): the images of
+  the particles near the *other* end, shifted by the period
+  ``L = right - left``, with the same state (both ends must be periodic).
 * ``reflecting_wall``: a rigid wall at the end; ghosts are the mirror images
   ``x' = 2 x_w - x`` of the particles within reach of the wall, with the same
-  density, pressure and internal energy and the reflected velocity
+  state (a gas: density, pressure, internal energy) and the reflected velocity
   ``v' = -v`` (Libersky et al. 1993, J. Comput. Phys. 109:67; Monaghan 2005,
   Rep. Prog. Phys. 68:1703, section 5). Mass, energy and the tube's symmetry
   are kept exactly; the wall takes momentum.
@@ -60,16 +63,16 @@ class Images:
 
 @attrs.frozen
 class Frozen:
-    """Fixed particles with their own state (positions, masses, velocities, internal energies)."""
+    """Fixed particles with their own state: positions, masses, velocities, the physics' evolved fields."""
 
     x: np.ndarray
     m: np.ndarray
     v: np.ndarray
-    u: np.ndarray
+    evolved: dict[str, np.ndarray]
 
 
 @attrs.frozen
-class GasBoundary(BoundaryTreatment):
+class MovingBoundary(BoundaryTreatment):
     """Base class of the moving-particle boundaries (``applies_to = "moving"``)."""
 
     applies_to: ClassVar[str] = "moving"
@@ -82,7 +85,7 @@ class GasBoundary(BoundaryTreatment):
         return None
 
     def frozen(
-        self, end: End, x: np.ndarray, m: np.ndarray, v: np.ndarray, u: np.ndarray, h: float
+        self, end: End, x: np.ndarray, m: np.ndarray, v: np.ndarray, evolved: dict[str, np.ndarray], h: float
     ) -> Frozen | None:
         """Fixed particles set up once from the initial particles (``h`` is the end particle's)."""
         return None
@@ -90,14 +93,15 @@ class GasBoundary(BoundaryTreatment):
     def ghosts(self, wall: Any) -> Any:
         name = getattr(type(self), "registered_name", type(self).__name__)
         raise CaseError(
-            f"boundary {name!r} is for moving particles (the 'gas' model); a fixed-particle case needs"
+            f"boundary {name!r} is for moving particles (a moving-particle model such as 'gas'); a"
+            " fixed-particle case needs"
             " a fixed-particle boundary (see 'sph1d list boundary')"
         )
 
 
 @registry.register("gas_periodic")
 @attrs.frozen
-class GasPeriodic(GasBoundary):
+class MovingPeriodic(MovingBoundary):
     """Periodic end for moving particles: images of the other end shifted by the period."""
 
     periodic: ClassVar[bool] = True
@@ -113,8 +117,8 @@ class GasPeriodic(GasBoundary):
 
 @registry.register("reflecting_wall")
 @attrs.frozen
-class ReflectingWall(GasBoundary):
-    """Rigid wall: mirror ghosts with the same density, pressure, energy and reflected velocity."""
+class ReflectingWall(MovingBoundary):
+    """Rigid wall: mirror ghosts with their sources' state and the reflected velocity."""
 
     def images(self, end, x, reach):
         src = np.flatnonzero(np.abs(x - end.position) < reach)
@@ -123,7 +127,7 @@ class ReflectingWall(GasBoundary):
 
 @registry.register("buffer")
 @attrs.frozen
-class Buffer(GasBoundary):
+class Buffer(MovingBoundary):
     """Frozen particles continuing the end's initial lattice for ``width`` smoothing lengths.
 
     width: depth of the buffer in units of the end particle's initial h
@@ -133,10 +137,11 @@ class Buffer(GasBoundary):
 
     width: float = attrs.field(default=4.0, converter=float, validator=_positive)
 
-    def frozen(self, end, x, m, v, u, h):
+    def frozen(self, end, x, m, v, evolved, h):
         k = 0 if end.side == "left" else x.size - 1
         k2 = 1 if end.side == "left" else x.size - 2
         dx = abs(x[k2] - x[k]) if x.size > 1 else abs(x[k] - end.position) * 2.0
         count = max(1, math.ceil(self.width * h / dx))
         xs = x[k] - end.inward * dx * np.arange(1, count + 1)
-        return Frozen(xs, np.full(count, m[k]), np.full(count, v[k]), np.full(count, u[k]))
+        state = {f: np.full(count, a[k]) for f, a in evolved.items()}
+        return Frozen(xs, np.full(count, m[k]), np.full(count, v[k]), state)

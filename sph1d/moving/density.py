@@ -44,7 +44,7 @@ from ..validators import positive as _positive
 from .pairs import KernelTable
 
 registry: Registry[DensityEstimate] = Registry(
-    "density estimate", "sph1d.density", key="density", plural="density estimates (gas model)"
+    "density estimate", "sph1d.density", key="density", plural="density estimates (moving particles)"
 )
 register = registry.register
 create = registry.create

@@ -1,9 +1,12 @@
 """Time integrators for moving particles, registered in the shared integrator registry.
 
-Both advance positions ``x``, velocities ``v``, internal energies ``u`` (and
-the density, when it is advanced by the continuity equation) of a
-:class:`~sph1d.moving.system.GasSystem`, and land exactly on the output
-times. They carry ``applies_to = "moving"``.
+Both advance positions ``x``, velocities ``v``, the physics' evolved fields
+(:attr:`MovingPhysics.EVOLVED <sph1d.moving.physics.MovingPhysics.EVOLVED>`:
+a gas's internal energy ``u``) and the density, when it is advanced by the
+continuity equation, of any :class:`~sph1d.moving.system.MovingSystem`, and
+land exactly on the output times. They carry ``applies_to = "moving"`` (the
+case loader gives them only to moving-particle cases) and ``needs =
+{"moving"}`` (a system without that capability is refused).
 
 * ``leapfrog_kdk``: kick-drift-kick leapfrog, one force evaluation per step
   (Verlet 1967; in this form Springel 2005, MNRAS 364:1105, and Price et al.
@@ -17,22 +20,27 @@ the start of each step,
 
     dt = min( cfl * min_ab h_a / vsig_ab ,  force * min_a sqrt(h_a / |a_a|) ),
 
-with ``vsig_ab = (c_a + c_b) / 2 + max(-w_ab, 0)`` over all pairs (self
-pairs give ``h_a / c_a``). ``cfl = 0.3`` and ``force = 0.25`` by default;
+with ``vsig_ab = (c_a + c_b) / 2 + max(-w_ab, 0)`` over all pairs, ``c`` the
+physics' signal speed (a gas: the sound speed). ``cfl = 0.3`` and
+``force = 0.25`` by default;
 the leapfrog is stable for sound waves up to ``cfl`` of about 0.8 on a
 lattice with h = 1.2 dx. A fixed ``dt`` may be given instead; a run stops
-with an error if it ever exceeds those limits.
+with an error if it ever exceeds those limits. A physics without any signal
+speed (pressureless dust) sets no limit: then ``dt`` is the output interval,
+or the given ``dt``.
 
-**Energy.** Each kick changes ``u`` by the work of that kick's forces taken
-at the mean of the velocities before and after it (see
-:mod:`sph1d.moving.forces`), so the total energy
-``sum m (v**2 / 2 + u)`` is conserved to rounding with reflecting or periodic
-ends, by either integrator.
+**Energy.** Each kick changes the evolved fields by the physics' rates with
+the work taken at the mean of the velocities before and after the kick
+(:meth:`Evaluation.rates <sph1d.moving.system.Evaluation.rates>`). For the
+gas (:mod:`sph1d.moving.gas.forces`), whose energy rate uses the same pair
+terms as its accelerations, that makes the total energy
+``sum m (v**2 / 2 + u)`` conserved to rounding with reflecting or periodic
+ends, by either integrator; a physics whose rates ignore the velocity gets
+the usual kick.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, ClassVar
 
@@ -41,9 +49,11 @@ import numpy as np
 
 from ..errors import CaseError, ParameterError, SimulationError
 from ..integrators import Integrator, registry
+from ..system import missing
 from ..validators import optional_float as _optional_float
 from ..validators import positive as _positive_or_none
-from .system import Evaluation, GasSystem, describe_particles
+from .state import MovingState
+from .system import Evaluation, MovingSystem, describe_particles
 
 
 def _courant(instance: Any, attribute: attrs.Attribute, value: float) -> None:
@@ -56,29 +66,17 @@ def _courant(instance: Any, attribute: attrs.Attribute, value: float) -> None:
         )
 
 
-@attrs.define
-class GasState:
-    """The evolving state: time, step count, positions, velocities, energies, density and h."""
-
-    t: float
-    step: int
-    x: np.ndarray
-    v: np.ndarray
-    u: np.ndarray
-    rho: np.ndarray
-    h: np.ndarray
-    #: a kick not yet applied to u (and rho): (weighted velocities, weight, u base, rho base);
-    #: the leapfrog joins it with the next kick, which shares its evaluation
-    pending: tuple[np.ndarray, float, np.ndarray, np.ndarray] | None = None
-
-    def copy(self) -> GasState:
-        return GasState(
-            self.t, self.step, self.x.copy(), self.v.copy(), self.u.copy(), self.rho.copy(), self.h.copy()
-        )
+def _add(
+    base: dict[str, np.ndarray], inc: dict[str, np.ndarray], factor: float | None = None
+) -> dict[str, np.ndarray]:
+    """``base + inc`` (or ``base + factor * inc``) field by field."""
+    if factor is None:
+        return {k: base[k] + inc[k] for k in base}
+    return {k: base[k] + factor * inc[k] for k in base}
 
 
 @attrs.frozen
-class GasIntegrator(Integrator):
+class MovingIntegrator(Integrator):
     """Base class of the moving-particle integrators: time-step control, checks, output landing.
 
     cfl: Courant factor on ``h / vsig``; force: factor on ``sqrt(h / |a|)``;
@@ -90,13 +88,14 @@ class GasIntegrator(Integrator):
     dt: float | None = attrs.field(default=None, converter=_optional_float, validator=_positive_or_none)
 
     applies_to: ClassVar[str] = "moving"
+    needs: ClassVar[frozenset[str]] = frozenset({"moving"})
     evaluations_per_step: ClassVar[int]
     progress_every: ClassVar[int] = 64
 
     # -- the step, given by subclasses --------------------------------------
     def advance(
-        self, system: GasSystem, s: GasState, ev: Evaluation, dt: float
-    ) -> tuple[GasState, Evaluation | None]:
+        self, system: MovingSystem, s: MovingState, ev: Evaluation, dt: float
+    ) -> tuple[MovingState, Evaluation | None]:
         raise NotImplementedError
 
     # -- shared machinery ------------------------------------------------------
@@ -108,11 +107,11 @@ class GasIntegrator(Integrator):
             return a, f"CFL condition cfl * h / vsig (cfl = {self.cfl:g})", ev.cfl_particle
         return b, f"force condition force * sqrt(h / |a|) (force = {self.force:g})", ev.force_particle
 
-    def evaluate(self, system: GasSystem, s: GasState, dt: float | None = None) -> Evaluation:
+    def evaluate(self, system: MovingSystem, s: MovingState, dt: float | None = None) -> Evaluation:
         """Evaluate at ``s`` (checked first: a state that went wrong is named, not evaluated)."""
         if dt is not None:
             self._check(system, s, dt)
-        ev = system.evaluate(s.x, s.v, s.u, s.h, s.rho if system.density.evolves else None)
+        ev = system.evaluate(s.x, s.v, s.evolved, s.h, s.rho if system.density.evolves else None)
         s.h = ev.h
         if not system.density.evolves:
             s.rho = ev.rho
@@ -120,17 +119,18 @@ class GasIntegrator(Integrator):
 
     def solve(
         self,
-        system: GasSystem,
-        v0: GasState,
+        system: MovingSystem,
+        v0: MovingState,
         times: Sequence[float],
         progress: Callable[[float], None] | None = None,
-    ) -> Iterator[tuple[float, GasState]]:
+    ) -> Iterator[tuple[float, MovingState]]:
         """Yield ``(t, state)`` at each output time, starting from ``v0`` (the initial state) at t = 0."""
-        if not isinstance(system, GasSystem) or not isinstance(v0, GasState):
+        if missing(system, self.needs) or not isinstance(v0, MovingState):
             name = type(self).registered_name
             raise CaseError(
-                f"integrator {name!r} is for moving particles (the 'gas' model; applies_to = 'moving');"
-                " a fixed-particle case needs a fixed-particle integrator (see 'sph1d list integrator')"
+                f"integrator {name!r} is for moving particles (a moving-particle model such as 'gas';"
+                f" applies_to = 'moving', needs {', '.join(sorted(self.needs))}); a fixed-particle case"
+                " needs a fixed-particle integrator (see 'sph1d list integrator')"
             )
         s = v0.copy()
         ev = self.evaluate(system, s)
@@ -154,14 +154,14 @@ class GasIntegrator(Integrator):
             self.settle(system, s, ev)
             yield s.t, s.copy()
 
-    def settle(self, system: GasSystem, s: GasState, ev: Evaluation) -> None:
+    def settle(self, system: MovingSystem, s: MovingState, ev: Evaluation) -> None:
         """Apply any pending kick so that ``s`` is complete (at output times)."""
 
     def _choose(
-        self, system: GasSystem, s: GasState, ev: Evaluation, target: float
+        self, system: MovingSystem, s: MovingState, ev: Evaluation, target: float
     ) -> tuple[float, Evaluation]:
         lim, what, k = self.limit(ev)
-        if not (lim > 0 and math.isfinite(lim)):
+        if not lim > 0:  # nan or zero; +inf (no signal speed, no force) lets the step reach the target
             raise SimulationError(
                 f"unstable run at step {s.step} (t = {s.t:.6g}): the time-step limit is {lim!r}"
                 f" ({what}, particle {k})"
@@ -183,11 +183,12 @@ class GasIntegrator(Integrator):
             dt = 0.5 * remaining
         return dt, ev
 
-    def _check(self, system: GasSystem, s: GasState, dt: float) -> None:
+    def _check(self, system: MovingSystem, s: MovingState, dt: float) -> None:
         """Stop with the step, the time and the particles if the state went wrong.
 
         In order of cause: positions (non-finite, overtaking, leaving the tube),
-        then a non-positive internal energy, then non-finite velocities or energies.
+        then the physics' own conditions (a gas: a non-positive internal energy),
+        then non-finite velocities or evolved fields.
         """
         where = f"unstable run at step {s.step} (t = {s.t:.6g}, dt = {dt:.3g})"
         hint = "; reduce [integrator] cfl or raise [viscosity] alpha"
@@ -217,10 +218,11 @@ class GasIntegrator(Integrator):
                     f"particles {describe_particles(out, s.x)} left the tube"
                     f" [{system.x_left:g}, {system.x_right:g}] through its ends"
                 )
-        if system.eos.positive_energy and not np.all(s.u > 0):
-            k = np.flatnonzero(~(s.u > 0))
-            raise fail(f"the internal energy became negative at particles {describe_particles(k, s.x)}")
-        for name, arr in (("velocity", s.v), ("internal energy", s.u)):
+        physics = system.physics
+        for what, k in physics.invalid(s.evolved):
+            raise fail(f"{what} at particles {describe_particles(k, s.x)}")
+        checks = (("velocity", s.v), *((physics.EVOLVED[f], s.evolved[f]) for f in physics.EVOLVED))
+        for name, arr in checks:
             bad = ~np.isfinite(arr)
             if bad.any():
                 raise fail(f"non-finite {name} at particles {describe_particles(np.flatnonzero(bad), s.x)}")
@@ -228,7 +230,7 @@ class GasIntegrator(Integrator):
 
 @registry.register("leapfrog_kdk")
 @attrs.frozen
-class LeapfrogKDK(GasIntegrator):
+class LeapfrogKDK(MovingIntegrator):
     """Kick-drift-kick leapfrog (second order, one evaluation per step; Phantom's scheme).
 
     cfl: Courant factor (0.3); force: acceleration factor (0.25); dt: fixed step or none.
@@ -238,9 +240,9 @@ class LeapfrogKDK(GasIntegrator):
 
     def settle(self, system, s, ev):
         if s.pending is not None:
-            vw, weight, u0, rho0 = s.pending
-            du, drho = ev.energy_rates(vw, weight)
-            s.u = u0 + du
+            vw, weight, f0, rho0 = s.pending
+            inc, drho = ev.rates(vw, weight)
+            s.evolved = _add(f0, inc)
             if system.density.evolves:
                 s.rho = rho0 + drho
             s.pending = None
@@ -252,36 +254,38 @@ class LeapfrogKDK(GasIntegrator):
         v_bar = 0.5 * (s.v + v_half)
         # this step's first kick, joined with the previous step's second kick (same evaluation)
         if s.pending is not None:
-            vw, weight, u0, rho0 = s.pending
-            du, drho = ev.energy_rates(vw + half * v_bar, weight + half)
-            rate_u, rate_rho = du / (weight + half), drho / (weight + half)
+            vw, weight, f0, rho0 = s.pending
+            inc, drho = ev.rates(vw + half * v_bar, weight + half)
+            rate = {k: a / (weight + half) for k, a in inc.items()}
+            rate_rho = drho / (weight + half)
         else:
-            u0, rho0 = s.u, s.rho
-            du, drho = ev.energy_rates(half * v_bar, half)
-            rate_u, rate_rho = du / half, drho / half
-        u_half = u0 + du
+            f0, rho0 = s.evolved, s.rho
+            inc, drho = ev.rates(half * v_bar, half)
+            rate = {k: a / half for k, a in inc.items()}
+            rate_rho = drho / half
+        f_half = _add(f0, inc)
         rho_half = rho0 + drho
         x_new = s.x + dt * v_half
         if system.periodic:
             x_new = system.x_left + np.mod(x_new - system.x_left, system.length)
-        # predicted end-of-step velocity, energy and density for the evaluation (Phantom eq. 70)
+        # predicted end-of-step velocity, evolved fields and density for the evaluation (Phantom eq. 70)
         v_pred = v_half + half * a0
-        u_pred = u_half + half * rate_u
+        f_pred = _add(f_half, rate, half)
         rho_pred = rho_half + half * rate_rho
         h_guess = ev.h * np.exp(-dt * rate_rho / ev.rho)  # h ~ 1 / rho in 1D
-        new = GasState(s.t + dt, s.step + 1, x_new, v_pred, u_pred, rho_pred, h_guess)
+        new = MovingState(s.t + dt, s.step + 1, x_new, v_pred, f_pred, rho_pred, h_guess)
         ev1 = self.evaluate(system, new, dt)
         v_new = v_half + half * ev1.acceleration
         new.v = v_new
-        # the second kick of u waits for the next step's first kick (or for settle at an output);
-        # until then new.u is the prediction, used only by the checks
-        new.pending = (half * 0.5 * (v_half + v_new), half, u_half, rho_half)
+        # the second kick of the evolved fields waits for the next step's first kick (or for settle
+        # at an output); until then new.evolved is the prediction, used only by the checks
+        new.pending = (half * 0.5 * (v_half + v_new), half, f_half, rho_half)
         return new, ev1
 
 
 @registry.register("predictor_corrector")
 @attrs.frozen
-class PredictorCorrector(GasIntegrator):
+class PredictorCorrector(MovingIntegrator):
     """Heun predictor-corrector (second order, two evaluations per step; Monaghan 1989).
 
     cfl: Courant factor (0.3); force: acceleration factor (0.25); dt: fixed step or none.
@@ -291,27 +295,27 @@ class PredictorCorrector(GasIntegrator):
 
     def advance(self, system, s, ev, dt):
         a0 = ev.acceleration
-        du_p, drho_p = ev.energy_rates(s.v)
+        inc_p, drho_p = ev.rates(s.v)
         x_p = s.x + dt * s.v
         if system.periodic:
             x_p = system.x_left + np.mod(x_p - system.x_left, system.length)
         h_guess = ev.h * np.exp(-dt * drho_p / ev.rho)
-        pred = GasState(
-            s.t + dt, s.step + 1, x_p, s.v + dt * a0, s.u + dt * du_p, s.rho + dt * drho_p, h_guess
+        pred = MovingState(
+            s.t + dt, s.step + 1, x_p, s.v + dt * a0, _add(s.evolved, inc_p, dt), s.rho + dt * drho_p, h_guess
         )
         ev1 = self.evaluate(system, pred, dt)
         half = 0.5 * dt
         v_new = s.v + half * (a0 + ev1.acceleration)
         v_bar = 0.5 * (s.v + v_new)
-        du0, drho0 = ev.energy_rates(v_bar)
-        du1, drho1 = ev1.energy_rates(v_bar)
+        inc0, drho0 = ev.rates(v_bar)
+        inc1, drho1 = ev1.rates(v_bar)
         x_new = s.x + half * (s.v + pred.v)
-        new = GasState(
+        new = MovingState(
             s.t + dt,
             s.step + 1,
             x_new,
             v_new,
-            s.u + half * (du0 + du1),
+            {k: s.evolved[k] + half * (inc0[k] + inc1[k]) for k in s.evolved},
             s.rho + half * (drho0 + drho1),
             ev1.h.copy(),
         )

@@ -1,21 +1,25 @@
-"""The ``gas`` model of the case files: Lagrangian SPH gas dynamics through the common runner.
+"""The moving-particle model: the case sections every moving physics shares, run through the common runner.
 
-Registered as ``[model] name = "gas"`` in :data:`sph1d.model.registry`, so
-``sph1d run sod`` goes through the same :func:`sph1d.run`, results and
-command line as the fixed-particle cases. Sections:
+:class:`MovingModel` implements :class:`sph1d.model.Model` for any
+:class:`~sph1d.moving.physics.MovingPhysics`; a physics becomes a model by a
+subclass that names it (``PHYSICS``) and registers it, as
+:class:`sph1d.moving.gas.model.GasModel` does for ``[model] name = "gas"``.
+The engine's sections:
 
 ``[domain]``      left, right (the tube), particles (total), masses
                   ("lattice": scaled so a uniform state's summation density is
                   its nominal density; "nominal": m = rho dx)
-``[problem]``     initial conditions with an exact solution (riemann, acoustic_wave)
-``[eos]``         equation of state (ideal_gas, tait)
 ``[density]``     summation (eta, tolerance, max_iterations) or continuity (eta)
 ``[kernel]``      any registered kernel (its shape; h is per particle)
-``[viscosity]``   signal_velocity (alpha, beta) or none
-``[conductivity]`` price (alpha_u) or none
 ``[boundary.left]``, ``[boundary.right]``  reflecting_wall, gas_periodic, buffer
 ``[integrator]``  leapfrog_kdk or predictor_corrector (cfl, force, dt)
 ``[output]``      time (list, s); window = [a, b] for the L1 norms
+
+and the physics reads its own (:attr:`MovingPhysics.SECTIONS`). Results
+hold the physics' fields (:attr:`MovingPhysics.FIELDS`) on ``(time,
+particle)`` with their exact solutions, the positions ``x``, the smoothing
+lengths and the masses; their norms are L1 over the window, their study the
+L1 orders (:mod:`sph1d.moving.analysis`).
 """
 
 from __future__ import annotations
@@ -30,28 +34,25 @@ from .. import boundaries as shared_boundaries
 from .. import integrators as shared_integrators
 from .. import kernels
 from ..case import Reader, component_table, for_engine
-from ..model import Model, register
+from ..model import Model
+from ..registry import Registry
 from . import analysis as _analysis
 from . import density as density_mod
-from .gas import eos as eos_mod
-from .gas import forces, problems
-from .integrators import GasIntegrator, GasState
+from .integrators import MovingIntegrator
 from .pairs import KernelTable
-from .system import MARGIN, GasSystem
-
-#: the fields of a result, with units and long names
-FIELDS: dict[str, tuple[str, str]] = {
-    "density": ("kg m-3", "density"),
-    "velocity": ("m s-1", "velocity"),
-    "pressure": ("Pa", "pressure"),
-    "internal_energy": ("J kg-1", "specific internal energy"),
-}
+from .physics import MovingPhysics
+from .state import MovingState
+from .system import MARGIN, MovingSystem
 
 
-@register("gas")
+def section_table(component: Any, *, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+    """A component's case section ``{"name": ..., **parameters}``, leaving out parameters that are None."""
+    return {k: v for k, v in component_table(component, skip=skip).items() if v is not None}
+
+
 @attrs.frozen
-class GasCase(Model):
-    """A Lagrangian gas-dynamics case: moving particles, an equation of state, an exact solution."""
+class MovingModel(Model):
+    """A moving-particle case: a tube, particles, a physics, the engine's components, output times."""
 
     source: str
     title: str
@@ -59,28 +60,47 @@ class GasCase(Model):
     x_right: float
     particles: int
     masses: str
-    problem: problems.Problem
-    eos: eos_mod.Eos
+    physics: MovingPhysics
     density: density_mod.DensityEstimate
     kernel: kernels.Kernel
-    viscosity: forces.Viscosity
-    conductivity: forces.Conductivity
     left: Any
     right: Any
-    integrator: GasIntegrator
+    integrator: MovingIntegrator
     times: np.ndarray = attrs.field(eq=False)
     window: tuple[float, float]
 
-    SECTIONS: ClassVar[list[str]] = [
-        "title", "description", "model", "domain", "problem", "eos", "density", "kernel", "viscosity",
-        "conductivity", "boundary", "integrator", "output",
-    ]  # fmt: skip
+    #: the physics (a subclass names its own)
+    PHYSICS: ClassVar[type[MovingPhysics]] = MovingPhysics
+    #: the order of the case sections (None: the engine's around the physics')
+    ORDER: ClassVar[tuple[str, ...] | None] = None
+    ENGINE_COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
+        "density": (density_mod.registry, ()),
+        "kernel": (kernels.registry, ()),
+        "boundary.left": (shared_boundaries.registry, ()),
+        "boundary.right": (shared_boundaries.registry, ()),
+        "integrator": (shared_integrators.registry, ()),
+    }
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        # --set SECTION.name=OTHER drops the parameters OTHER does not take, for engine and physics
+        cls.COMPONENTS = {**cls.ENGINE_COMPONENTS, **cls.PHYSICS.COMPONENTS}
+
+    @classmethod
+    def sections(cls) -> tuple[str, ...]:
+        """The top-level keys of a case, in the order of the resolved document."""
+        if cls.ORDER is not None:
+            return cls.ORDER
+        return (
+            "title", "description", "model", "domain", *cls.PHYSICS.SECTIONS, "density", "kernel",
+            "boundary", "integrator", "output",
+        )  # fmt: skip
 
     # -- reading ------------------------------------------------------------
     @classmethod
-    def from_document(cls, doc: Mapping[str, Any], source: str) -> GasCase:
+    def from_document(cls, doc: Mapping[str, Any], source: str) -> MovingModel:
         rd = Reader(source)
-        title, _ = rd.heading(doc, cls.SECTIONS)
+        title, _ = rd.heading(doc, list(cls.sections()))
 
         dom = rd.table(doc, "domain")
         rd.only("[domain]", dom, ["left", "right", "particles", "masses"])
@@ -93,9 +113,7 @@ class GasCase(Model):
         if masses not in ("lattice", "nominal"):
             raise rd.fail(f"[domain] masses = {masses!r}", "expected 'lattice' or 'nominal'")
 
-        eos = rd.component("[eos]", rd.table(doc, "eos"), eos_mod.registry)
-        prob = rd.component("[problem]", rd.table(doc, "problem"), problems.registry)
-        prob.check(eos, a, b, "[problem]")
+        physics = cls.PHYSICS.from_document(rd, doc, a, b)
         dens = rd.component("[density]", rd.table(doc, "density", required=False) or {"name": "summation"},
                             density_mod.registry)  # fmt: skip
         kern = rd.component("[kernel]", rd.table(doc, "kernel"), kernels.registry, h=dens.eta * (b - a) / n)
@@ -106,14 +124,6 @@ class GasCase(Model):
                 f"{kern.support * dens.eta:g} dx) reaches no neighbour; use eta > {1.0 / kern.support:g}"
                 " (1.2 is usual)",
             )
-        visc = rd.component(
-            "[viscosity]", rd.table(doc, "viscosity", required=False) or {"name": "signal_velocity"},
-            forces.viscosities,
-        )  # fmt: skip
-        cond = rd.component(
-            "[conductivity]", rd.table(doc, "conductivity", required=False) or {"name": "none"},
-            forces.conductivities,
-        )  # fmt: skip
 
         bnd = rd.table(doc, "boundary")
         rd.only("[boundary]", bnd, ["left", "right"])
@@ -126,17 +136,7 @@ class GasCase(Model):
         periodic = [sides[s].periodic for s in ("left", "right")]
         if periodic[0] != periodic[1]:
             raise rd.fail("[boundary]", "gas_periodic must be used at both ends or at neither")
-        if prob.needs_periodic and not periodic[0]:
-            raise rd.fail(
-                f"[problem] name = {type(prob).registered_name!r}",
-                "needs gas_periodic boundaries at both ends",
-            )
-        if prob.forbids_periodic and periodic[0]:
-            raise rd.fail(
-                f"[problem] name = {type(prob).registered_name!r}",
-                "cannot be periodic (its two states would meet again at the ends); use reflecting_wall or"
-                " buffer",
-            )
+        physics.check_domain(rd, a, b, periodic[0])
 
         integ = for_engine(
             rd, "[integrator]", rd.table(doc, "integrator"), shared_integrators.registry, "moving"
@@ -145,7 +145,7 @@ class GasCase(Model):
         out = rd.table(doc, "output")
         rd.only("[output]", out, ["time", "window"])
         times = rd.times("[output]", out, "time")
-        window = out.get("window", list(prob.default_window(a, b)))
+        window = out.get("window", list(physics.default_window(a, b)))
         if (
             not isinstance(window, list)
             or len(window) != 2
@@ -157,7 +157,7 @@ class GasCase(Model):
             )
         # the exact solution holds until the first wave reaches an end (less a kernel reach)
         reach = 2.0 * kern.support * dens.eta * (b - a) / n
-        t_valid = prob.valid_until(a, b, eos, reach)
+        t_valid = physics.valid_until(a, b, reach)
         if times[-1] > t_valid:
             raise rd.fail(
                 f"[output] time = {times.tolist()!r}",
@@ -165,50 +165,49 @@ class GasCase(Model):
                 " solution no longer applies (shorten the times or lengthen the tube)",
             )
         return cls(
-            source, title, a, b, n, masses, prob, eos, dens, kern, visc, cond, sides["left"], sides["right"],
-            integ, times, (float(window[0]), float(window[1])),
+            source, title, a, b, n, masses, physics, dens, kern, sides["left"], sides["right"], integ, times,
+            (float(window[0]), float(window[1])),
         )  # fmt: skip
 
     # -- provenance ---------------------------------------------------------
     def document(self) -> dict[str, Any]:
         """The fully resolved case (every component parameter), re-runnable as is."""
-
-        def table(c: Any, **kw: Any) -> dict[str, Any]:
-            return {k: v for k, v in component_table(c, **kw).items() if v is not None}
-
-        return {
+        doc = {
             "title": self.title,
-            "model": {"name": "gas"},
+            "model": {"name": type(self).registered_name},  # type: ignore[attr-defined]
             "domain": {
                 "left": self.x_left,
                 "right": self.x_right,
                 "particles": self.particles,
                 "masses": self.masses,
             },
-            "problem": table(self.problem),
-            "eos": table(self.eos),
-            "density": table(self.density),
-            "kernel": table(self.kernel, skip=("h",)),
-            "viscosity": table(self.viscosity),
-            "conductivity": table(self.conductivity),
-            "boundary": {"left": table(self.left), "right": table(self.right)},
-            "integrator": table(self.integrator),
+            **self.physics.document(),
+            "density": section_table(self.density),
+            "kernel": section_table(self.kernel, skip=("h",)),
+            "boundary": {"left": section_table(self.left), "right": section_table(self.right)},
+            "integrator": section_table(self.integrator),
             "output": {"time": [float(t) for t in self.times], "window": list(self.window)},
         }
+        order = self.sections()
+        return {k: doc[k] for k in sorted(doc, key=lambda k: order.index(k) if k in order else len(order))}
 
     def components(self) -> dict[str, Any]:
-        """Each component by its role, for provenance attributes."""
-        return {
-            "problem": self.problem,
-            "eos": self.eos,
+        """Each component by its role, in the order of the sections, for provenance attributes."""
+        roles = {
+            **self.physics.components(),
             "density": self.density,
             "kernel": self.kernel,
-            "viscosity": self.viscosity,
-            "conductivity": self.conductivity,
             "boundary_left": self.left,
             "boundary_right": self.right,
             "integrator": self.integrator,
         }
+        order = self.sections()
+
+        def rank(role: str) -> int:
+            section = role if role in order else role.partition("_")[0]
+            return order.index(section) if section in order else len(order)
+
+        return {k: roles[k] for k in sorted(roles, key=rank)}
 
     # -- set-up -------------------------------------------------------------
     def mass_factor(self) -> float:
@@ -218,34 +217,29 @@ class GasCase(Model):
         eta = self.density.eta
         return density_mod.lattice_ratio(KernelTable(self.kernel), eta) / eta
 
-    def setup(self) -> tuple[GasSystem, GasState]:
+    def masses_of(self, placement: Any) -> np.ndarray:
+        """The particle masses of a placement, calibrated for ``masses = "lattice"``."""
+        return placement.m * self.mass_factor()
+
+    def setup(self) -> tuple[MovingSystem, MovingState]:
         """The assembled system and the initial state (density and h from the kernel sum)."""
         a, b = self.x_left, self.x_right
-        place = self.problem.place(a, b, self.particles)
-        x, m = place.x, place.m * self.mass_factor()
-        v, u = self.problem.initial(x, self.eos, a, b)
-        rho_nom = self.problem.exact(x, 0.0, self.eos, a, b)["density"]
-        h0 = self.density.eta * m / rho_nom
-        system = GasSystem(
-            self.kernel,
-            self.eos,
-            self.density,
-            self.viscosity,
-            self.conductivity,
-            self.left,
-            self.right,
-            a,
-            b,
-            m,
-        )
-        system.set_frozen(x, v, u, h0)
+        place = self.physics.place(a, b, self.particles)
+        x, m = place.x, self.masses_of(place)
+        init = self.physics.initial(x, a, b)
+        v, evolved = init.v, init.evolved
+        h0 = self.density.eta * m / init.density
+        system = MovingSystem(self.physics, self.kernel, self.density, self.left, self.right, a, b, m)
+        system.set_frozen(x, v, evolved, h0)
         # the initial density is the kernel sum, whichever estimate advances it afterwards
         summation = density_mod.SummationDensity(eta=self.density.eta, tolerance=1e-12)
         probe = attrs.evolve(system, density=summation) if self.density.evolves else system
         if probe is not system:
             probe.frozen, probe.frozen_state = system.frozen, dict(system.frozen_state or {})
-        ev = probe.evaluate(x, v, u, h0)
-        state = GasState(0.0, 0, x, np.asarray(v, dtype=float), np.asarray(u, dtype=float), ev.rho, ev.h)
+        ev = probe.evaluate(x, v, evolved, h0)
+        system.h_hint = ev.h
+        start = {k: np.asarray(f, dtype=float) for k, f in evolved.items()}
+        state = MovingState(0.0, 0, x, np.asarray(v, dtype=float), start, ev.rho, ev.h)
         return system, state
 
     # -- running ------------------------------------------------------------
@@ -253,44 +247,39 @@ class GasCase(Model):
         """Set up, then yield ``(t, fields)`` at each output time."""
         system, state = self.setup()
         for t, s in self.integrator.solve(system, state, self.times, progress):
-            yield t, self._fields(s)
+            yield t, self.output(s)
 
-    def _fields(self, s: GasState) -> dict[str, np.ndarray]:
-        return {
-            "x": s.x,
-            "density": s.rho,
-            "velocity": s.v,
-            "pressure": self.eos.pressure(s.rho, s.u),
-            "internal_energy": s.u,
-            "smoothing_length": s.h,
-        }
+    def output(self, s: MovingState) -> dict[str, np.ndarray]:
+        """The result fields of a state: positions, the physics' fields, smoothing lengths."""
+        return {"x": s.x, **self.physics.output(s.rho, s.v, s.evolved), "smoothing_length": s.h}
 
     def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
         """Fields on (time, particle), each with its exact solution sampled at the particle positions."""
         import xarray as xr
 
+        physics = self.physics
+        a, b = self.x_left, self.x_right
         times = np.asarray(times, dtype=float)
         n = self.particles
         x = np.array([s["x"] for s in states]).reshape(times.size, n)
         data: dict[str, Any] = {}
-        exact = [
-            self.problem.exact(x[k], float(t), self.eos, self.x_left, self.x_right)
-            for k, t in enumerate(times)
-        ]
-        for name, (units, long) in FIELDS.items():
+        exact = [physics.exact(x[k], float(t), a, b) for k, t in enumerate(times)]
+        for name, field in physics.FIELDS.items():
             values = np.array([s[name] for s in states]).reshape(times.size, n)
-            data[name] = (("time", "particle"), values, {"units": units, "long_name": f"{long} (SPH)"})
-            ex = np.array([e[name] for e in exact]).reshape(times.size, n)
-            data[f"{name}_exact"] = (
-                ("time", "particle"), ex, {"units": units, "long_name": f"{long} (exact solution)"},
+            data[name] = (
+                ("time", "particle"), values, {"units": field.units, "long_name": f"{field.long_name} (SPH)"},
             )  # fmt: skip
+            if all(e is not None and name in e for e in exact):
+                ex = np.array([e[name] for e in exact]).reshape(times.size, n)
+                data[f"{name}_exact"] = (
+                    ("time", "particle"), ex,
+                    {"units": field.units, "long_name": f"{field.long_name} (exact solution)"},
+                )  # fmt: skip
         h = np.array([s["smoothing_length"] for s in states]).reshape(times.size, n)
         data["smoothing_length"] = (("time", "particle"), h, {"units": "m", "long_name": "smoothing length"})
-        place = self.problem.place(self.x_left, self.x_right, n)
-        m = place.m * self.mass_factor()
+        place = physics.place(a, b, n)
+        m = self.masses_of(place)
         data["mass"] = (("particle",), m, {"units": "kg m-2", "long_name": "particle mass"})
-        # the totals at t = 0, so conservation is measured from the start whatever times were asked
-        v0, u0 = self.problem.initial(place.x, self.eos, self.x_left, self.x_right)
         coords = {
             "time": ("time", times, {"units": "s", "long_name": "simulation time", "axis": "T"}),
             "particle": (
@@ -303,20 +292,24 @@ class GasCase(Model):
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(
             {
-                "sph1d_model": "gas",
-                "sph1d_variable": "density",
+                "sph1d_model": type(self).registered_name,  # type: ignore[attr-defined]
+                "sph1d_variable": physics.DENSITY,
                 "sph1d_value_scale": 1.0,
                 "sph1d_value_scale_name": "1",
                 "sph1d_particles": n,
-                "sph1d_left": self.x_left,
-                "sph1d_right": self.x_right,
+                "sph1d_left": a,
+                "sph1d_right": b,
                 "sph1d_window": [float(w) for w in self.window],
                 "sph1d_periodic": int(bool(self.left.periodic and self.right.periodic)),
                 "sph1d_search_margin": MARGIN,
-                "sph1d_initial_momentum": float(np.sum(m * v0)),
-                "sph1d_initial_energy": float(np.sum(m * (0.5 * v0 * v0 + u0))),
             }
         )
+        # the totals at t = 0, so conservation is measured from the start whatever times were asked
+        init = physics.initial(place.x, a, b)
+        fields0 = physics.output(init.density, init.v, init.evolved)
+        ds.attrs["sph1d_initial_momentum"] = float(np.sum(m * init.v))
+        for name, per_particle in physics.totals(m, fields0).items():
+            ds.attrs[f"sph1d_initial_{name}"] = float(np.sum(per_particle))
         return ds
 
     # -- results: the model interface ------------------------------------------
@@ -333,9 +326,9 @@ class GasCase(Model):
 
     @classmethod
     def figure(cls, ds: Any, **kwargs: Any) -> Any:
-        from .plotting import gas_profile_figure
+        from .plotting import profile_figure
 
-        return gas_profile_figure(ds, **kwargs)
+        return profile_figure(ds, **kwargs)
 
     @classmethod
     def study(cls, runs: Any) -> Any:
@@ -347,6 +340,6 @@ class GasCase(Model):
 
     @classmethod
     def study_figure(cls, study: Any, **kwargs: Any) -> Any:
-        from .plotting import gas_convergence_figure
+        from .plotting import convergence_figure
 
-        return gas_convergence_figure(study, **kwargs)
+        return convergence_figure(study, **kwargs)

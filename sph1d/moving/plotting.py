@@ -1,32 +1,38 @@
-"""Figures of moving-particle (gas) results: fields against x over the exact solution, and L1 studies."""
+"""Figures of moving-particle results: the physics' fields against x over the exact solution, L1 studies."""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from ..plotting import _figure, _log_ticks
 
-_GAS_FIELDS = {
-    "density": "density",
-    "velocity": "velocity",
-    "pressure": "pressure",
-    "internal_energy": "specific internal energy",
-}
 
+def profile_figure(
+    ds: Any, *, time: int = -1, title: str | None = None, fields: Sequence[str] | None = None
+) -> Any:
+    """A moving-particle result at one output time: each field against x, SPH over exact.
 
-def gas_profile_figure(ds: Any, *, time: int = -1, title: str | None = None) -> Any:
-    """A moving-particle (gas) result at one output time: four fields against x, SPH over exact.
-
-    The exact solution is the one stored at the particles (``<field>_exact``),
-    drawn as a line through the sorted particle positions.
+    ``fields`` default to the physics' fields (:attr:`MovingPhysics.FIELDS
+    <sph1d.moving.physics.MovingPhysics.FIELDS>`), two per row. The exact
+    solution is the one stored at the particles (``<field>_exact``), drawn as a
+    line through the sorted particle positions.
     """
-    fig = _figure(9.0, 6.4)
-    axes = fig.subplots(2, 2, sharex=True)
+    from .analysis import physics_of
+
+    physics = physics_of(ds)
+    names = list(physics.FIELDS) if fields is None else list(fields)
+    rows, cols = math.ceil(len(names) / 2), min(2, len(names))
+    fig = _figure(9.0 if cols == 2 else 5.0, 3.2 * rows)
+    axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
     x = ds["x"].isel(time=time).values
     order = np.argsort(x)
-    for ax, (name, label) in zip(axes.flat, _GAS_FIELDS.items(), strict=True):
+    for ax, name in zip(axes.flat, names, strict=False):
+        field = physics.FIELDS.get(name)
+        label = field.long_name if field is not None else name
         if f"{name}_exact" in ds:
             ax.plot(x[order], ds[f"{name}_exact"].isel(time=time).values[order], "-", color="k", lw=0.9,
                     label="exact solution")  # fmt: skip
@@ -35,7 +41,9 @@ def gas_profile_figure(ds: Any, *, time: int = -1, title: str | None = None) -> 
         units = ds[name].attrs.get("units", "")
         ax.set_ylabel(f"{label} [{units}]" if units and units != "1" else label)
         ax.grid(True, alpha=0.3)
-    for ax in axes[1]:
+    for ax in axes.flat[len(names) :]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
         ax.set_xlabel("$x$ [m]")
     axes[0, 0].legend(fontsize=8, framealpha=0.85)
     t = float(ds["time"].isel(time=time))
@@ -43,8 +51,8 @@ def gas_profile_figure(ds: Any, *, time: int = -1, title: str | None = None) -> 
     return fig
 
 
-def gas_convergence_figure(ds: Any, *, time: int = -1, title: str | None = None) -> Any:
-    """A gas convergence study: L1 error of each field against the particle count, log-log,
+def convergence_figure(ds: Any, *, time: int = -1, title: str | None = None) -> Any:
+    """A moving-particle convergence study: L1 error of each field against the particle count, log-log,
     with the least-squares order in the legend (L1 suits solutions with shocks)."""
     from .analysis import observed_order
 
@@ -65,3 +73,8 @@ def gas_convergence_figure(ds: Any, *, time: int = -1, title: str | None = None)
     t = float(ds["time"].isel(time=time))
     ax.set_title(title if title is not None else f"{ds.attrs.get('title', '')}, t = {t:g} s", fontsize=10)
     return fig
+
+
+# the names of the gas-only era (docs/make_validation.py uses them)
+gas_profile_figure = profile_figure
+gas_convergence_figure = convergence_figure

@@ -1,13 +1,15 @@
-"""One evaluation of the moving-particle system: ghosts, pairs, density, pressure, forces.
+"""One evaluation of a moving-particle system: ghosts, pairs, density, then the physics' rates.
 
-:class:`GasSystem` holds the components of a gas case and the particle
-masses; :meth:`GasSystem.evaluate` takes positions, velocities and internal
-energies (and the density, if it is advanced by the continuity equation)
-and returns an :class:`Evaluation`: density, smoothing length, pressure,
-sound speed, accelerations, the time-step limits, and the pair sums that give
-the energy and density rates for any velocity at which the work is taken.
+:class:`MovingSystem` holds a physics (:class:`~sph1d.moving.physics.MovingPhysics`),
+the engine's components (kernel, density estimate, the two ends) and the
+particle masses; :meth:`MovingSystem.evaluate` takes positions, velocities
+and the physics' evolved fields (and the density, if the continuity equation
+advances it) and returns an :class:`Evaluation`: density, smoothing length,
+grad-h factor, the physics' derived quantities, accelerations, the time-step
+limits, and the pair sums that give the rates of the evolved fields and of
+the density for any velocity at which the work is taken.
 
-The order of operations (the same at every evaluation):
+The order of operations (the same at every evaluation, for every physics):
 
 1. ghosts of the two ends from the current positions (images) plus the
    frozen buffer particles;
@@ -16,42 +18,54 @@ The order of operations (the same at every evaluation):
    (:func:`sph1d.moving.pairs.gather_pairs`);
 3. density and ``h`` of the real particles (Newton on ``h = eta m / rho``),
    repeating the search if some ``h`` outgrew the margin;
-4. ghost states copied from their sources, pressure and sound speed from
-   the equation of state;
-5. the momentum equation and the energy-rate coefficients
-   (:func:`sph1d.moving.forces.pair_forces`).
+4. the physics' per-particle quantities (:meth:`MovingPhysics.derive`), and
+   every per-particle array extended to the ghosts (copied from their
+   sources, the velocity reflected at a wall) and the frozen particles;
+5. the pairs' kernel gradients (:class:`~sph1d.moving.physics.Interactions`),
+   the time-step limits from the physics' signal speed, and the physics'
+   forces (:meth:`MovingPhysics.forces`).
+
+The system is an :class:`sph1d.system.System` with the capabilities
+``"rhs"`` (:meth:`MovingSystem.rhs` on the flat state ``x, v, evolved...,
+[rho]``) and ``"moving"`` (the structured evaluation the kick-drift
+integrators use).
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
 
 import attrs
 import numpy as np
 
 from ..errors import SimulationError
 from ..kernels import Kernel
-from .boundaries import End, Frozen, GasBoundary
+from ..system import System
+from .boundaries import End, Frozen, MovingBoundary
 from .density import DensityEstimate
-from .gas.eos import Eos
-from .gas.forces import Conductivity, PairForces, Viscosity, pair_forces
 from .pairs import KernelTable, gather_pairs
+from .physics import Forces, Interactions, MovingPhysics, Particles
 
 #: search radius in units of the support of the predicted h: room for h to grow within a step
 MARGIN = 0.1
 #: how many times a particle's search radius may double within one evaluation
 WIDENINGS = 8
 
+_EMPTY = np.empty(0)
 
-@attrs.frozen
+
+@attrs.frozen(eq=False)
 class Evaluation:
-    """Everything one evaluation produced; ``forces`` gives the energy rates."""
+    """Everything one evaluation produced; :meth:`rates` gives the evolved fields' and density's rates."""
 
     rho: np.ndarray
     h: np.ndarray
     omega: np.ndarray
-    p: np.ndarray
-    c: np.ndarray
+    derived: dict[str, np.ndarray]  # the physics' per-particle quantities, real particles
     acceleration: np.ndarray
-    forces: PairForces
+    interactions: Interactions
+    forces: Forces
+    inv_omega: np.ndarray
     dt_cfl: float  # min h / vsig over the pairs (multiply by the CFL number)
     dt_force: float  # min sqrt(h / |a|) (multiply by the force factor)
     cfl_particle: int
@@ -66,37 +80,75 @@ class Evaluation:
         """Velocities of real, ghost and frozen particles from those of the real ones."""
         return np.concatenate([v, self.ghost_sign * v[self.ghost_source], self.frozen_v])
 
-    def energy_rates(self, v: np.ndarray, weight: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-        """``(du/dt, drho/dt)`` of the real particles with the work taken at real velocities ``v``.
+    def rates(self, v: np.ndarray, weight: float = 1.0) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """``({field: increment}, drho)`` of the real particles with the work taken at real velocities ``v``.
 
-        See :meth:`PairForces.energy_rates` for ``weight``; the frozen
-        particles' velocities are scaled by it too, so the rates stay linear.
+        ``drho = (1 / Omega) sum_b m_b (v_a - v_b) grad_a W_ab(h_a)`` is the
+        continuity rate (it advances the continuity density, and predicts h).
+        Both are linear in ``v`` except for the terms the physics multiplies by
+        ``weight`` (see :meth:`Forces.rates <sph1d.moving.physics.Forces.rates>`);
+        the frozen particles' velocities are scaled by it too, so the rates stay linear.
         """
         v_all = np.concatenate([v, self.ghost_sign * v[self.ghost_source], weight * self.frozen_v])
-        return self.forces.energy_rates(v_all, weight)
+        p = self.interactions
+        d = p.mg * (v_all[p.i] - v_all[p.j])
+        div = np.bincount(p.i, weights=d, minlength=p.n_all)[: p.n]
+        return self.forces.rates(p, d, div, weight), div * self.inv_omega
 
 
-@attrs.define
-class GasSystem:
-    """The assembled gas model: components, domain ``[left, right]``, masses ``m``."""
+@attrs.define(eq=False)
+class MovingSystem(System):
+    """The assembled moving-particle model: a physics, the engine's components, domain, masses ``m``."""
 
+    physics: MovingPhysics
     kernel: Kernel
-    eos: Eos
     density: DensityEstimate
-    viscosity: Viscosity
-    conductivity: Conductivity
-    left: GasBoundary
-    right: GasBoundary
+    left: MovingBoundary
+    right: MovingBoundary
     x_left: float
     x_right: float
     m: np.ndarray
     table: KernelTable = attrs.field(init=False)
     frozen: Frozen | None = attrs.field(default=None, init=False)
     frozen_state: dict[str, np.ndarray] | None = attrs.field(default=None, init=False)
+    #: the smoothing lengths of the last :meth:`rhs`, its next Newton start
+    h_hint: np.ndarray | None = attrs.field(default=None, init=False)
 
     def __attrs_post_init__(self) -> None:
         self.table = KernelTable(self.kernel)
 
+    # -- the System interface ---------------------------------------------------------
+    @property
+    def capabilities(self) -> frozenset[str]:
+        return frozenset({"rhs", "moving"})
+
+    @property
+    def n(self) -> int:  # type: ignore[override]
+        return int(self.m.size)
+
+    @property
+    def fields(self) -> tuple[str, ...]:  # type: ignore[override]
+        """The segments of the flat state: ``x``, ``v``, the evolved fields, and ``rho`` if it evolves."""
+        return ("x", "v", *self.physics.EVOLVED, *(("rho",) if self.density.evolves else ()))
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        """``d/dt`` of the flat state (positions inside the tube), work taken at the state's velocities.
+
+        The smoothing lengths start from those of the previous call (or
+        :attr:`h_hint`, set by the model's set-up); buffer particles must have
+        been set (:meth:`set_frozen`).
+        """
+        parts = self.unpack(np.asarray(y, dtype=float))
+        x, v = parts["x"], parts["v"]
+        evolved = {k: parts[k] for k in self.physics.EVOLVED}
+        if self.h_hint is None:
+            raise SimulationError("MovingSystem.rhs needs h_hint, the smoothing lengths to start from")
+        ev = self.evaluate(x, v, evolved, self.h_hint, parts.get("rho"))
+        self.h_hint = ev.h
+        inc, drho = ev.rates(v)
+        return self.pack({"x": v, "v": ev.acceleration, **inc, "rho": drho})
+
+    # -- geometry -------------------------------------------------------------------------
     @property
     def ends(self) -> tuple[End, End]:
         return End("left", self.x_left, self.x_right), End("right", self.x_right, self.x_left)
@@ -110,18 +162,21 @@ class GasSystem:
         return self.x_right - self.x_left
 
     # -- set-up -------------------------------------------------------------
-    def set_frozen(self, x: np.ndarray, v: np.ndarray, u: np.ndarray, h: np.ndarray) -> None:
+    def set_frozen(
+        self, x: np.ndarray, v: np.ndarray, evolved: Mapping[str, np.ndarray], h: np.ndarray
+    ) -> None:
         """Create the buffer particles of both ends from the initial particles (state from h0 = h)."""
         parts = []
         for end, bc, k in ((self.ends[0], self.left, 0), (self.ends[1], self.right, x.size - 1)):
-            f = bc.frozen(end, x, self.m, v, u, float(h[k]))
+            f = bc.frozen(end, x, self.m, v, dict(evolved), float(h[k]))
             if f is not None:
                 parts.append((f, k))
         if not parts:
             self.frozen, self.frozen_state = None, None
             return
         self.frozen = Frozen(
-            *(np.concatenate([getattr(f, n) for f, _ in parts]) for n in ("x", "m", "v", "u"))
+            *(np.concatenate([getattr(f, n) for f, _ in parts]) for n in ("x", "m", "v")),
+            {name: np.concatenate([f.evolved[name] for f, _ in parts]) for name in parts[0][0].evolved},
         )
         self.frozen_state = {"end": np.concatenate([np.full(f.x.size, k) for f, k in parts])}
 
@@ -131,20 +186,15 @@ class GasSystem:
             return
         k = self.frozen_state["end"]
         rho = ev.rho[k]
-        self.frozen_state.update(
-            rho=rho,
-            h=ev.h[k],
-            omega=ev.omega[k],
-            p=self.eos.pressure(rho, self.frozen.u),
-            c=self.eos.sound_speed(rho, self.frozen.u),
-        )
+        self.frozen_state.update(rho=rho, h=ev.h[k], omega=ev.omega[k])
+        self.frozen_state["derived"] = self.physics.derive(rho, self.frozen.evolved)
 
     # -- evaluation ---------------------------------------------------------
     def evaluate(
         self,
         x: np.ndarray,
         v: np.ndarray,
-        u: np.ndarray,
+        evolved: Mapping[str, np.ndarray],
         h_guess: np.ndarray,
         rho: np.ndarray | None = None,
     ) -> Evaluation:
@@ -165,8 +215,8 @@ class GasSystem:
                     xs.append(img.x)
                     signs.append(np.full(img.source.size, img.sign))
             src = np.concatenate(srcs) if srcs else np.empty(0, dtype=np.intp)
-            x_all = np.concatenate([x, *xs, fz.x if fz is not None else np.empty(0)])
-            m_all = np.concatenate([self.m, self.m[src], fz.m if fz is not None else np.empty(0)])
+            x_all = np.concatenate([x, *xs, fz.x if fz is not None else _EMPTY])
+            m_all = np.concatenate([self.m, self.m[src], fz.m if fz is not None else _EMPTY])
             # real targets gather from everything; ghost targets only from real particles
             pairs = gather_pairs(x, x_all, (1.0 + MARGIN) * support * H, skip_self=True)
             m_j = m_all[0] if m_all.min() == m_all.max() else m_all[pairs.j]
@@ -186,27 +236,31 @@ class GasSystem:
                 " (an unstable run, or a gas expanding into vacuum)"
             )
 
+        physics = self.physics
         h, rho_r, omega_r = dens.h, dens.rho, dens.omega
-        p_r = self.eos.pressure(rho_r, u)
-        c_r = self.eos.sound_speed(rho_r, u)
-        sign = np.concatenate(signs) if signs else np.empty(0)
+        derived_r = physics.derive(rho_r, evolved)
+        sign = np.concatenate(signs) if signs else _EMPTY
         if fz is not None:
             if not settled:  # the first evaluation: the end particles' values
                 k = fs["end"]
                 fs_rho, fs_h, fs_om = rho_r[k], h[k], omega_r[k]
-                fs_p, fs_c = self.eos.pressure(fs_rho, fz.u), self.eos.sound_speed(fs_rho, fz.u)
+                fs_derived = physics.derive(fs_rho, fz.evolved)
             else:
-                fs_rho, fs_h, fs_om, fs_p, fs_c = fs["rho"], fs["h"], fs["omega"], fs["p"], fs["c"]
-            f_v, f_u = fz.v, fz.u
+                fs_rho, fs_h, fs_om, fs_derived = fs["rho"], fs["h"], fs["omega"], fs["derived"]
+            f_v, f_evolved = fz.v, fz.evolved
         else:
-            fs_rho = fs_h = fs_om = fs_p = fs_c = f_v = f_u = np.empty(0)
-        rho_all = np.concatenate([rho_r, rho_r[src], fs_rho])
-        h_all = np.concatenate([h, h[src], fs_h])
-        om_all = np.concatenate([omega_r, omega_r[src], fs_om])
-        p_all = np.concatenate([p_r, p_r[src], fs_p])
-        c_all = np.concatenate([c_r, c_r[src], fs_c])
+            fs_rho = fs_h = fs_om = f_v = _EMPTY
+            fs_derived, f_evolved = {}, {}
+
+        def extend(real: np.ndarray, frozen: np.ndarray) -> np.ndarray:
+            return np.concatenate([real, real[src], frozen])
+
+        rho_all = extend(rho_r, fs_rho)
+        h_all = extend(h, fs_h)
+        om_all = extend(omega_r, fs_om)
+        derived_all = {k: extend(a, fs_derived.get(k, _EMPTY)) for k, a in derived_r.items()}
+        evolved_all = {k: extend(np.asarray(a), f_evolved.get(k, _EMPTY)) for k, a in evolved.items()}
         v_all = np.concatenate([v, sign * v[src], f_v])
-        u_all = np.concatenate([u, u[src], f_u])
 
         # ghost targets: the kernel at their own h, for the terms their kernel brings to real particles
         i, j, xij, dw = pairs.i, pairs.j, pairs.x, dens.dw
@@ -217,19 +271,22 @@ class GasSystem:
                 _, dw_g = self.table(gp.r / h_all[i_g])
                 i, j = np.concatenate([i, i_g]), np.concatenate([j, gp.j])
                 xij, dw = np.concatenate([xij, gp.x]), np.concatenate([dw, dw_g])
-        forces = pair_forces(
-            n, i, j, xij, dw, self.table.sigma, m_all, h_all, rho_all, om_all, p_all, c_all, v_all, u_all,
-            self.viscosity, self.conductivity,
-        )  # fmt: skip
+        inter = Interactions.build(n, i, j, xij, dw, self.table.sigma, m_all, h_all, derived_all["c"], v_all)
+        particles = Particles(n, m_all, h_all, rho_all, om_all, v_all, derived_all, evolved_all)
+        forces = physics.forces(inter, particles)
 
-        acc = forces.acceleration
+        # time step: h_i / ((c_i + c_j) / 2 + max(-w, 0)), smallest over the pairs (Monaghan 1992, 10.3)
         with np.errstate(divide="ignore"):
+            tcfl = h_all[i] / (0.5 * inter.c_sum - inter.w_app)
+            acc = forces.acceleration
             tf = h / np.abs(acc)
+        k_cfl = int(np.argmin(tcfl)) if tcfl.size else -1
+        dt_cfl = float(tcfl[k_cfl]) if tcfl.size else np.inf
         k_f = int(np.argmin(tf))
-        k_cfl = int(i[forces.cfl_pair])
+        k_cfl = int(i[k_cfl]) if k_cfl >= 0 else -1
         return Evaluation(
-            rho_r, h, omega_r, p_r, c_r, acc, forces,
-            forces.dt_cfl, float(np.sqrt(tf[k_f])), k_cfl if k_cfl < n else -1, k_f,
+            rho_r, h, omega_r, derived_r, acc, inter, forces, 1.0 / omega_r,
+            dt_cfl, float(np.sqrt(tf[k_f])), k_cfl if k_cfl < n else -1, k_f,
             src, sign, f_v, dens.iterations, i.size,
         )  # fmt: skip
 

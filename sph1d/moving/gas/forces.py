@@ -31,14 +31,17 @@ J. Comput. Phys. 227:10040) with the pressure-jump signal speed
 smooths the internal energy across a contact and removes the pressure blip
 there.
 
-**How the sums are taken.** With gather pairs (``r_ab < support h_a``), each
+**How the sums are taken.** On the engine's gather pairs
+(:class:`~sph1d.moving.physics.Interactions`, ``r_ab < support h_a``), each
 pair carries only the terms of the kernel at ``h_a``; the terms of the kernel
 at ``h_b`` on particle ``a`` are the same numbers seen from pair ``(b, a)``
 (Newton's third law). Every sum is therefore two ``np.bincount`` over one pair
-list, one onto the targets and one onto the sources, and momentum is
-conserved to rounding by construction.
+list, one onto the targets and one onto the sources
+(:meth:`~sph1d.moving.physics.Interactions.antisymmetric`), and momentum is
+conserved to rounding by construction. The time step, from the sound speed
+as the signal speed, is the engine's.
 
-**Energy update.** :meth:`PairForces.energy_rates` takes the velocity at
+**Energy update.** :meth:`GasForces.rates` takes the velocity at
 which the work is evaluated; the integrators pass the time average of the
 velocities before and after each kick, which makes the discrete kinetic plus
 thermal energy exactly conserved per kick (the idea of Owen 2014,
@@ -54,6 +57,7 @@ import attrs
 import numpy as np
 
 from ...registry import Registry
+from ..physics import Forces, Interactions, Particles
 
 viscosities: Registry[Viscosity] = Registry(
     "artificial viscosity", "sph1d.viscosities", key="viscosity", plural="artificial viscosities (gas model)"
@@ -164,120 +168,71 @@ class NoConductivity(Conductivity):
 # -- the pair sums ----------------------------------------------------------------
 
 
-@attrs.frozen
-class PairForces:
-    """Accelerations of the real particles, and what is needed for their energy and density rates.
+@attrs.frozen(eq=False)
+class GasForces(Forces):
+    """Accelerations of the real particles, and the pair terms of their energy rate.
 
-    Built by :func:`pair_forces`; ``n`` real particles, pairs ``(i, j)``
-    over real + ghost particles.
+    Built by :func:`gas_forces` on the engine's pairs; ``coef`` is
+    ``P / (Omega rho**2)`` of the real particles.
     """
 
-    n: int
-    n_all: int
-    acceleration: np.ndarray
-    i: np.ndarray
-    j: np.ndarray
-    mg: np.ndarray  # m_j grad_i W_ij(h_i)
-    ratio: np.ndarray | None  # m_i / m_j (None if all masses are equal)
+    coef: np.ndarray
     quarter_pi: np.ndarray | None  # Pi_ij / 4 (None without viscosity)
-    coef: np.ndarray  # P / (Omega rho^2), real particles
-    inv_omega: np.ndarray  # 1 / Omega, real particles
     cond_own: np.ndarray | None  # conduction onto i, per pair
     cond_other: np.ndarray | None  # conduction onto j, per pair
-    dt_cfl: float  # min over the pairs of h_i / vsig_ij
-    cfl_pair: int  # the pair where it is reached
 
-    def energy_rates(self, v_all: np.ndarray, weight: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-        """``(du/dt, drho/dt)`` of the real particles with the work done at velocities ``v_all``.
+    def rates(self, pairs, d, div, weight=1.0):
+        """``{"u": du}``: the energy equation with the work done at the velocities behind ``d``, ``div``.
 
-        ``v_all`` covers real and ghost particles (ghost values from their
-        sources). The rates are linear in ``v_all`` except for the conduction
-        term, which is multiplied by ``weight``: so ``energy_rates(sum_k w_k
-        v_k, sum_k w_k)`` is ``sum_k w_k energy_rates(v_k)`` in one pass (the
-        leapfrog joins the two kicks that share an evaluation this way).
-        ``drho/dt = (1 / Omega) sum m_j (v_i - v_j) grad W`` is the continuity
-        rate (used by the continuity density, and to predict h).
+        The pdV and viscous terms are linear in the velocities; the conduction
+        term does not depend on them and is multiplied by ``weight``, so
+        ``rates(sum_k w_k v_k, sum_k w_k)`` is ``sum_k w_k rates(v_k)`` in one
+        pass (the leapfrog joins the two kicks that share an evaluation this way).
         """
-        n, n_all = self.n, self.n_all
-        d = self.mg * (v_all[self.i] - v_all[self.j])
-        div = np.bincount(self.i, weights=d, minlength=n_all)[:n]
+        n, n_all = pairs.n, pairs.n_all
         du = self.coef * div
         own = other = None
         if self.quarter_pi is not None:
             own = self.quarter_pi * d
-            other = own if self.ratio is None else own * self.ratio
+            other = own if pairs.ratio is None else own * pairs.ratio
         if self.cond_own is not None:
             c_own = self.cond_own if weight == 1.0 else weight * self.cond_own
             c_other = self.cond_other if weight == 1.0 else weight * self.cond_other
             own = c_own if own is None else own + c_own
             other = c_other if other is None else other + c_other
         if own is not None:
-            du += np.bincount(self.i, weights=own, minlength=n_all)[:n]
-            du += np.bincount(self.j, weights=other, minlength=n_all)[:n]
-        return du, div * self.inv_omega
+            du += np.bincount(pairs.i, weights=own, minlength=n_all)[:n]
+            du += np.bincount(pairs.j, weights=other, minlength=n_all)[:n]
+        return {"u": du}
 
 
-def pair_forces(
-    n: int,
-    i: np.ndarray,
-    j: np.ndarray,
-    x: np.ndarray,
-    dw: np.ndarray,
-    sigma: float,
-    m: np.ndarray,
-    h: np.ndarray,
-    rho: np.ndarray,
-    omega: np.ndarray,
-    p: np.ndarray,
-    c: np.ndarray,
-    v: np.ndarray,
-    u: np.ndarray,
-    viscosity: Viscosity,
-    conductivity: Conductivity,
-) -> PairForces:
-    """The SPH momentum equation on gather pairs ``(i, j)`` (see the module docstring).
+def gas_forces(
+    pairs: Interactions, particles: Particles, viscosity: Viscosity, conductivity: Conductivity
+) -> GasForces:
+    """The SPH momentum equation and the energy-rate terms on the engine's pairs (module docstring).
 
-    ``dw`` is the dimensionless ``w'(r_ij / h_i)`` per pair (the kernel at the
-    target's h), so ``dW/dr = sigma / h_i**2 * dw``; per-particle arrays
-    cover real and ghost particles, the first ``n`` being real. Returns the
-    accelerations of the real particles and the energy-rate coefficients.
+    ``particles.derived`` holds the pressure ``p`` and sound speed ``c`` and
+    ``particles.evolved`` the internal energy ``u``, over real, ghost and
+    frozen particles.
     """
-    n_all = m.size
-    s = np.sign(x)
-    equal = bool(m.min() == m.max())
-    fac = sigma / (h * h)  # dW/dr = fac * dw
-    if equal:
-        gw = dw * (m[0] * fac)[i]  # m_j dW/dr(r_ij, h_i)
-        ratio = None
-    else:
-        m_j = m[j]
-        gw = dw * fac[i] * m_j
-        ratio = m[i] / m_j
-    mg = s * gw  # m_j grad_i W_ij(h_i)
+    i, j, mg, gw = pairs.i, pairs.j, pairs.mg, pairs.gw
+    rho, omega = particles.rho, particles.omega
+    p, u = particles.derived["p"], particles.evolved["u"]
     coef_all = p / (omega * rho * rho)
     coef_i = coef_all[i]
-    c_sum = c[i] + c[j]
-    w_app = np.minimum((v[i] - v[j]) * s, 0.0)
-    # time step: h_i / ((c_i + c_j) / 2 + max(-w, 0)), smallest over the pairs
-    tcfl = h[i] / (0.5 * c_sum - w_app)
-    k_cfl = int(np.argmin(tcfl))
     if viscosity.active or conductivity.active:
         inv_rhobar = 2.0 / (rho[i] + rho[j])
     quarter_pi = None
     if viscosity.active:
-        pi = viscosity.pi(w_app, c_sum, inv_rhobar)
+        pi = viscosity.pi(pairs.w_app, pairs.c_sum, inv_rhobar)
         a_pair = mg * (coef_i + 0.5 * pi)
         quarter_pi = 0.25 * pi
     else:
         a_pair = mg * coef_i
-    acc = np.bincount(j, weights=a_pair if equal else a_pair * ratio, minlength=n_all)[:n]
-    acc -= np.bincount(i, weights=a_pair, minlength=n_all)[:n]
+    acc = pairs.antisymmetric(a_pair)
     cond_own = cond_other = None
     if conductivity.active:
         # onto i: m_j alpha_u vsig_u (u_i - u_j) F(h_i) / (2 rhobar); onto j the same with m_i and u_j - u_i
         cond_own = (0.5 * conductivity.coefficient(p[i], p[j], inv_rhobar)) * gw * (u[i] - u[j])
-        cond_other = -cond_own if equal else -cond_own * ratio
-    return PairForces(
-        n, n_all, acc, i, j, mg, ratio, quarter_pi, coef_all[:n], 1.0 / omega[:n], cond_own, cond_other,
-        float(tcfl[k_cfl]), k_cfl,
-    )  # fmt: skip
+        cond_other = -cond_own if pairs.ratio is None else -cond_own * pairs.ratio
+    return GasForces(acc, coef_all[: pairs.n], quarter_pi, cond_own, cond_other)

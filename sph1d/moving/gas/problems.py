@@ -1,4 +1,4 @@
-"""Initial conditions with exact solutions for the gas model, and their registry.
+"""Initial conditions with exact solutions for the gas physics, and their registry.
 
 A problem places the particles in ``[left, right]`` (masses and positions),
 gives their initial velocity and internal energy, and the exact density,
@@ -30,6 +30,7 @@ from ...registry import Registry
 from ...validators import finite as _finite
 from ...validators import optional_float as _optional_float
 from ...validators import positive as _positive
+from ..physics import Placement
 from .eos import Eos, IdealGas
 from .exact import acoustic_wave
 from .riemann import RiemannSolution, State, solve
@@ -39,14 +40,6 @@ register = registry.register
 create = registry.create
 names = registry.names
 get = registry.get
-
-
-@attrs.frozen
-class Placement:
-    """Initial particles: positions ``x`` and masses ``m`` (nominal, before any lattice calibration)."""
-
-    x: np.ndarray
-    m: np.ndarray
 
 
 @attrs.frozen

@@ -1,0 +1,54 @@
+"""The ``gas`` model of the case files: the gas physics on the moving-particle engine.
+
+Registered as ``[model] name = "gas"`` in :data:`sph1d.model.registry`, so
+``sph1d run sod`` goes through the same :func:`sph1d.run`, results and
+command line as every other case. The engine's sections are those of
+:class:`~sph1d.moving.model.MovingModel` (domain, density, kernel,
+boundaries, integrator, output); the physics adds
+
+``[problem]``     initial conditions with an exact solution (riemann, acoustic_wave)
+``[eos]``         equation of state (ideal_gas, tait)
+``[viscosity]``   signal_velocity (alpha, beta) or none
+``[conductivity]`` price (alpha_u) or none
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import attrs
+
+from ...model import register
+from ..model import MovingModel
+from . import eos as eos_mod
+from . import forces, problems
+from .physics import GasPhysics
+
+
+@register("gas")
+@attrs.frozen
+class GasModel(MovingModel):
+    """A Lagrangian gas-dynamics case: moving particles, an equation of state, an exact solution."""
+
+    PHYSICS: ClassVar[type[GasPhysics]] = GasPhysics
+    ORDER: ClassVar[tuple[str, ...]] = (
+        "title", "description", "model", "domain", "problem", "eos", "density", "kernel", "viscosity",
+        "conductivity", "boundary", "integrator", "output",
+    )  # fmt: skip
+
+    # the physics' components, as the gas cases name them
+    @property
+    def problem(self) -> problems.Problem:
+        return self.physics.problem
+
+    @property
+    def eos(self) -> eos_mod.Eos:
+        return self.physics.eos
+
+    @property
+    def viscosity(self) -> forces.Viscosity:
+        return self.physics.viscosity
+
+    @property
+    def conductivity(self) -> forces.Conductivity:
+        return self.physics.conductivity

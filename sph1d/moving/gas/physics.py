@@ -1,0 +1,143 @@
+"""The gas as a moving-particle physics: pressure, accelerations and energy rates on the engine's pairs.
+
+:class:`GasPhysics` implements :class:`~sph1d.moving.physics.MovingPhysics`
+for the 1D Euler equations: the particles carry a specific internal energy
+``u`` (the one evolved field), the equation of state gives the pressure and
+the sound speed (the signal speed of the time step) from the engine's summed
+density and ``u``, and :func:`~sph1d.moving.gas.forces.gas_forces` gives the
+momentum and energy equations with artificial viscosity and conductivity.
+Its problem (:mod:`~sph1d.moving.gas.problems`) places the particles and
+gives the exact solution. Everything else (pairs, density, ghosts, time
+stepping, results) is the engine's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import attrs
+import numpy as np
+
+from ..model import section_table
+from ..physics import Field, Initial, MovingPhysics, Placement
+from . import eos as eos_mod
+from . import forces, problems
+
+
+@attrs.frozen
+class GasPhysics(MovingPhysics):
+    """An ideal or barotropic gas: equation of state, artificial viscosity and conductivity, a problem.
+
+    ``problem`` may be None for a physics that only evaluates rates (tests);
+    a run needs one.
+    """
+
+    eos: eos_mod.Eos
+    viscosity: forces.Viscosity
+    conductivity: forces.Conductivity
+    problem: problems.Problem | None = None
+
+    FIELDS: ClassVar[Mapping[str, Field]] = {
+        "density": Field("kg m-3", "density"),
+        "velocity": Field("m s-1", "velocity"),
+        "pressure": Field("Pa", "pressure"),
+        "internal_energy": Field("J kg-1", "specific internal energy", "energy"),
+    }
+    DENSITY: ClassVar[str] = "density"
+    EVOLVED: ClassVar[Mapping[str, str]] = {"u": "internal energy"}
+    TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {"energy": ("E", "energy")}
+    SECTIONS: ClassVar[tuple[str, ...]] = ("problem", "eos", "viscosity", "conductivity")
+    COMPONENTS: ClassVar[Mapping[str, Any]] = {
+        "problem": (problems.registry, ()),
+        "eos": (eos_mod.registry, ()),
+        "viscosity": (forces.viscosities, ()),
+        "conductivity": (forces.conductivities, ()),
+    }
+
+    # -- the case ----------------------------------------------------------------------------
+    @classmethod
+    def from_document(cls, rd, doc, left, right):
+        eos = rd.component("[eos]", rd.table(doc, "eos"), eos_mod.registry)
+        prob = rd.component("[problem]", rd.table(doc, "problem"), problems.registry)
+        prob.check(eos, left, right, "[problem]")
+        visc = rd.component(
+            "[viscosity]", rd.table(doc, "viscosity", required=False) or {"name": "signal_velocity"},
+            forces.viscosities,
+        )  # fmt: skip
+        cond = rd.component(
+            "[conductivity]", rd.table(doc, "conductivity", required=False) or {"name": "none"},
+            forces.conductivities,
+        )  # fmt: skip
+        return cls(eos, visc, cond, prob)
+
+    def document(self) -> dict[str, Any]:
+        return {
+            "problem": section_table(self.problem),
+            "eos": section_table(self.eos),
+            "viscosity": section_table(self.viscosity),
+            "conductivity": section_table(self.conductivity),
+        }
+
+    def components(self) -> dict[str, Any]:
+        return {
+            "problem": self.problem,
+            "eos": self.eos,
+            "viscosity": self.viscosity,
+            "conductivity": self.conductivity,
+        }
+
+    def check_domain(self, rd, left, right, periodic):
+        name = type(self.problem).registered_name
+        if self.problem.needs_periodic and not periodic:
+            raise rd.fail(f"[problem] name = {name!r}", "needs gas_periodic boundaries at both ends")
+        if self.problem.forbids_periodic and periodic:
+            raise rd.fail(
+                f"[problem] name = {name!r}",
+                "cannot be periodic (its two states would meet again at the ends); use reflecting_wall or"
+                " buffer",
+            )
+
+    # -- initial state and exact solution ----------------------------------------------------
+    def place(self, left: float, right: float, n: int) -> Placement:
+        return self.problem.place(left, right, n)
+
+    def initial(self, x: np.ndarray, left: float, right: float) -> Initial:
+        v, u = self.problem.initial(x, self.eos, left, right)
+        rho = self.problem.exact(x, 0.0, self.eos, left, right)["density"]
+        return Initial(v, {"u": u}, rho)
+
+    def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray]:
+        return self.problem.exact(x, t, self.eos, left, right)
+
+    def valid_until(self, left: float, right: float, reach: float) -> float:
+        return self.problem.valid_until(left, right, self.eos, reach)
+
+    def default_window(self, left: float, right: float) -> tuple[float, float]:
+        return self.problem.default_window(left, right)
+
+    # -- the rates -------------------------------------------------------------------------------
+    def derive(self, rho: np.ndarray, evolved: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Pressure ``p`` and sound speed ``c`` (the signal speed) from the equation of state."""
+        u = evolved["u"]
+        return {"p": self.eos.pressure(rho, u), "c": self.eos.sound_speed(rho, u)}
+
+    def forces(self, pairs, particles):
+        return forces.gas_forces(pairs, particles, self.viscosity, self.conductivity)
+
+    def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
+        u = evolved["u"]
+        if self.eos.positive_energy and not np.all(u > 0):
+            return [("the internal energy became negative", np.flatnonzero(~(u > 0)))]
+        return []
+
+    # -- results ---------------------------------------------------------------------------------
+    def output(self, rho, v, evolved):
+        u = evolved["u"]
+        return {"density": rho, "velocity": v, "pressure": self.eos.pressure(rho, u), "internal_energy": u}
+
+    @classmethod
+    def totals(cls, m: Any, fields: Mapping[str, Any]) -> dict[str, Any]:
+        """The total energy ``sum m (v**2 / 2 + u)``, per particle."""
+        v, u = fields["velocity"], fields["internal_energy"]
+        return {"energy": m * (0.5 * v * v + u)}

@@ -1,0 +1,334 @@
+"""What a moving-particle physics provides (:class:`MovingPhysics`), and what the engine hands it.
+
+The engine (:mod:`sph1d.moving`) owns everything that is the same for every
+physics on moving particles: the neighbour pairs (:mod:`~sph1d.moving.pairs`),
+the variable-h summation density (:mod:`~sph1d.moving.density`), the ghost
+images, walls and buffers (:mod:`~sph1d.moving.boundaries`), the state and its
+evaluation (:mod:`~sph1d.moving.system`), the kick-drift integrators
+(:mod:`~sph1d.moving.integrators`), the case sections of a moving model
+(:mod:`~sph1d.moving.model`) and the analysis of its results. A physics says
+what the particles carry and how they push each other; it is one
+:class:`MovingPhysics` subclass (plus its components), and the gas
+(:mod:`sph1d.moving.gas`) is one.
+
+One evaluation, as the engine runs it (:meth:`~sph1d.moving.system.MovingSystem.evaluate`):
+
+1. ghosts (images of the real particles, frozen buffer particles) and the
+   gather pairs ``r_ab < support h_a``;
+2. the summed density and ``h`` of each real particle, ``rho_a = sum_b m_b
+   W(r_ab, h_a)`` with ``h_a = eta m_a / rho_a`` (or the continuity
+   equation), and the grad-h factor ``Omega_a``;
+3. :meth:`MovingPhysics.derive`: the physics' per-particle quantities from
+   ``rho`` and its evolved fields (a gas: pressure and sound speed), copied to
+   the ghosts by the engine; the key ``"c"`` is the particle's *signal speed*,
+   from which the engine takes the time step
+   ``cfl min_ab h_a / ((c_a + c_b) / 2 + max(-w_ab, 0))``;
+4. :meth:`MovingPhysics.forces` on the :class:`Interactions` (the pairs with
+   their kernel gradients ``m_b grad_a W_ab(h_a)``, the approach speeds
+   ``w_ab``) and the :class:`Particles`: the accelerations, and a
+   :class:`Forces` object whose :meth:`Forces.rates` gives the rates of the
+   evolved fields.
+
+The integrators advance ``x``, ``v``, the physics' evolved fields
+(:attr:`MovingPhysics.EVOLVED`) and, with the continuity density, ``rho``;
+they ask :meth:`Forces.rates` for the increments of a kick with the work
+taken at a velocity they choose (the mean of the velocities before and after
+the kick). A physics whose rates are linear in that velocity, with the same
+pair terms as its accelerations, conserves its energy to rounding at every
+kick (the gas does; see :mod:`sph1d.moving.gas.forces`); one whose rates do
+not depend on it simply returns ``weight`` times its rates.
+
+**Shallow water, the next physics, fits without copying the engine**
+(Rodriguez-Paz & Bonet 2005, Comput. Struct. 83:1396; Vacondio et al. 2010-2013;
+PySPH ``pysph/sph/swe/basic.py``): a particle carries a water volume per unit
+width ``m``, and the depth is the engine's summation density unchanged,
+``d_a = sum_b m_b W(r_ab, hs_a)`` with ``hs_a = eta m_a / d_a`` by the same
+Newton iteration (``[density] name = "summation"``), the same images and walls,
+the same integrators. Its physics class would declare ``DENSITY = "depth"``,
+``FIELDS`` depth, velocity (and the surface elevation), ``EVOLVED = {}``
+(no energy equation: the depth is summed); ``derive`` gives the pressure
+``g d**2 / 2`` and the signal speed ``c = sqrt(g d)`` (so the time step
+follows ``|u| + sqrt(g d)`` on every particle, as Ritter's dry front needs);
+``forces`` sums ``coef_a = p_a / (Omega_a d_a**2) = g / (2 Omega_a)`` over the
+pairs with :meth:`Interactions.antisymmetric` exactly as the gas does with
+its pressure, adds the bed source ``-g dz/dx`` evaluated with the same kernel
+sums as the surface gradient (well-balanced: ``d + z = const``, ``u = 0`` is
+a discrete equilibrium), and a Lax-Friedrichs-type viscosity on
+``Interactions.w_app``; ``TOTALS = {"energy": ...}`` with
+``m (v**2 / 2 + g d / 2 + g z)``; its problems (Stoker's and Ritter's dam
+breaks, Thacker's bowl, the lake at rest; SWASHES, Delestre et al. 2013)
+give ``place``, ``initial`` and ``exact``. A ``ShallowWaterModel(MovingModel)``
+with ``PHYSICS`` set to that class is then the whole model.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import attrs
+import numpy as np
+
+if TYPE_CHECKING:
+    from ..case import Reader
+    from ..registry import Registry
+
+
+@attrs.frozen
+class Field:
+    """A field of a result: its units, long name, and the short label of the error table."""
+
+    units: str
+    long_name: str
+    label: str = ""
+
+    @property
+    def short(self) -> str:
+        return self.label or self.long_name
+
+
+@attrs.frozen
+class Placement:
+    """Initial particles: positions ``x`` and masses ``m`` (nominal, before any lattice calibration)."""
+
+    x: np.ndarray
+    m: np.ndarray
+
+
+@attrs.frozen
+class Initial:
+    """The state at t = 0 at the placed particles: velocity, evolved fields, and the nominal density.
+
+    ``density`` is the density the placement was made for (its exact value at
+    t = 0); the engine starts each particle's smoothing length from
+    ``eta m / density`` before the summation finds its own.
+    """
+
+    v: np.ndarray
+    evolved: dict[str, np.ndarray]
+    density: np.ndarray
+
+
+@attrs.frozen(eq=False)
+class Particles:
+    """Per-particle arrays over the real particles (the first ``n``), then ghosts, then frozen ones.
+
+    ``m``, ``h``, ``rho``, ``omega`` and ``v`` come from the engine (a ghost
+    takes its source's values, with the reflected velocity at a wall);
+    ``derived`` holds what :meth:`MovingPhysics.derive` returned and
+    ``evolved`` the physics' evolved fields, extended to the ghosts the same way.
+    """
+
+    n: int
+    m: np.ndarray
+    h: np.ndarray
+    rho: np.ndarray
+    omega: np.ndarray
+    v: np.ndarray
+    derived: dict[str, np.ndarray]
+    evolved: dict[str, np.ndarray]
+
+
+@attrs.frozen(eq=False)
+class Interactions:
+    """The gather pairs of one evaluation with the kernel terms every physics sums over.
+
+    Pairs ``(i, j)`` run over the real targets (``r_ij < support h_i``) and the
+    ghost targets (so that their kernels' terms reach the real particles);
+    indices refer to :class:`Particles` arrays (``n_all`` entries, the first
+    ``n`` real). In 1D ``grad_i W_ij(h) = s_ij dW/dr(r_ij, h)`` with
+    ``s_ij = sign(x_i - x_j)``; the terms of the kernel at ``h_j`` acting on
+    ``i`` are those of the pair ``(j, i)``, so every symmetric sum is two
+    ``np.bincount`` over one list (:meth:`antisymmetric`), and momentum is
+    conserved to rounding by construction.
+
+    ``x``: ``x_i - x_j``; ``dw``: ``w'(r_ij / h_i)``; ``gw``: ``m_j dW/dr(r_ij, h_i)``
+    (``<= 0``); ``mg``: ``m_j grad_i W_ij(h_i) = s_ij gw``; ``ratio``: ``m_i / m_j``
+    (None when all masses are equal); ``c_sum``: ``c_i + c_j`` of the signal
+    speeds; ``w_app``: the approach speed ``min((v_i - v_j) s_ij, 0)``.
+    """
+
+    n: int
+    n_all: int
+    i: np.ndarray
+    j: np.ndarray
+    x: np.ndarray
+    s: np.ndarray
+    dw: np.ndarray
+    gw: np.ndarray
+    mg: np.ndarray
+    ratio: np.ndarray | None
+    c_sum: np.ndarray
+    w_app: np.ndarray
+
+    @classmethod
+    def build(
+        cls,
+        n: int,
+        i: np.ndarray,
+        j: np.ndarray,
+        x: np.ndarray,
+        dw: np.ndarray,
+        sigma: float,
+        m: np.ndarray,
+        h: np.ndarray,
+        c: np.ndarray,
+        v: np.ndarray,
+    ) -> Interactions:
+        """The kernel gradients of the pairs: ``dW/dr(r, h) = sigma / h**2 w'(r / h)`` in 1D."""
+        s = np.sign(x)
+        fac = sigma / (h * h)
+        if m.min() == m.max():
+            gw = dw * (m[0] * fac)[i]
+            ratio = None
+        else:
+            m_j = m[j]
+            gw = dw * fac[i] * m_j
+            ratio = m[i] / m_j
+        c_sum = c[i] + c[j]
+        w_app = np.minimum((v[i] - v[j]) * s, 0.0)
+        return cls(n, m.size, i, j, x, s, dw, gw, s * gw, ratio, c_sum, w_app)
+
+    def onto_targets(self, values: np.ndarray) -> np.ndarray:
+        """``sum_j values_ij`` onto each real particle ``i``."""
+        return np.bincount(self.i, weights=values, minlength=self.n_all)[: self.n]
+
+    def onto_sources(self, values: np.ndarray) -> np.ndarray:
+        """``sum_i values_ij`` onto each real particle ``j``."""
+        return np.bincount(self.j, weights=values, minlength=self.n_all)[: self.n]
+
+    def antisymmetric(self, a_pair: np.ndarray) -> np.ndarray:
+        """``-sum_j a_ij`` onto ``i`` plus ``sum_i a_ij m_i / m_j`` onto ``j``: a force pair per pair.
+
+        With ``a_ij = m_j grad_i W_ij(h_i) coef_i`` this is the momentum equation
+        ``dv_i/dt = -sum_j m_j [coef_i grad_i W_ij(h_i) + coef_j grad_i W_ij(h_j)]``.
+        """
+        out = self.onto_sources(a_pair if self.ratio is None else a_pair * self.ratio)
+        out -= self.onto_targets(a_pair)
+        return out
+
+
+@attrs.frozen(eq=False)
+class Forces:
+    """What :meth:`MovingPhysics.forces` returns: the accelerations, and the rates of the evolved fields.
+
+    Subclasses keep the pair terms their rates need. :meth:`rates` receives
+    ``d = m_j grad_i W_ij(h_i) (v_i - v_j)`` per pair and its sum ``div`` onto
+    the real particles for the velocities the integrator chose (the engine
+    computes them once for the continuity rate too).
+    """
+
+    acceleration: np.ndarray
+
+    def rates(
+        self, pairs: Interactions, d: np.ndarray, div: np.ndarray, weight: float = 1.0
+    ) -> dict[str, np.ndarray]:
+        """Increments of the evolved fields for a kick with the work at the given velocities.
+
+        The result must be linear in those velocities (``d`` and ``div``), and
+        ``weight`` times any term that does not depend on them, so that
+        ``rates(sum_k w_k v_k, sum_k w_k) = sum_k w_k rates(v_k, 1)`` (the
+        leapfrog joins two kicks that share an evaluation this way).
+        """
+        return {}
+
+
+class MovingPhysics:
+    """Base class of a moving-particle physics: the contract (the module docstring shows it in use).
+
+    Subclasses are attrs classes whose fields are their components (a gas: the
+    problem, the equation of state, the viscosity and conductivity). Class attributes:
+
+    ``FIELDS``
+        the result fields ``{name: Field}``, each with ``<name>_exact`` beside it
+        when :meth:`exact` gives it; they must include ``"velocity"`` (the
+        particles' velocity) and :attr:`DENSITY`.
+    ``DENSITY``
+        the name of the field that is the engine's summed density (``"density"``
+        for a gas, ``"depth"`` for shallow water); also the result's main variable.
+    ``EVOLVED``
+        the fields the integrators advance besides ``x`` and ``v``, ``{name:
+        description}`` (a gas: ``{"u": "internal energy"}``); empty for a physics
+        whose state is its positions and velocities.
+    ``TOTALS``
+        the conserved totals besides mass and momentum, ``{name: (symbol,
+        long name)}``; the first is the scale of the conservation columns of the
+        error table (a gas: the total energy).
+    ``SECTIONS``, ``COMPONENTS``
+        the case sections the physics reads, and their registries (for
+        ``--set SECTION.name=OTHER``).
+    """
+
+    FIELDS: ClassVar[Mapping[str, Field]] = {}
+    DENSITY: ClassVar[str] = "density"
+    EVOLVED: ClassVar[Mapping[str, str]] = {}
+    TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {"energy": ("E", "energy")}
+    SECTIONS: ClassVar[tuple[str, ...]] = ()
+    COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
+
+    # -- the case ----------------------------------------------------------------------------
+    @classmethod
+    def from_document(cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float) -> MovingPhysics:
+        """The physics from its sections of a case document (``rd`` names the file in errors)."""
+        raise NotImplementedError
+
+    def document(self) -> dict[str, Any]:
+        """Its sections of the resolved case, re-runnable."""
+        return {}
+
+    def components(self) -> dict[str, Any]:
+        """Its components by role, for provenance."""
+        return {}
+
+    def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
+        """Refuse (``raise rd.fail(...)``) a tube or boundaries the physics' problem cannot use."""
+
+    # -- initial state and exact solution ----------------------------------------------------
+    def place(self, left: float, right: float, n: int) -> Placement:
+        """The initial particles in ``[left, right]``."""
+        raise NotImplementedError
+
+    def initial(self, x: np.ndarray, left: float, right: float) -> Initial:
+        """The state at t = 0 at positions ``x``."""
+        raise NotImplementedError
+
+    def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray] | None:
+        """The exact solution at ``x`` and ``t`` by result field name, or None if there is none."""
+        return None
+
+    def valid_until(self, left: float, right: float, reach: float) -> float:
+        """The last time the exact solution applies in the bounded tube (``inf`` if always)."""
+        return float("inf")
+
+    def default_window(self, left: float, right: float) -> tuple[float, float]:
+        """Where the L1 norms are taken unless ``[output] window`` says otherwise."""
+        return left, right
+
+    # -- the rates -------------------------------------------------------------------------------
+    def derive(self, rho: np.ndarray, evolved: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Per-particle quantities from the summed density and the evolved fields.
+
+        Must contain ``"c"``, the signal speed (``>= 0``) that sets the time step.
+        """
+        raise NotImplementedError
+
+    def forces(self, pairs: Interactions, particles: Particles) -> Forces:
+        """The accelerations of the real particles, and the rates of the evolved fields."""
+        raise NotImplementedError
+
+    def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
+        """States that stop a run: ``(what went wrong, particle indices)``, e.g. a negative energy."""
+        return []
+
+    # -- results ---------------------------------------------------------------------------------
+    def output(
+        self, rho: np.ndarray, v: np.ndarray, evolved: Mapping[str, np.ndarray]
+    ) -> dict[str, np.ndarray]:
+        """The result fields (:attr:`FIELDS`) from the state."""
+        raise NotImplementedError
+
+    @classmethod
+    def totals(cls, m: Any, fields: Mapping[str, Any]) -> dict[str, Any]:
+        """Per-particle contributions to each of :attr:`TOTALS` (numpy arrays or DataArrays)."""
+        v = fields["velocity"]
+        return {"energy": m * (0.5 * v * v)}
