@@ -111,7 +111,7 @@ def error_table(ds: Any) -> str:
     start = {k: float(ds.attrs.get(f"sph1d_initial_{k}", tot[k][0])) for k in conserved}
     scale = abs(start[first]) if start[first] != 0 else 1.0
     named = [f"{long} {sym}" for sym, long in conserved.values()]
-    names = ", ".join(named[:-1]) + " and " + named[-1]
+    names = named[0] if len(named) == 1 else ", ".join(named[:-1]) + " and " + named[-1]
     sym0 = conserved[first][0]
     fields = [name[3:] for name in n.data_vars]
     labels = {name: physics.FIELDS[name].short if name in physics.FIELDS else name for name in fields}

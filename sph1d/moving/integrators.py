@@ -190,15 +190,15 @@ class MovingIntegrator(Integrator):
         then the physics' own conditions (a gas: a non-positive internal energy),
         then non-finite velocities or evolved fields.
         """
-        where = f"unstable run at step {s.step} (t = {s.t:.6g}, dt = {dt:.3g})"
-        hint = "; reduce [integrator] cfl or raise [viscosity] alpha"
 
-        def fail(what: str) -> SimulationError:
-            return SimulationError(f"{where}: {what}{hint}")
+        def fail(what: str) -> SimulationError:  # the message is built only when something failed
+            return SimulationError(
+                f"unstable run at step {s.step} (t = {s.t:.6g}, dt = {dt:.3g}): {what}; {system.physics.HINT}"
+            )
 
-        bad = ~np.isfinite(s.x)
-        if bad.any():
-            raise fail(f"non-finite position at particles {describe_particles(np.flatnonzero(bad), s.x)}")
+        if not np.isfinite(s.x).all():
+            bad = np.flatnonzero(~np.isfinite(s.x))
+            raise fail(f"non-finite position at particles {describe_particles(bad, s.x)}")
         if system.periodic:
             s.x = system.x_left + np.mod(s.x - system.x_left, system.length)
             order = np.argsort(s.x, kind="stable")
@@ -212,8 +212,9 @@ class MovingIntegrator(Integrator):
                 k = np.flatnonzero(~(gap > 0))
                 pairs = ", ".join(f"{a} and {a + 1} (x = {s.x[a]:.6g}, {s.x[a + 1]:.6g})" for a in k[:5])
                 raise fail(f"particles crossed each other: {pairs}")
-            out = np.flatnonzero((s.x < system.x_left) | (s.x > system.x_right))
-            if out.size:
+            # in order now, so only the end particles can be outside
+            if s.x.size and (s.x[0] < system.x_left or s.x[-1] > system.x_right):
+                out = np.flatnonzero((s.x < system.x_left) | (s.x > system.x_right))
                 raise fail(
                     f"particles {describe_particles(out, s.x)} left the tube"
                     f" [{system.x_left:g}, {system.x_right:g}] through its ends"
@@ -223,9 +224,9 @@ class MovingIntegrator(Integrator):
             raise fail(f"{what} at particles {describe_particles(k, s.x)}")
         checks = (("velocity", s.v), *((physics.EVOLVED[f], s.evolved[f]) for f in physics.EVOLVED))
         for name, arr in checks:
-            bad = ~np.isfinite(arr)
-            if bad.any():
-                raise fail(f"non-finite {name} at particles {describe_particles(np.flatnonzero(bad), s.x)}")
+            if not np.isfinite(arr).all():
+                bad = np.flatnonzero(~np.isfinite(arr))
+                raise fail(f"non-finite {name} at particles {describe_particles(bad, s.x)}")
 
 
 @registry.register("leapfrog_kdk")

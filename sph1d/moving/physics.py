@@ -174,11 +174,18 @@ class Interactions:
         h: np.ndarray,
         c: np.ndarray,
         v: np.ndarray,
+        *,
+        equal: bool | None = None,
     ) -> Interactions:
-        """The kernel gradients of the pairs: ``dW/dr(r, h) = sigma / h**2 w'(r / h)`` in 1D."""
+        """The kernel gradients of the pairs: ``dW/dr(r, h) = sigma / h**2 w'(r / h)`` in 1D.
+
+        ``equal``: whether all masses are equal, if the caller knows already.
+        """
         s = np.sign(x)
         fac = sigma / (h * h)
-        if m.min() == m.max():
+        if equal is None:
+            equal = bool(m.min() == m.max())
+        if equal:
             gw = dw * (m[0] * fac)[i]
             ratio = None
         else:
@@ -252,18 +259,23 @@ class MovingPhysics:
         whose state is its positions and velocities.
     ``TOTALS``
         the conserved totals besides mass and momentum, ``{name: (symbol,
-        long name)}``; the first is the scale of the conservation columns of the
-        error table (a gas: the total energy).
+        long name)}``, computed by :meth:`totals`; the first is the scale of the
+        conservation columns of the error table (a gas: the total energy; with
+        none, the momentum is).
     ``SECTIONS``, ``COMPONENTS``
         the case sections the physics reads, and their registries (for
         ``--set SECTION.name=OTHER``).
+    ``HINT``
+        the advice an unstable run's message ends with.
     """
 
     FIELDS: ClassVar[Mapping[str, Field]] = {}
     DENSITY: ClassVar[str] = "density"
     EVOLVED: ClassVar[Mapping[str, str]] = {}
-    TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {"energy": ("E", "energy")}
+    TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {}
     SECTIONS: ClassVar[tuple[str, ...]] = ()
+    #: what an unstable run's message advises
+    HINT: ClassVar[str] = "reduce [integrator] cfl"
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
 
     # -- the case ----------------------------------------------------------------------------
@@ -329,6 +341,8 @@ class MovingPhysics:
 
     @classmethod
     def totals(cls, m: Any, fields: Mapping[str, Any]) -> dict[str, Any]:
-        """Per-particle contributions to each of :attr:`TOTALS` (numpy arrays or DataArrays)."""
-        v = fields["velocity"]
-        return {"energy": m * (0.5 * v * v)}
+        """Per-particle contributions to each of :attr:`TOTALS`, from the result fields and masses.
+
+        Works on numpy arrays (the totals at t = 0) and on DataArrays of a result alike.
+        """
+        return {}

@@ -219,7 +219,8 @@ class MovingSystem(System):
             m_all = np.concatenate([self.m, self.m[src], fz.m if fz is not None else _EMPTY])
             # real targets gather from everything; ghost targets only from real particles
             pairs = gather_pairs(x, x_all, (1.0 + MARGIN) * support * H, skip_self=True)
-            m_j = m_all[0] if m_all.min() == m_all.max() else m_all[pairs.j]
+            equal = bool(m_all.min() == m_all.max())
+            m_j = m_all[0] if equal else m_all[pairs.j]
             dens = self.density.solve(pairs.i, pairs.r, m_j, self.m, H, self.table, rho, (1.0 + MARGIN) * H)
             if dens.outgrown is not None and dens.outgrown.any():
                 outgrown = dens.outgrown
@@ -233,7 +234,7 @@ class MovingSystem(System):
             raise SimulationError(
                 f"particles {describe_particles(np.flatnonzero(outgrown), x)} find no neighbours within"
                 f" {2**WIDENINGS} times their smoothing length: they have separated from the rest"
-                " (an unstable run, or a gas expanding into vacuum)"
+                " (an unstable run, or a flow expanding into vacuum)"
             )
 
         physics = self.physics
@@ -271,7 +272,9 @@ class MovingSystem(System):
                 _, dw_g = self.table(gp.r / h_all[i_g])
                 i, j = np.concatenate([i, i_g]), np.concatenate([j, gp.j])
                 xij, dw = np.concatenate([xij, gp.x]), np.concatenate([dw, dw_g])
-        inter = Interactions.build(n, i, j, xij, dw, self.table.sigma, m_all, h_all, derived_all["c"], v_all)
+        inter = Interactions.build(
+            n, i, j, xij, dw, self.table.sigma, m_all, h_all, derived_all["c"], v_all, equal=equal
+        )
         particles = Particles(n, m_all, h_all, rho_all, om_all, v_all, derived_all, evolved_all)
         forces = physics.forces(inter, particles)
 

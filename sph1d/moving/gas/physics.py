@@ -48,6 +48,7 @@ class GasPhysics(MovingPhysics):
     EVOLVED: ClassVar[Mapping[str, str]] = {"u": "internal energy"}
     TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {"energy": ("E", "energy")}
     SECTIONS: ClassVar[tuple[str, ...]] = ("problem", "eos", "viscosity", "conductivity")
+    HINT: ClassVar[str] = "reduce [integrator] cfl or raise [viscosity] alpha"
     COMPONENTS: ClassVar[Mapping[str, Any]] = {
         "problem": (problems.registry, ()),
         "eos": (eos_mod.registry, ()),
