@@ -195,3 +195,14 @@ def test_convergence_study_of_a_gas_case():
     assert float(study["order_density"][1, -1]) > 1.9  # the acoustic wave's second order
     table = analysis.convergence_table(study).splitlines()
     assert table[0].startswith("L1 errors at t = 1") and len(table) == 4 and table[3].split()[0] == "64"
+
+
+def test_switching_a_component_with_set_drops_the_parameters_only_the_old_one_takes():
+    """sod.toml gives summation's tolerance and price's alpha_u; continuity and none take neither."""
+    case = sph1d.load_case("sod", ["density.name='continuity'", "conductivity.name='none'"])
+    assert case.document()["density"] == {"name": "continuity", "eta": 1.2}
+    assert case.document()["conductivity"] == {"name": "none"}
+    assert case.document()["viscosity"] == {"name": "signal_velocity", "alpha": 1.0, "beta": 2.0}
+    # a parameter given with --set is kept, and refused if the new component does not take it
+    with pytest.raises(CaseError, match="'tolerance'"):
+        sph1d.load_case("sod", ["density.name='continuity'", "density.tolerance=1e-6"])
