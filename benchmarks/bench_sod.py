@@ -51,7 +51,7 @@ def run(n: int, overrides: list[str]) -> dict:
     states, times, last = [], [], state
     for t, s in case.integrator.solve(system, state, case.times):
         times.append(t)
-        states.append(case._fields(s))
+        states.append(case.output(s))
         last = s
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     ds = case.to_dataset(np.array(times), states)
