@@ -47,8 +47,10 @@ Newton iteration (``[density] name = "summation"``), the same images and walls,
 the same integrators. Its physics class would declare ``DENSITY = "depth"``,
 ``FIELDS`` depth, velocity (and the surface elevation), ``EVOLVED = {}``
 (no energy equation: the depth is summed); ``derive`` gives the pressure
-``g d**2 / 2`` and the signal speed ``c = sqrt(g d)`` (so the time step
-follows ``|u| + sqrt(g d)`` on every particle, as Ritter's dry front needs);
+``g d**2 / 2`` and the signal speed ``c = sqrt(g d)`` (the engine's step then
+follows ``sqrt(g d)`` plus the approach speed on every pair: the Lagrangian
+form of the ``|u| + sqrt(g d)`` limit a dry front needs, the advection being
+carried by the particles; a front particle's depth must stay bounded below);
 ``forces`` sums ``coef_a = p_a / (Omega_a d_a**2) = g / (2 Omega_a)`` over the
 pairs with :meth:`Interactions.antisymmetric` exactly as the gas does with
 its pressure, adds the bed source ``-g dz/dx`` evaluated with the same kernel

@@ -19,8 +19,10 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
+from ...case import Reader
+from ...errors import CaseError
 from ..model import section_table
-from ..physics import Field, Initial, MovingPhysics, Placement
+from ..physics import Field, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import eos as eos_mod
 from . import forces, problems
 
@@ -58,7 +60,7 @@ class GasPhysics(MovingPhysics):
 
     # -- the case ----------------------------------------------------------------------------
     @classmethod
-    def from_document(cls, rd, doc, left, right):
+    def from_document(cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float) -> GasPhysics:
         eos = rd.component("[eos]", rd.table(doc, "eos"), eos_mod.registry)
         prob = rd.component("[problem]", rd.table(doc, "problem"), problems.registry)
         prob.check(eos, left, right, "[problem]")
@@ -88,11 +90,11 @@ class GasPhysics(MovingPhysics):
             "conductivity": self.conductivity,
         }
 
-    def check_domain(self, rd, left, right, periodic):
-        name = type(self.problem).registered_name
-        if self.problem.needs_periodic and not periodic:
+    def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
+        name = type(self.posed).registered_name
+        if self.posed.needs_periodic and not periodic:
             raise rd.fail(f"[problem] name = {name!r}", "needs gas_periodic boundaries at both ends")
-        if self.problem.forbids_periodic and periodic:
+        if self.posed.forbids_periodic and periodic:
             raise rd.fail(
                 f"[problem] name = {name!r}",
                 "cannot be periodic (its two states would meet again at the ends); use reflecting_wall or"
@@ -100,22 +102,29 @@ class GasPhysics(MovingPhysics):
             )
 
     # -- initial state and exact solution ----------------------------------------------------
+    @property
+    def posed(self) -> problems.Problem:
+        """The problem, which set-up and exact solutions need."""
+        if self.problem is None:
+            raise CaseError("the gas physics has no problem: set-up and exact solutions need one")
+        return self.problem
+
     def place(self, left: float, right: float, n: int) -> Placement:
-        return self.problem.place(left, right, n)
+        return self.posed.place(left, right, n)
 
     def initial(self, x: np.ndarray, left: float, right: float) -> Initial:
-        v, u = self.problem.initial(x, self.eos, left, right)
-        rho = self.problem.exact(x, 0.0, self.eos, left, right)["density"]
+        v, u = self.posed.initial(x, self.eos, left, right)
+        rho = self.posed.exact(x, 0.0, self.eos, left, right)["density"]
         return Initial(v, {"u": u}, rho)
 
     def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray]:
-        return self.problem.exact(x, t, self.eos, left, right)
+        return self.posed.exact(x, t, self.eos, left, right)
 
     def valid_until(self, left: float, right: float, reach: float) -> float:
-        return self.problem.valid_until(left, right, self.eos, reach)
+        return self.posed.valid_until(left, right, self.eos, reach)
 
     def default_window(self, left: float, right: float) -> tuple[float, float]:
-        return self.problem.default_window(left, right)
+        return self.posed.default_window(left, right)
 
     # -- the rates -------------------------------------------------------------------------------
     def derive(self, rho: np.ndarray, evolved: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -123,7 +132,7 @@ class GasPhysics(MovingPhysics):
         u = evolved["u"]
         return {"p": self.eos.pressure(rho, u), "c": self.eos.sound_speed(rho, u)}
 
-    def forces(self, pairs, particles):
+    def forces(self, pairs: Interactions, particles: Particles) -> forces.GasForces:
         return forces.gas_forces(pairs, particles, self.viscosity, self.conductivity)
 
     def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
@@ -133,7 +142,9 @@ class GasPhysics(MovingPhysics):
         return []
 
     # -- results ---------------------------------------------------------------------------------
-    def output(self, rho, v, evolved):
+    def output(
+        self, rho: np.ndarray, v: np.ndarray, evolved: Mapping[str, np.ndarray]
+    ) -> dict[str, np.ndarray]:
         u = evolved["u"]
         return {"density": rho, "velocity": v, "pressure": self.eos.pressure(rho, u), "internal_energy": u}
 
