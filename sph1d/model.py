@@ -82,8 +82,19 @@ class Model:
         return case
 
     # -- running -------------------------------------------------------------------
-    def simulate(self, progress: Progress | None = None) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
-        """Build the system and yield ``(t, {field: values})`` at each output time."""
+    def prepare(self) -> Any:
+        """Build the system and let the integrator check it, before the run starts.
+
+        What it raises is an input error (the command line exits 2) and nothing
+        has run yet; what it returns is handed to :meth:`simulate`. The default
+        builds nothing (None).
+        """
+        return None
+
+    def simulate(
+        self, progress: Progress | None = None, prepared: Any = None
+    ) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
+        """Yield ``(t, {field: values})`` at each output time (from :meth:`prepare`'s result if given)."""
         raise NotImplementedError
 
     def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:

@@ -52,10 +52,14 @@ def run(
         raise SPH1DError("overrides go with a case name, path or document, not a loaded case")
     if output is not None:
         results.check_writable(output)
+    # assembly and the integrator's checks (needs, stability, step count): a refusal here is an
+    # input error, raised as it is, before anything has run
+    prepared = case.prepare()
+    steps = case.simulate(progress) if prepared is None else case.simulate(progress, prepared)
     times: list[float] = []
     states: list[dict[str, np.ndarray]] = []
     try:
-        for t, state in case.simulate(progress):
+        for t, state in steps:
             times.append(t)
             states.append(state)
     except (SPH1DError, KeyboardInterrupt, ArithmeticError, MemoryError) as exc:

@@ -12,16 +12,20 @@ linear operator"). Every integrator sees this :class:`LinearSystem`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import attrs
 import numpy as np
 import scipy.sparse as sp
 
+from ..integrators.spectrum import spectral_radius
 from ..kernels import Kernel
-from ..system import LinearSystem
+from ..system import LinearSystem, NonlinearSystem, Rates, System
 from .boundaries import Boundary, Ghosts, Wall, check_ends
 from .corrections import Correction
 from .laplacians import Laplacian
-from .physics import Physics
+from .operators import FieldOperators
+from .physics import Discrete, Physics
 from .stencil import Stencil
 
 
@@ -34,7 +38,8 @@ class Discretisation:
     ghosts: dict[str, Ghosts]
     stencil: Stencil
     laplacian_matrix: sp.csr_matrix
-    system: LinearSystem
+    system: System
+    discrete: Discrete | None = None
 
 
 def uniform_particles(depth: float, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -46,17 +51,19 @@ def uniform_particles(depth: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     return (np.arange(n) + 0.5) * dy, np.full(n, dy)
 
 
-def assemble(
+def field_operators(
     physics: Physics,
     kernel: Kernel,
-    laplacian: Laplacian,
-    correction: Correction,
     bottom: Boundary,
     top: Boundary,
     y: np.ndarray,
     volume: np.ndarray,
-) -> Discretisation:
-    """Build the ghosts, the stencil, the operator and ``A, b`` for a diffusion run."""
+    *,
+    laplacian: Laplacian | None = None,
+    correction: Correction | None = None,
+    gradient: Any = None,
+) -> tuple[FieldOperators, dict[str, Ghosts]]:
+    """One field's ghosts (from its two boundary treatments), stencil and operators."""
     check_ends(bottom, top)
     n = y.size
     ghosts = {
@@ -73,25 +80,81 @@ def assemble(
         n,
         kernel,
     )
-    L = correction.apply(stencil, laplacian.matrix(stencil)).tocsr()
-    L_real, L_ghost = L[:, :n], L[:, n:]
-    G = sp.vstack([g.G for g in layers], format="csr") if layers else sp.csr_matrix((0, n))
-    kappa = physics.diffusivity()
-    A = (kappa * (L_real + L_ghost @ G)).tocsr()
-    A.sum_duplicates()
-    A.sort_indices()
-    # each layer's offset enters b through its columns of L_ghost; a callable
-    # value (a wall moving in time) becomes a forcing term instead
-    b = physics.source(y).astype(float)
-    forcing = []
-    start = 0
-    for g in layers:
-        cols = slice(start, start + len(g))
-        start += len(g)
-        vec = kappa * (L_ghost[:, cols] @ g.offset)
-        if callable(g.value):
-            forcing.append((vec, g.value))
-        else:
-            b = b + vec * g.value
-    system = LinearSystem(A, b, kernel.h, kappa, tuple(forcing))
-    return Discretisation(y, volume, ghosts, stencil, L, system)
+    ops = FieldOperators(stencil, layers, laplacian, correction, gradient)
+    return ops, ghosts
+
+
+def assemble(
+    physics: Physics,
+    kernel: Kernel,
+    laplacian: Laplacian,
+    correction: Correction,
+    bottom: Boundary,
+    top: Boundary,
+    y: np.ndarray,
+    volume: np.ndarray,
+) -> Discretisation:
+    """Build the ghosts, the stencil, the operator and ``A, b`` for a one-field linear physics."""
+    ops, ghosts = field_operators(
+        physics, kernel, bottom, top, y, volume, laplacian=laplacian, correction=correction
+    )
+    L = ops.laplacian_matrix()
+    d = Discrete(y, volume, {physics.field_names()[0]: ops})
+    A, b, forcing = physics.operator(d).linear_form()
+    system = LinearSystem(
+        A, b, kernel.h, physics.diffusivity(), forcing, fields=physics.field_names(), scale=_scale(physics)
+    )
+    return Discretisation(y, volume, ghosts, ops.stencil, L, system)
+
+
+def system_of(physics: Physics, d: Discrete, h: float, describe: str = "") -> System:
+    """The system a physics gives on discretisation ``d``: linear (``A``, ``b``) or not.
+
+    A linear physics' operator becomes a :class:`LinearSystem`; if it has an
+    advective part (``advective_speed() > 0``) its spectrum is complex, and
+    the rates an explicit step needs are measured separately on the diffusive
+    part (``kappa * L``) and the advective part (``c * gradient``). A
+    nonlinear physics becomes a :class:`NonlinearSystem` of its ``rhs``,
+    ``jacobian`` and ``rates``.
+    """
+    names = physics.field_names()
+    scale = _scale(physics)
+    kappa = float(physics.diffusivity())
+    if physics.linear:
+        A, b, forcing = physics.operator(d).linear_form()
+        speed = float(physics.advective_speed())
+        if not speed:
+            return LinearSystem(A, b, h, kappa, forcing, fields=names, scale=scale, describe=describe)
+        ops = d.ops[names[0]]
+        diffusive = kappa * spectral_radius(ops.laplacian().M) if kappa else 0.0
+        advective = speed * spectral_radius(ops.gradient().M)
+        return LinearSystem(
+            A, b, h, kappa, forcing, fields=names, scale=scale, real_spectrum=False,
+            advective=advective, diffusive=diffusive, describe=describe,
+        )  # fmt: skip
+    cls = type(physics)
+    has_jac = cls.jacobian is not Physics.jacobian
+    has_rates = cls.rates is not Physics.rates
+
+    def rates(t: float, v: np.ndarray) -> Rates:
+        r = physics.rates(t, v, d)
+        if r is None:
+            raise ValueError(f"physics {cls.__name__}.rates returned None")
+        return r
+
+    return NonlinearSystem(
+        lambda t, v: physics.rhs(t, v, d),
+        (lambda t, v: physics.jacobian(t, v, d)) if has_jac else None,
+        rates if has_rates else None,
+        d.n,
+        h,
+        kappa,
+        fields=names,
+        scale=scale,
+        describe=describe,
+    )
+
+
+def _scale(physics: Physics) -> float:
+    """The magnitude of the initial and boundary data, for the time loop's growth check."""
+    return float(abs(physics.value_reference) + abs(physics.value_scale))

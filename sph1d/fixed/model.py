@@ -1,14 +1,23 @@
 """The fixed-particle model: any 1D PDE on particles that do not move, through the system interface.
 
 A fixed-particle case names a physics (:mod:`sph1d.fixed.physics`), a
-kernel, a Laplacian with its correction, a boundary treatment at each end,
-and an integrator. Every SPH sum is a sparse matrix over real and ghost
-particles built once (:mod:`sph1d.fixed.assembly`), so the system the
-integrator sees is ``dv/dt = A v + b`` for a linear physics.
+kernel, a Laplacian with its correction, a first-derivative operator, a
+boundary treatment at each end of each field, and an integrator. Every SPH
+sum is a sparse matrix over real and ghost particles built once
+(:mod:`sph1d.fixed.operators`); the physics writes its right-hand side from
+them, and the model hands the integrator a :class:`~sph1d.system.LinearSystem`
+(``dv/dt = A v + b(t)``) for a linear physics or a
+:class:`~sph1d.system.NonlinearSystem` (right-hand side, sparse Jacobian,
+step rates) for a nonlinear one. An integrator whose needs the system cannot
+meet is refused when the case is loaded, naming those that fit.
 
-Sections: ``[domain]`` (depth, particles, smoothing_ratio), ``[physics]``,
-``[kernel]``, ``[laplacian]`` (name, correction), ``[boundary.bottom]``,
-``[boundary.top]``, ``[integrator]``, ``[output]`` (t_star or time).
+Sections: ``[domain]`` (the extent the physics names, ``depth`` or
+``length``; ``particles``; ``smoothing_ratio``), ``[physics]``, ``[kernel]``,
+``[laplacian]`` (name, correction), ``[gradient]`` (optional, default
+``corrected``), ``[boundary.<side>]`` for each of the physics' two sides
+(``bottom``/``top`` or ``left``/``right``; with several fields
+``[boundary.<field>.<side>]``), ``[integrator]``, ``[output]`` (``t_star`` or
+``time``).
 """
 
 from __future__ import annotations
@@ -25,7 +34,7 @@ from ..errors import CaseError, SPH1DError
 from ..model import Model, register
 from ..registry import Registry
 from . import analysis as _analysis
-from . import boundaries, corrections, laplacians, physics
+from . import boundaries, corrections, laplacians, operators, physics
 
 #: Most particles a fixed-particle case accepts. Each particle costs about a kilobyte (its
 #: neighbour pairs, the sparse operator, the output rows), and an explicit run needs
@@ -39,11 +48,11 @@ H_RANGE = (1e-100, 1e100)
 @register("fixed")
 @attrs.frozen
 class FixedModel(Model):
-    """A fixed-particle diffusion case: ``dv/dt = kappa v_yy + s`` on a column of particles.
+    """A fixed-particle case: a physics' PDE on a column of particles that do not move.
 
-    Sections: ``[domain]`` (depth, particles, smoothing_ratio), ``[physics]``,
-    ``[kernel]``, ``[laplacian]`` (name, correction), ``[boundary.bottom]``,
-    ``[boundary.top]``, ``[integrator]``, ``[output]`` (t_star or time).
+    ``bottom`` and ``top`` are the treatments of the low and high end of the
+    first field (``left``/``right`` in the case file of a physics on ``x``);
+    ``field_boundaries`` holds ``(low, high)`` for every field.
     """
 
     source: str
@@ -62,19 +71,27 @@ class FixedModel(Model):
     description: str | None = None
     #: whether [output] gave t_star (else time, in s): the resolved case keeps the form it was given
     dimensionless_times: bool = True
+    gradient: operators.Gradient = attrs.field(factory=operators.CorrectedGradient)
+    #: (low, high) treatments of every field, the first field's being (bottom, top)
+    field_boundaries: dict[str, tuple[boundaries.Boundary, boundaries.Boundary]] = attrs.field(
+        factory=dict, eq=False
+    )
 
     #: component sections: registry, and keys that are not parameters of the component
     COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
         "physics": (physics.registry, ()),
         "kernel": (kernels.registry, ()),
         "laplacian": (laplacians.registry, ("correction",)),
+        "gradient": (operators.gradients, ()),
         "boundary.bottom": (boundaries.registry, ()),
         "boundary.top": (boundaries.registry, ()),
+        "boundary.left": (boundaries.registry, ()),
+        "boundary.right": (boundaries.registry, ()),
         "integrator": (integrators.registry, ()),
     }
     SECTIONS: ClassVar[list[str]] = [
-        "title", "description", "model", "domain", "physics", "kernel", "laplacian", "boundary",
-        "integrator", "output",
+        "title", "description", "model", "domain", "physics", "kernel", "laplacian", "gradient",
+        "boundary", "integrator", "output",
     ]  # fmt: skip
 
     @classmethod
@@ -82,20 +99,24 @@ class FixedModel(Model):
         rd = Reader(source)
         title, description = rd.heading(doc, cls.SECTIONS)
 
+        ptab = rd.table(doc, "physics")
+        pname = ptab.get("name")
+        pcls = physics.registry.get(pname) if isinstance(pname, str) and pname in physics.registry else None
+        extent = getattr(pcls, "extent", "depth")
         dom = rd.table(doc, "domain")
-        rd.only("[domain]", dom, ["depth", "particles", "smoothing_ratio"])
-        depth = rd.number("[domain]", dom, "depth")
+        rd.only("[domain]", dom, [extent, "particles", "smoothing_ratio"])
+        depth = rd.number("[domain]", dom, extent)
         n = rd.integer("[domain]", dom, "particles", minimum=2, maximum=MAX_PARTICLES)
         ratio = rd.number("[domain]", dom, "smoothing_ratio", default=1.2)
         dy = depth / n
         if not H_RANGE[0] <= ratio * dy <= H_RANGE[1]:
             raise rd.fail(
-                f"[domain] depth = {depth!r}, particles = {n!r}, smoothing_ratio = {ratio!r}",
+                f"[domain] {extent} = {depth!r}, particles = {n!r}, smoothing_ratio = {ratio!r}",
                 f"they give h = {ratio * dy:g} m; h must lie between {H_RANGE[0]:g} and {H_RANGE[1]:g} m"
                 " (lengths are in metres)",
             )
 
-        phys = rd.component("[physics]", rd.table(doc, "physics"), physics.registry, depth=depth)
+        phys = rd.component("[physics]", ptab, physics.registry, depth=depth)
         kern = rd.component("[kernel]", rd.table(doc, "kernel"), kernels.registry, h=ratio * dy)
         if kern.support * ratio <= 1.0:
             raise rd.fail(
@@ -110,29 +131,17 @@ class FixedModel(Model):
         corr_table = corr if isinstance(corr, dict) else {"name": corr}
         laplacian = rd.component("[laplacian]", lap, laplacians.registry)
         correction = rd.component("[laplacian] correction", corr_table, corrections.registry)
+        grad = rd.component(
+            "[gradient]",
+            rd.table(doc, "gradient", required=False) or {"name": "corrected"},
+            operators.gradients,
+        )
 
-        bnd = rd.table(doc, "boundary")
-        rd.only("[boundary]", bnd, ["bottom", "top"])
-        sides = {}
-        for side in ("bottom", "top"):
-            t = bnd.get(side)
-            if t is None:
-                raise rd.fail(f"[boundary.{side}]", "missing section (a table with a 'name')")
-            if not isinstance(t, dict):
-                raise rd.fail(f"boundary.{side} = {t!r}", f"expected a table [boundary.{side}] with a 'name'")
-            sides[side] = for_engine(rd, f"[boundary.{side}]", t, boundaries.registry, "fixed")
-        try:
-            boundaries.check_ends(sides["bottom"], sides["top"])
-        except SPH1DError as exc:
-            raise rd.fail("[boundary]", str(exc)) from None
-        if getattr(sides["bottom"], "condition", None) == "periodic" and kern.radius >= depth:
-            raise rd.fail(
-                f"[domain] depth = {depth!r}",
-                f"a periodic column must be longer than the kernel's support radius ({kern.radius:g} m"
-                " here), or particles would see their own images",
-            )
+        field_boundaries = _read_boundaries(rd, rd.table(doc, "boundary"), phys, kern, depth)
+        first = field_boundaries[phys.field_names()[0]]
 
         integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, "fixed")
+        _check_needs(rd, integ, capabilities(phys))
 
         out = rd.table(doc, "output")
         rd.only("[output]", out, ["t_star", "time"])
@@ -144,12 +153,12 @@ class FixedModel(Model):
             times = rd.times("[output]", out, "time")
         return cls(
             source, title, depth, n, ratio, phys, kern, laplacian, correction,
-            sides["bottom"], sides["top"], integ, times, description, "t_star" in out,
+            first[0], first[1], integ, times, description, "t_star" in out, grad, field_boundaries,
         )  # fmt: skip
 
+    # -- what a run needs ---------------------------------------------------
     analysis: ClassVar[Any] = _analysis
 
-    # -- what a run needs ---------------------------------------------------
     @property
     def comment(self) -> str:
         """The result's CF ``comment``: what the physics' dimensionless numbers mean."""
@@ -159,24 +168,42 @@ class FixedModel(Model):
     def t_star(self) -> np.ndarray:
         return self.times / self.physics.time_scale
 
+    def boundaries_of(self, field: str) -> tuple[boundaries.Boundary, boundaries.Boundary]:
+        """The (low, high) treatments of ``field``."""
+        return self.field_boundaries.get(field) or (self.bottom, self.top)
+
     def document(self) -> dict[str, Any]:
         """The fully resolved case (every component parameter), re-runnable as is."""
         corr = component_table(self.correction)
+        ph = self.physics
+        names = ph.field_names()
+        if len(names) == 1:
+            bnd: dict[str, Any] = {
+                side: component_table(bc) for side, bc in zip(ph.sides, (self.bottom, self.top), strict=True)
+            }
+        else:
+            bnd = {
+                f: {
+                    side: component_table(bc)
+                    for side, bc in zip(ph.sides, self.boundaries_of(f), strict=True)
+                }
+                for f in names
+            }
         doc: dict[str, Any] = {
             "title": self.title,
             "model": {"name": "fixed"},
             "domain": {
-                "depth": self.depth,
+                ph.extent: self.depth,
                 "particles": self.particles,
                 "smoothing_ratio": self.smoothing_ratio,
             },
-            "physics": component_table(self.physics, skip=("depth",)),
+            "physics": component_table(ph, skip=("depth",)),
             "kernel": component_table(self.kernel, skip=("h",)),
             "laplacian": {
                 **component_table(self.laplacian),
                 "correction": corr["name"] if len(corr) == 1 else corr,
             },
-            "boundary": {"bottom": component_table(self.bottom), "top": component_table(self.top)},
+            "boundary": bnd,
             "integrator": component_table(self.integrator),
             "output": (
                 {"t_star": [float(t) for t in self.t_star]}
@@ -184,37 +211,90 @@ class FixedModel(Model):
                 else {"time": [float(t) for t in self.times]}
             ),
         }
+        if (
+            type(self.gradient) is not operators.CorrectedGradient
+            or ph.linear is False
+            or ph.advective_speed()
+        ):
+            doc["gradient"] = component_table(self.gradient)
         if self.description is not None:
             doc["description"] = self.description
         return doc
 
     def components(self) -> dict[str, Any]:
         """Each component by its role, for provenance attributes."""
-        return {
-            "physics": self.physics,
+        ph = self.physics
+        out: dict[str, Any] = {
+            "physics": ph,
             "kernel": self.kernel,
             "laplacian": self.laplacian,
             "correction": self.correction,
-            "boundary_bottom": self.bottom,
-            "boundary_top": self.top,
-            "integrator": self.integrator,
         }
+        if "gradient" in self.document():
+            out["gradient"] = self.gradient
+        names = ph.field_names()
+        for f in names:
+            for side, bc in zip(ph.sides, self.boundaries_of(f), strict=True):
+                out[f"boundary_{side}" if len(names) == 1 else f"boundary_{f}_{side}"] = bc
+        out["integrator"] = self.integrator
+        return out
 
-    def discretise(self) -> Any:
-        from .assembly import assemble, uniform_particles
-
-        y, volume = uniform_particles(self.depth, self.particles)
-        return assemble(
-            self.physics, self.kernel, self.laplacian, self.correction, self.bottom, self.top, y, volume
+    def describe(self) -> str:
+        """The operator, kernel, smoothing ratio and boundaries, for messages about the operator."""
+        corr = type(self.correction).registered_name
+        ends = ", ".join(
+            f"{side} {type(bc).registered_name}"
+            for side, bc in zip(self.physics.sides, (self.bottom, self.top), strict=True)
+        )
+        return (
+            f"laplacian {type(self.laplacian).registered_name} (correction {corr}),"
+            f" kernel {type(self.kernel).registered_name}, smoothing_ratio {self.smoothing_ratio:g},"
+            f" {self.particles} particles, boundaries {ends}"
         )
 
-    def simulate(self, progress: Any = None) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
-        """Assemble, then yield ``(t, {variable: values})`` at each output time."""
+    def discretise(self) -> Any:
+        """The particles, each field's ghosts and operators, and the system the integrator advances."""
+        from .assembly import Discretisation, field_operators, system_of, uniform_particles
+
+        y, volume = uniform_particles(self.depth, self.particles)
+        ops, ghosts = {}, {}
+        for f in self.physics.field_names():
+            low, high = self.boundaries_of(f)
+            ops[f], ghosts[f] = field_operators(
+                self.physics, self.kernel, low, high, y, volume,
+                laplacian=self.laplacian, correction=self.correction, gradient=self.gradient,
+            )  # fmt: skip
+        d = physics.Discrete(y, volume, ops)
+        system = system_of(self.physics, d, self.kernel.h, self.describe())
+        first = self.physics.field_names()[0]
+        return Discretisation(
+            y, volume, ghosts[first], ops[first].stencil, ops[first].laplacian_matrix(), system, d
+        )
+
+    def initial_state(self, y: np.ndarray) -> np.ndarray:
+        """The initial state vector (fields one after another)."""
+        v0 = self.physics.initial(y)
+        if isinstance(v0, dict):
+            return np.concatenate([np.asarray(v0[f], dtype=float) for f in self.physics.field_names()])
+        return np.asarray(v0, dtype=float)
+
+    def prepare(self) -> Any:
+        """Assemble, and let the integrator refuse what it cannot advance (before anything runs)."""
         disc = self.discretise()
-        v0 = self.physics.initial(disc.y)
-        name = self.physics.variable
-        for t, v in self.integrator.solve(disc.system, v0, self.times, progress):
-            yield t, {name: v}
+        v0 = self.initial_state(disc.y)
+        check = getattr(self.integrator, "check", None)
+        if check is not None:
+            check(disc.system, v0, self.times)
+        return disc, v0
+
+    def simulate(
+        self, progress: Any = None, prepared: Any = None
+    ) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
+        """Assemble (unless ``prepared``), then yield ``(t, {field: values})`` at each output time."""
+        disc, v0 = self.prepare() if prepared is None else prepared
+        system = disc.system
+        for t, v in self.integrator.solve(system, v0, self.times, progress):
+            yield t, {k: np.array(a) for k, a in system.unpack(np.asarray(v)).items()}
 
     def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
         """The run's fields on (time, particle), with the exact solution beside them."""
@@ -224,18 +304,22 @@ class FixedModel(Model):
 
         y, _ = uniform_particles(self.depth, self.particles)
         ph = self.physics
-        name = ph.variable
+        names = ph.field_names()
         times = np.asarray(times, dtype=float)
-        values = np.array([s[name] for s in states]).reshape(times.size, y.size)
-        var_attrs = {"units": ph.units, "long_name": f"{ph.long_name} (SPH)"}
-        data = {name: (("time", "particle"), values, var_attrs)}
-        if ph.has_exact:
-            exact = np.array([ph.exact(y, t) for t in times]).reshape(times.size, y.size)
-            data[f"{name}_exact"] = (
-                ("time", "particle"),
-                exact,
-                {"units": ph.units, "long_name": f"{ph.long_name} (exact solution)"},
-            )
+        data: dict[str, Any] = {}
+        exact = [ph.exact(y, float(t)) for t in times] if ph.has_exact else None
+        for k, name in enumerate(names):
+            units, long = _field_meta(ph, name, k)
+            values = np.array([s[name] for s in states]).reshape(times.size, y.size)
+            data[name] = (("time", "particle"), values, {"units": units, "long_name": f"{long} (SPH)"})
+            if exact is not None:
+                ex = np.array([e[name] if isinstance(e, dict) else e for e in exact]).reshape(
+                    times.size, y.size
+                )
+                data[f"{name}_exact"] = (
+                    ("time", "particle"), ex, {"units": units, "long_name": f"{long} (exact solution)"},
+                )  # fmt: skip
+        coord = ph.coordinate
         coords = {
             "time": ("time", times, {"units": "s", "long_name": "simulation time", "axis": "T"}),
             "t_star": ("time", times / ph.time_scale, {"units": "1", "long_name": "dimensionless time"}),
@@ -244,12 +328,16 @@ class FixedModel(Model):
                 np.arange(y.size),
                 {"long_name": "particle index", "cf_role": "trajectory_id"},
             ),
-            "y": ("particle", y, {"units": "m", "long_name": "distance from the bed", "axis": "Y"}),
+            coord: (
+                "particle",
+                y,
+                {"units": "m", "long_name": ph.coordinate_long_name, "axis": coord.upper()},
+            ),
         }
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(
             {
-                "sph1d_variable": name,
+                "sph1d_variable": names[0],
                 "sph1d_value_scale": ph.value_scale,
                 "sph1d_value_scale_name": ph.value_scale_name,
                 "sph1d_time_scale": ph.time_scale,
@@ -259,6 +347,8 @@ class FixedModel(Model):
                 "sph1d_dy": self.depth / self.particles,
             }
         )
+        if coord != "y":
+            ds.attrs["sph1d_coordinate"] = coord
         for k, v in ph.derived().items():
             ds.attrs[f"physics_{k}"] = v
         return ds
@@ -309,3 +399,92 @@ class FixedModel(Model):
         from .plotting import convergence_figure
 
         return convergence_figure(study, **kwargs)
+
+
+def _field_meta(ph: physics.Physics, name: str, k: int) -> tuple[str, str]:
+    """Units and long name of field ``name`` (a multi-field physics gives ``field_units``/``field_long_names``)."""
+    units = getattr(ph, "field_units", {}).get(name, ph.units)
+    long = getattr(ph, "field_long_names", {}).get(name, ph.long_name if k == 0 else name)
+    return units, long
+
+
+def capabilities(ph: physics.Physics) -> frozenset[str]:
+    """What the system of physics ``ph`` will declare (known before assembly, for load-time checks)."""
+    if ph.linear:
+        caps = {"rhs", "linear", "jacobian", "step_limit"}
+        if not ph.advective_speed():
+            caps.add("real_spectrum")
+        return frozenset(caps)
+    caps = {"rhs"}
+    if type(ph).jacobian is not physics.Physics.jacobian:
+        caps.add("jacobian")
+    if type(ph).rates is not physics.Physics.rates:
+        caps.add("step_limit")
+    return frozenset(caps)
+
+
+def _check_needs(rd: Reader, integ: Any, caps: frozenset[str]) -> None:
+    """Refuse an integrator whose declared needs the case's system will not meet, naming those that fit."""
+    from ..system import CAPABILITIES
+
+    needs = frozenset(getattr(integ, "needs", frozenset({"rhs"})))
+    lacking = sorted(needs - caps)
+    if not lacking:
+        return
+    fits = [
+        n
+        for n in integrators.registry.names()
+        if getattr(integrators.registry.get(n), "applies_to", "fixed") == "fixed"
+        and frozenset(getattr(integrators.registry.get(n), "needs", frozenset({"rhs"}))) <= caps
+    ]
+    what = "; ".join(f"{c} ({CAPABILITIES.get(c, c)})" for c in lacking)
+    raise rd.fail(
+        f"[integrator] name = {type(integ).registered_name!r}",
+        f"this integrator needs {what}, which this case's system does not have; integrators that fit:"
+        f" {', '.join(fits)}",
+    )
+
+
+def _read_boundaries(
+    rd: Reader, bnd: dict[str, Any], ph: physics.Physics, kern: kernels.Kernel, depth: float
+) -> dict[str, tuple[boundaries.Boundary, boundaries.Boundary]]:
+    """``[boundary.<side>]`` (one field) or ``[boundary.<field>.<side>]`` (several), checked."""
+    names = ph.field_names()
+    sides = ph.sides
+    if len(names) == 1:
+        tables = {names[0]: (bnd, "[boundary")}
+        rd.only("[boundary]", bnd, list(sides))
+    else:
+        rd.only("[boundary]", bnd, list(names))
+        tables = {}
+        for f in names:
+            t = bnd.get(f)
+            if not isinstance(t, dict):
+                raise rd.fail(
+                    f"[boundary.{f}]", f"missing section (tables [boundary.{f}.{sides[0]}] and .{sides[1]})"
+                )
+            rd.only(f"[boundary.{f}]", t, list(sides))
+            tables[f] = (t, f"[boundary.{f}")
+    out = {}
+    for f, (table, prefix) in tables.items():
+        pair = []
+        for side in sides:
+            t = table.get(side)
+            where = f"{prefix}.{side}]"
+            if t is None:
+                raise rd.fail(where, "missing section (a table with a 'name')")
+            if not isinstance(t, dict):
+                raise rd.fail(f"{where[1:-1]} = {t!r}", f"expected a table {where} with a 'name'")
+            pair.append(for_engine(rd, where, t, boundaries.registry, "fixed"))
+        try:
+            boundaries.check_ends(pair[0], pair[1])
+        except SPH1DError as exc:
+            raise rd.fail(prefix + "]", str(exc)) from None
+        if getattr(pair[0], "condition", None) == "periodic" and kern.radius >= depth:
+            raise rd.fail(
+                f"[domain] {ph.extent} = {depth!r}",
+                f"a periodic column must be longer than the kernel's support radius ({kern.radius:g} m"
+                " here), or particles would see their own images",
+            )
+        out[f] = (pair[0], pair[1])
+    return out

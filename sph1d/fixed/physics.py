@@ -1,10 +1,27 @@
-"""Physics components: the PDE a case solves, its scales and its exact solution.
+"""Physics components of the fixed-particle model: the PDE a case solves, its scales, its exact solution.
 
-Each physics is a diffusion problem ``dv/dt = kappa v_yy + s(y)`` on
-``0 < y < depth`` (the model of :mod:`sph1d.model`); it gives the diffusivity,
-the source, the initial state, the scales used for dimensionless output, and
-the exact solution where one is known. ``depth`` comes from the case's
-``[domain]`` section; the other fields are the ``[physics]`` section.
+A physics is the right-hand side of ``dv/dt = f(t, v)`` for one or more
+fields on ``0 < y < depth`` (``depth`` comes from the case's ``[domain]``
+section, under the key the physics names in :attr:`Physics.extent`; the
+other fields are the ``[physics]`` section). It writes that right-hand side
+from the operators of :mod:`sph1d.fixed.operators`, with every ghost rule
+already composed (a :class:`~sph1d.fixed.operators.FieldOperators` per field,
+in a :class:`Discrete`):
+
+* a **linear** physics (``linear = True``) returns the affine operator of its
+  right-hand side from :meth:`Physics.operator` (default: diffusion,
+  ``kappa * laplacian + source``); the model turns it into
+  ``dv/dt = A v + b(t)``, which every integrator can advance (implicit and
+  exponential ones exactly);
+* a **nonlinear** physics (``linear = False``) gives :meth:`Physics.rhs`, and
+  :meth:`Physics.jacobian` (sparse; implicit integrators need it) and
+  :meth:`Physics.rates` (spectral radii of its diffusive and advective
+  parts; a stable explicit step needs them).
+
+It also gives the initial state, the scales used for dimensionless output,
+and the exact solution where one is known. The diffusion problems
+``dv/dt = kappa v_yy + s(y)`` of the bundled cases only define
+``diffusivity`` and ``source``.
 
 An exact solution assumes boundary values; :meth:`Physics.expected_boundary`
 says which (``("value", v)`` or ``("gradient", g)``, ``v`` a number or an
@@ -24,6 +41,7 @@ import attrs
 import numpy as np
 
 from ..registry import Registry
+from ..system import Rates
 from ..validators import finite as _finite
 from ..validators import optional_float as _optional_float
 from ..validators import positive as _positive
@@ -46,9 +64,34 @@ def _nonzero(instance: Any, attribute: attrs.Attribute, value: float) -> None:
 BoundarySpec = tuple[str, float | str]
 
 
+@attrs.frozen(eq=False)
+class Discrete:
+    """What a physics sees of the discretisation: positions, volumes and each field's operators.
+
+    ``ops[field]`` is that field's :class:`~sph1d.fixed.operators.FieldOperators`
+    (its ghost rule composed into every operator); ``x`` the particle
+    positions (``y`` for the film cases) and ``volume`` their volumes.
+    """
+
+    x: np.ndarray
+    volume: np.ndarray
+    ops: dict[str, Any]
+
+    @property
+    def n(self) -> int:
+        return int(self.x.size)
+
+
 @attrs.frozen
 class Physics:
-    """Base class of physics components (a 1D diffusion problem with a source)."""
+    """Base class of physics components; by default a 1D diffusion problem with a source.
+
+    Class attributes say what the physics is: ``fields`` (empty: the one field
+    ``variable``), ``linear``, the coordinate's name and long name, the
+    ``[domain]`` key of the extent (``extent``), the names of the two ends
+    (``sides``, low end first) and, for a linear physics, whether its operator
+    has an advective part (``advective``, which makes its spectrum complex).
+    """
 
     depth: float = attrs.field(converter=float, validator=_positive)
 
@@ -57,9 +100,47 @@ class Physics:
     long_name: ClassVar[str] = "diffused quantity"
     has_exact: ClassVar[bool] = False
     value_scale_name: ClassVar[str] = "scale"
+    comment: ClassVar[str] = ""
+    fields: ClassVar[tuple[str, ...]] = ()
+    linear: ClassVar[bool] = True
+    coordinate: ClassVar[str] = "y"
+    coordinate_long_name: ClassVar[str] = "distance from the bed"
+    extent: ClassVar[str] = "depth"
+    sides: ClassVar[tuple[str, str]] = ("bottom", "top")
+
+    # -- the equations --------------------------------------------------------------
+    def field_names(self) -> tuple[str, ...]:
+        """The evolved fields, in the order the state vector holds them."""
+        return self.fields or (self.variable,)
 
     def diffusivity(self) -> float:
         raise NotImplementedError
+
+    def advective_speed(self) -> float:
+        """Largest advection speed of a linear physics' operator (0: pure diffusion, a real spectrum)."""
+        return 0.0
+
+    def operator(self, d: Discrete) -> Any:
+        """The right-hand side of a linear physics as an :class:`~sph1d.fixed.operators.Affine`.
+
+        Diffusion with a source: ``kappa * L + s`` on the one field.
+        """
+        from .operators import Affine
+
+        kappa = self.diffusivity()
+        return kappa * d.ops[self.variable].laplacian() + Affine.constant(self.source(d.x).astype(float))
+
+    def rhs(self, t: float, v: np.ndarray, d: Discrete) -> np.ndarray:
+        """The right-hand side of a nonlinear physics (the state vector, fields one after another)."""
+        raise NotImplementedError(f"{type(self).__name__} is linear: it gives operator(), not rhs()")
+
+    def jacobian(self, t: float, v: np.ndarray, d: Discrete) -> Any:
+        """The sparse Jacobian ``d rhs / d v`` of a nonlinear physics (None: it has none)."""
+        return None
+
+    def rates(self, t: float, v: np.ndarray, d: Discrete) -> Rates | None:
+        """Spectral radii of the diffusive and advective parts at state ``v`` (None: not known)."""
+        return None
 
     def source(self, y: np.ndarray) -> np.ndarray:
         return np.zeros_like(y)
@@ -90,8 +171,8 @@ class Physics:
         return {"diffusivity": self.diffusivity()}
 
     def expected_boundary(self, side: str) -> BoundarySpec | None:
-        """The condition the exact solution assumes at ``side`` ("bottom" or "top"), or None if none."""
-        _check_side(side)
+        """The condition the exact solution assumes at ``side`` (one of :attr:`sides`), or None if none."""
+        _check_side(side, self.sides)
         return None
 
     def boundary_mismatch(self, side: str, boundary: Any) -> str | None:
@@ -109,6 +190,10 @@ class Physics:
         name = getattr(type(boundary), "registered_name", type(boundary).__name__)
         me = getattr(type(self), "registered_name", type(self).__name__)
         condition = getattr(boundary, "condition", None)
+        if kind == "periodic":
+            if condition != "periodic":
+                return f"[boundary.{side}] {name!r} is not periodic, but the {me!r} exact solution is"
+            return None
         if condition != kind:
             return (
                 f"[boundary.{side}] {name!r} imposes {'no' if condition is None else f'a {condition!r}'}"
@@ -134,9 +219,9 @@ class Physics:
 registry.base = Physics
 
 
-def _check_side(side: str) -> None:
-    if side not in ("bottom", "top"):
-        raise ValueError(f"side must be 'bottom' or 'top', got {side!r}")
+def _check_side(side: str, sides: tuple[str, str] = ("bottom", "top")) -> None:
+    if side not in sides:
+        raise ValueError(f"side must be {sides[0]!r} or {sides[1]!r}, got {side!r}")
 
 
 def _as_function(value: float | Callable[[float], float]) -> Callable[[float], float]:
@@ -146,7 +231,7 @@ def _as_function(value: float | Callable[[float], float]) -> Callable[[float], f
 def boundary_mismatches(physics: Physics, bottom: Any, top: Any) -> list[str]:
     """Every disagreement between a case's boundary components and its physics' exact solution."""
     out = []
-    for side, bc in (("bottom", bottom), ("top", top)):
+    for side, bc in zip(physics.sides, (bottom, top), strict=True):
         msg = physics.boundary_mismatch(side, bc)
         if msg:
             out.append(msg)
