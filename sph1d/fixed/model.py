@@ -402,7 +402,7 @@ class FixedModel(Model):
 
 
 def _field_meta(ph: physics.Physics, name: str, k: int) -> tuple[str, str]:
-    """Units and long name of field ``name`` (a multi-field physics gives ``field_units``/``field_long_names``)."""
+    """Units and long name of field ``name`` (from ``field_units``/``field_long_names`` if it has them)."""
     units = getattr(ph, "field_units", {}).get(name, ph.units)
     long = getattr(ph, "field_long_names", {}).get(name, ph.long_name if k == 0 else name)
     return units, long

@@ -297,7 +297,7 @@ class FieldOperators:
         return self.compose(self.laplacian_matrix(laplacian, correction))
 
     def gradient_matrix(self, gradient: Gradient | str | None = None) -> sp.csr_matrix:
-        """A first derivative over real and ghost points: a :data:`gradients` name or component, else the case's."""
+        """A first derivative over real and ghost points: a :data:`gradients` component, else the case's."""
         g = self.gradient_op if gradient is None else gradient
         if g is None:
             g = "corrected"
