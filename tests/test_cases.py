@@ -71,10 +71,15 @@ EXPECT = {
 
 
 def _diffusion_cases() -> list[str]:
+    """The bundled fixed-particle cases of diffusion physics (transport physics: tests/test_transport.py)."""
+    from sph1d.fixed import physics, transport
+
     out = []
     for name in sorted(bundled_cases()):
         doc, _ = read_case(name)
-        if doc.get("model", {}).get("name", "diffusion") == "diffusion":
+        if doc.get("model", {}).get("name", "fixed") not in ("diffusion", "fixed"):
+            continue
+        if not issubclass(physics.registry.get(doc["physics"]["name"]), transport._Transport):
             out.append(name)
     return out
 

@@ -46,6 +46,18 @@ def is_convergence(ds: Any) -> bool:
     return ds.attrs.get("sph1d_kind") == CONVERGENCE
 
 
+#: the symbol of the extent each coordinate is measured against
+_EXTENT = {"y": "H", "x": "L"}
+
+
+def coordinate(ds: Any) -> str:
+    """The particles' coordinate: ``"y"`` (height, the film cases) or ``"x"`` (``sph1d_coordinate``)."""
+    c = str(ds.attrs.get("sph1d_coordinate", "y"))
+    if c not in _EXTENT or c not in ds.coords:
+        raise ResultError(f"not an sph1d fixed-particle result: it has no coordinate {c!r}")
+    return c
+
+
 def _require_run(ds: Any, what: str) -> None:
     if is_convergence(ds):
         raise ResultError(
@@ -91,7 +103,7 @@ def norms(ds: Any) -> Any:
     """Per output time: ``linf`` and ``l2`` (RMS) errors over the particles, relative to the value scale.
 
     Also ``linf_abs`` and ``l2_abs`` (the same in the variable's units) and
-    ``argmax_y``, the position of the largest error.
+    ``argmax_y`` (``argmax_x`` for a physics on x), the position of the largest error.
     """
     import xarray as xr
 
@@ -101,14 +113,15 @@ def norms(ds: Any) -> Any:
     abs_err = np.abs(err)
     linf_abs = abs_err.max("particle")
     l2_abs = np.sqrt((err**2).mean("particle"))
-    where = ds["y"].values[abs_err.argmax("particle").values]
+    c = coordinate(ds)
+    where = ds[c].values[abs_err.argmax("particle").values]
     out = xr.Dataset(
         {
             "linf": (linf_abs / scale).assign_attrs(long_name="max |error| / value scale", units="1"),
             "l2": (l2_abs / scale).assign_attrs(long_name="RMS error / value scale", units="1"),
             "linf_abs": linf_abs.assign_attrs(long_name="max |error|", units=units),
             "l2_abs": l2_abs.assign_attrs(long_name="RMS error", units=units),
-            "argmax_y": ("time", where, {"long_name": "position of the largest error", "units": "m"}),
+            f"argmax_{c}": ("time", where, {"long_name": "position of the largest error", "units": "m"}),
         }
     )
     return out
@@ -142,7 +155,9 @@ def profiles(ds: Any) -> Any:
         if key in ds:
             data[key] = ((ds[key] - ref) / scale).assign_attrs(units="1", long_name=f"{name} / {s} ({what})")
     out = xr.Dataset(data)
-    out = out.assign_coords(y_star=("particle", ds["y"].values / depth, {"units": "1", "long_name": "y / H"}))
+    c = coordinate(ds)
+    star = {"units": "1", "long_name": f"{c} / {_EXTENT[c]}"}
+    out = out.assign_coords({f"{c}_star": ("particle", ds[c].values / depth, star)})
     out.attrs.update({"sph1d_value_scale_name": s, "sph1d_value_reference": ref})
     return out
 
@@ -167,8 +182,8 @@ def exact_profile(ds: Any, points: int = 201, *, normalised: bool = True) -> Any
         values = (values - ph.value_reference) / ph.value_scale
     return xr.DataArray(
         values,
-        dims=("time", "y_star"),
-        coords={"time": ds["time"], "t_star": ds["t_star"], "y_star": y / depth},
+        dims=("time", f"{coordinate(ds)}_star"),
+        coords={"time": ds["time"], "t_star": ds["t_star"], f"{coordinate(ds)}_star": y / depth},
         name=f"{ph.variable}_exact",
         attrs={"units": "1" if normalised else ph.units, "long_name": f"exact {ph.long_name}"},
     )
@@ -215,11 +230,13 @@ def error_table(ds: Any) -> str:
     n = norms(ds)
     depth = float(ds.attrs.get("sph1d_depth", 1.0))
     s = str(ds.attrs.get("sph1d_value_scale_name", "scale"))
-    lines = [f"{'t*':>8} {'time [s]':>10} {'max|err|/' + s:>13} {'rms err/' + s:>12} {'at y/H':>7}"]
+    c = coordinate(ds)
+    at = f"at {c}/{_EXTENT[c]}"
+    lines = [f"{'t*':>8} {'time [s]':>10} {'max|err|/' + s:>13} {'rms err/' + s:>12} {at:>7}"]
     for k in range(ds.sizes["time"]):
         lines.append(
             f"{float(ds['t_star'][k]):8.3f} {float(ds['time'][k]):10.4g} {float(n['linf'][k]):13.3e}"
-            f" {float(n['l2'][k]):12.3e} {float(n['argmax_y'][k]) / depth:7.3f}"
+            f" {float(n['l2'][k]):12.3e} {float(n[f'argmax_{c}'][k]) / depth:7.3f}"
         )
     return "\n".join(lines)
 

@@ -338,3 +338,89 @@ def heat_neumann(
     if t == 0:
         return np.full_like(y, t_initial)
     return t_initial + (t_bottom - t_initial) * slab_step_insulated(y, t, length, alpha)
+
+
+def advection_diffusion(
+    x: np.ndarray, t: float, length: float, velocity: float, nu: float, amplitude: float, wavenumber: int
+) -> np.ndarray:
+    """``u_t + c u_x = nu u_xx`` on a periodic interval from ``u(x, 0) = A sin(2 pi k x / L)``.
+
+    One Fourier mode, advected and damped: ``u = A exp(-nu q**2 t) sin(q (x - c t))``
+    with ``q = 2 pi k / L``.
+    """
+    _check_time(t)
+    q = 2.0 * math.pi * wavenumber / length
+    return amplitude * math.exp(-nu * q * q * t) * np.sin(q * (np.asarray(x, dtype=float) - velocity * t))
+
+
+def burgers_sine(x: np.ndarray, t: float, length: float, nu: float, amplitude: float = 1.0) -> np.ndarray:
+    """Viscous Burgers ``u_t + u u_x = nu u_xx``, ``u(0) = u(L) = 0``, from ``u(x, 0) = U sin(pi x / L)``.
+
+    The Cole-Hopf transformation (Cole 1951; Hopf 1950) ``u = -2 nu theta_x / theta``
+    turns it into the heat equation for ``theta``, with
+    ``theta(x, 0) = exp(k cos(pi x / L))`` (up to a factor) and ``k = U L / (2 pi nu)``.
+    Two exact forms are evaluated:
+
+    * the Fourier series (the generating function of the modified Bessel
+      functions ``I_n``)::
+
+          u = (4 pi nu / L) sum_n n I_n(k) e^(-nu (n pi / L)**2 t) sin(n pi x / L) / theta,
+          theta = I_0(k) + 2 sum_n I_n(k) e^(-nu (n pi / L)**2 t) cos(n pi x / L);
+
+      it is accurate while ``theta`` varies little along x: where ``theta`` is
+      ``exp(-2 k_t)`` times its largest value (``k_t = k e^(-nu pi**2 t / L**2)``),
+      its sum cancels to that fraction and loses as many digits;
+    * the heat-kernel integral ``theta = int G(x - s, t) exp(k cos(pi s / L)) ds``
+      over the line (the initial state is its own even, 2L-periodic extension),
+      so ``u = int (x - s)/t w(s) ds / int w(s) ds`` with positive weights
+      ``w = exp(k cos(pi s / L) - (x - s)**2 / (4 nu t))``: a mean of
+      ``(x - s)/t``, summed by the trapezoid rule (spectrally accurate for
+      this smooth, Gaussian-decaying integrand) with no cancellation.
+
+    The series is used once ``k_t < 1/2`` (at most half a digit lost), the
+    integral before; both are exact to round-off (the tests compare them).
+    At ``t = 0`` the initial state itself is returned.
+    """
+    _check_time(t)
+    if not (nu > 0 and length > 0):
+        raise ValueError(f"nu and length must be positive, got nu = {nu!r}, length = {length!r}")
+    xa = np.asarray(x, dtype=float)
+    if t == 0.0 or amplitude == 0.0:
+        return amplitude * np.sin(np.pi * xa / length)
+    k = amplitude * length / (2.0 * math.pi * nu)
+    if abs(k) * math.exp(-nu * (math.pi / length) ** 2 * t) < 0.5:
+        return _burgers_series(xa, t, length, nu, k)
+    return _burgers_integral(xa, t, length, nu, k, amplitude)
+
+
+def _burgers_series(x: np.ndarray, t: float, length: float, nu: float, k: float) -> np.ndarray:
+    from scipy.special import ive
+
+    ka = abs(k)
+    n = np.arange(1, int(60 + 12 * math.sqrt(ka)) + 1, dtype=float)
+    decay = np.exp(-nu * (n * math.pi / length) ** 2 * t)
+    In = ive(n, ka) / ive(0, ka) * decay
+    if k < 0:  # I_n(-k) = (-1)^n I_n(k)
+        In = In * (-1.0) ** n
+    keep = In > 1e-18 * In.max(initial=0.0)
+    n, In = n[keep], In[keep]
+    phase = np.pi * np.outer(x.ravel(), n) / length
+    num = np.sin(phase) @ (n * In)
+    den = 1.0 + 2.0 * (np.cos(phase) @ In)
+    return ((4.0 * math.pi * nu / length) * num / den).reshape(x.shape)
+
+
+def _burgers_integral(
+    x: np.ndarray, t: float, length: float, nu: float, k: float, amplitude: float
+) -> np.ndarray:
+    width = math.sqrt(4.0 * nu * t)  # of the heat kernel
+    z_max = math.sqrt(2.0 * abs(k) + 46.0)  # weights below exp(-46) of the largest beyond it
+    # resolve the Gaussian, the curvature k cos adds, and the oscillation of cos over the range
+    dz = min(0.1, 0.25 / math.sqrt(1.0 + 2.0 * math.pi * abs(amplitude) * t / length))
+    dz = min(dz, length / (10.0 * math.pi * width))
+    z = np.arange(-z_max, z_max + dz / 2, dz)
+    s = x.ravel()[:, None] - width * z[None, :]
+    phi = k * np.cos(np.pi * s / length) - z[None, :] ** 2
+    w = np.exp(phi - phi.max(axis=1, keepdims=True))
+    u = (w @ z) / w.sum(axis=1) * (width / t)
+    return u.reshape(x.shape)

@@ -76,6 +76,8 @@ class Discrete:
     x: np.ndarray
     volume: np.ndarray
     ops: dict[str, Any]
+    #: what a physics derives from the operators once per discretisation (composed matrices, spectra)
+    cache: dict[str, Any] = attrs.field(factory=dict)
 
     @property
     def n(self) -> int:

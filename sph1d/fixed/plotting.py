@@ -28,7 +28,11 @@ def _value_label(name: str, scale_name: str, reference: float, units: str = "") 
 
 
 def profile_figure(ds: Any, *, ax: Any = None, title: str | None = None, points: int = 201) -> Any:
-    """y/H against the normalised value: SPH markers and exact curves, one per output time."""
+    """The normalised value against position: SPH markers and exact curves, one per output time.
+
+    For a film (coordinate y) the paper's axes: y/H upwards against V/V_m; for
+    a physics on x, the value upwards against x/L.
+    """
     analysis.variable(ds)  # a run with a solved variable, or a clear ResultError
     prof = analysis.profiles(ds)
     name = str(ds.attrs["sph1d_variable"])
@@ -43,27 +47,37 @@ def profile_figure(ds: Any, *, ax: Any = None, title: str | None = None, points:
         fig = ax.figure
     colours = _colours(ds.sizes["time"])
     stored = prof.get(f"{name}_exact")
+    coord = analysis.coordinate(ds)
+    star = f"{coord}_star"
+    vertical = coord == "y"
+
+    def draw(value: Any, position: Any, *args: Any, **kwargs: Any) -> None:
+        if vertical:
+            ax.plot(value, position, *args, **kwargs)
+        else:
+            ax.plot(position, value, *args, **kwargs)
+
     for k in range(ds.sizes["time"]):
         c = colours[k]
         label = f"$t^*$ = {float(ds['t_star'][k]):g}"
         if exact is not None:
-            ax.plot(exact.isel(time=k).values, exact["y_star"].values, "-", color=c, lw=1.4)
+            draw(exact.isel(time=k).values, exact[star].values, "-", color=c, lw=1.4)
         elif stored is not None:  # the exact values stored at the particles
-            ax.plot(stored.isel(time=k).values, prof["y_star"].values, "-", color=c, lw=1.4)
-        ax.plot(
-            prof[name].isel(time=k).values, prof["y_star"].values, "o", ms=3.6, mfc="none", mew=1.0, color=c,
+            draw(stored.isel(time=k).values, prof[star].values, "-", color=c, lw=1.4)
+        draw(
+            prof[name].isel(time=k).values, prof[star].values, "o", ms=3.6, mfc="none", mew=1.0, color=c,
             label=label,
         )  # fmt: skip
-    ax.set_xlabel(
-        _value_label(
-            name,
-            str(prof.attrs["sph1d_value_scale_name"]),
-            float(prof.attrs["sph1d_value_reference"]),
-            str(ds[name].attrs.get("units", "")),
-        )
+    value_label = _value_label(
+        name,
+        str(prof.attrs["sph1d_value_scale_name"]),
+        float(prof.attrs["sph1d_value_reference"]),
+        str(ds[name].attrs.get("units", "")),
     )
-    ax.set_ylabel("$y$ / $H$")
-    ax.set_ylim(0.0, 1.0)
+    position_label = "$y$ / $H$" if vertical else "$x$ / $L$"
+    ax.set_xlabel(value_label if vertical else position_label)
+    ax.set_ylabel(position_label if vertical else value_label)
+    (ax.set_ylim if vertical else ax.set_xlim)(0.0, 1.0)
     ax.grid(True, alpha=0.3)
     handles, _ = ax.get_legend_handles_labels()
     if exact is not None or stored is not None:
