@@ -218,7 +218,7 @@ class Burgers(_Transport):
         return sp.csr_matrix(J)
 
     def rates(self, t: float, v: np.ndarray, d: Discrete) -> Rates:
-        """Diffusive ``nu rho(L)`` (plus ``max |u_x|``, the real part of ``u_x``'s term); advective ``max|u| rho(G)``."""
+        """Diffusive ``nu rho(L) + max |u_x|`` (``u_x``'s term is real); advective ``max |u| rho(G)``."""
         c = self._operators(d)
         ux = c["grad"](v, t)
         return Rates(
