@@ -18,19 +18,55 @@ from pathlib import Path
 from .errors import ResultError
 
 
-def check_writable(path: str | Path) -> Path:
-    """Fail early, before a run, if ``path`` cannot be written."""
+def check_writable(path: str | Path, *, inputs: tuple[str | Path, ...] = ()) -> Path:
+    """Fail early, before a run, if ``path`` cannot be written as a regular file.
+
+    Refused: anything that exists and is not a regular file (a directory, a
+    device such as ``/dev/null``, a FIFO, a socket), a file name longer than
+    the file system allows, a missing or unwritable folder, and any of
+    ``inputs`` (the case file or result a command reads: writing over it
+    would destroy it).
+    """
+    if not isinstance(path, str | os.PathLike) or not str(path):
+        raise ResultError(f"output must be a file name (a string or path), got {path!r}")
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
     if p.is_dir():
         raise ResultError(
             f"output {str(p)!r} is a directory; give a file name such as {str(p / 'result.nc')!r}"
         )
+    if p.exists() and not p.is_file():
+        raise ResultError(
+            f"output {str(p)!r} exists and is not a regular file (a device, FIFO or socket);"
+            " sph1d writes only regular files: give another name"
+        )
+    try:
+        name_max = os.pathconf(parent if parent.is_dir() else ".", "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    if len(os.fsencode(p.name)) > name_max - 16:  # room for the temporary file's prefix and suffix
+        raise ResultError(
+            f"output file name {p.name[:40]!r}... is {len(os.fsencode(p.name))} bytes long; this file system"
+            f" allows {name_max} (less 16 for the temporary file sph1d writes first)"
+        )
     if not parent.is_dir():
         raise ResultError(f"cannot write {str(p)!r}: directory {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ResultError(f"cannot write {str(p)!r}: permission denied")
+    for source in inputs:
+        if _same_file(p, Path(source)):
+            raise ResultError(
+                f"output {str(p)!r} is {str(source)!r}, which this command reads;"
+                " give the output its own name"
+            )
     return p
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
 
 
 @contextmanager
@@ -43,12 +79,26 @@ def atomic_path(path: str | Path, suffix: str = ".tmp") -> Iterator[str]:
     """
     p = check_writable(path)
     mode = stat.S_IMODE(p.stat().st_mode) if p.is_file() else 0o666 & ~_umask()
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=p.parent if str(p.parent) else ".")
+    try:
+        folder = p.parent if str(p.parent) else Path(".")
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=folder)
+    except OSError as exc:
+        raise ResultError(f"cannot write {str(p)!r}: {exc.strerror or exc}") from None
     os.close(fd)
     try:
         yield tmp
         os.chmod(tmp, mode)
         os.replace(tmp, p)
+    except ResultError:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    except Exception as exc:
+        # a full disk surfaces as OSError (ENOSPC), or from the netCDF library as a RuntimeError
+        Path(tmp).unlink(missing_ok=True)
+        raise ResultError(
+            f"cannot write {str(p)!r}: {type(exc).__name__}: {exc} (is the disk full?);"
+            f" {str(p)!r} is unchanged"
+        ) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

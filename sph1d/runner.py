@@ -17,7 +17,8 @@ import numpy as np
 
 from . import results
 from .case import load_case
-from .errors import SPH1DError
+from .errors import CaseError, ParameterError, SimulationError, SPH1DError
+from .model import Model
 
 
 class RunStoppedError(SPH1DError):
@@ -43,53 +44,116 @@ def run(
     ``command`` and ``history`` go into the result's CF ``history``
     (:func:`sph1d.results.finalise`).
 
+    Everything that can be checked is checked before the run starts (the
+    case, the output path, assembly and the integrator's own checks): those
+    errors are raised as they are (:class:`~sph1d.errors.SPH1DError`). Once
+    the run has started, any failure or an interruption raises
+    :class:`RunStoppedError` with the output times computed so far in
+    ``partial`` (and, with ``output``, written to ``NAME.partial.nc``); an
+    existing ``output`` is never touched by a run that did not complete.
+
     >>> import sph1d
     >>> ds = sph1d.run("channel_flow", ["domain.particles=25"])  # doctest: +SKIP
     """
     if isinstance(case, str | Path | Mapping):
         case = load_case(case, overrides)
+    elif not isinstance(case, Model):
+        raise ParameterError(
+            f"run() takes a bundled case name, a TOML path, a case document (dict) or a loaded case,"
+            f" got {type(case).__name__} {case!r:.60}"
+        )
     elif overrides:
         raise SPH1DError("overrides go with a case name, path or document, not a loaded case")
+    _check_registered(case)
     if output is not None:
-        results.check_writable(output)
+        source = Path(case.source)
+        results.check_writable(output, inputs=(source,) if source.is_file() else ())
     # assembly and the integrator's checks (needs, stability, step count): a refusal here is an
     # input error, raised as it is, before anything has run
-    prepared = case.prepare()
-    steps = case.simulate(progress) if prepared is None else case.simulate(progress, prepared)
+    try:
+        prepared = case.prepare()
+    except (SPH1DError, KeyboardInterrupt):
+        raise
+    except Exception as exc:
+        raise CaseError(f"{case.source}: the case cannot be set up: {type(exc).__name__}: {exc}") from exc
     times: list[float] = []
     states: list[dict[str, np.ndarray]] = []
     try:
+        steps = case.simulate(progress) if prepared is None else case.simulate(progress, prepared)
         for t, state in steps:
+            _check_state(t, state)
             times.append(t)
             states.append(state)
-    except (SPH1DError, KeyboardInterrupt, ArithmeticError, MemoryError) as exc:
-        # ArithmeticError: an overflow or a division by zero in the numerics; MemoryError: a
-        # system too large for this machine. Both end the run like a SimulationError would.
-        interrupted = isinstance(exc, KeyboardInterrupt)
-        partial, saved, lost = None, None, ""
-        if times:
-            try:
-                partial = results.finalise(
-                    case.to_dataset(np.array(times), states),
-                    case,
-                    status="interrupted" if interrupted else "failed",
-                    command=command,
-                    history=history,
-                )
-                if output is not None:
-                    saved = results.write(partial, results.partial_path(output))
-            except (SPH1DError, OSError, MemoryError) as save_exc:
-                lost = f"; they could not be saved ({type(save_exc).__name__}: {save_exc})"
-        if interrupted:
-            what = "interrupted"
-        elif isinstance(exc, SPH1DError):
-            what = f"failed: {exc}"
-        else:
-            what = f"failed: {type(exc).__name__}: {exc}"
-        kept = f"{len(times)} of {len(case.times)} output times"
-        where = f"; they are in {saved}" if saved else lost
-        raise RunStoppedError(f"run {what} ({kept} computed{where})", partial, saved) from exc
-    ds = results.finalise(case.to_dataset(np.array(times), states), case, command=command, history=history)
+        ds = case.to_dataset(np.array(times), states)
+        ds = results.finalise(ds, case, command=command, history=history)
+    except (Exception, KeyboardInterrupt) as exc:
+        raise _stopped(exc, case, times, states, output, command, history) from exc
     if output is not None:
-        results.write(ds, output)
+        try:
+            results.write(ds, output)
+        except SPH1DError as exc:
+            message = f"the run completed but its result could not be written: {exc}"
+            raise RunStoppedError(message, ds) from exc
     return ds
+
+
+def _stopped(
+    exc: BaseException,
+    case: Model,
+    times: list[float],
+    states: list[dict[str, np.ndarray]],
+    output: str | Path | None,
+    command: str,
+    history: str,
+) -> RunStoppedError:
+    """The error a stopped run raises, with what it had computed built (and saved) as a partial result."""
+    interrupted = isinstance(exc, KeyboardInterrupt)
+    partial, saved, lost = None, None, ""
+    if times:
+        try:
+            partial = results.finalise(
+                case.to_dataset(np.array(times), states),
+                case,
+                status="interrupted" if interrupted else "failed",
+                command=command,
+                history=history,
+            )
+            if output is not None:
+                saved = results.write(partial, results.partial_path(output))
+        except Exception as save_exc:
+            lost = f"; they could not be saved ({type(save_exc).__name__}: {save_exc})"
+    if interrupted:
+        what = "interrupted"
+    elif isinstance(exc, SPH1DError):
+        what = f"failed: {exc}"
+    else:
+        what = f"failed: {type(exc).__name__}: {exc}"
+    kept = f"{len(times)} of {len(case.times)} output times"
+    where = f"; they are in {saved}" if saved else lost
+    return RunStoppedError(f"run {what} ({kept} computed{where})", partial, saved)
+
+
+def _check_state(t: float, state: dict[str, np.ndarray]) -> None:
+    """A state handed back by the integrator must be finite (an integrator plugin may not check)."""
+    if not (isinstance(t, int | float | np.floating) and np.isfinite(t)):
+        raise SimulationError(f"the integrator returned the time {t!r}, not a finite number")
+    for name, values in state.items():
+        a = np.asarray(values)
+        if a.dtype.kind in "fc" and not np.isfinite(a).all():
+            bad = np.flatnonzero(~np.isfinite(a.ravel()))
+            raise SimulationError(
+                f"the state at t = {float(t):.6g} s has non-finite {name} at particles {bad[:10].tolist()}"
+                f"{' ...' if bad.size > 10 else ''}"
+            )
+
+
+def _check_registered(case: Model) -> None:
+    """Refuse a component whose class is not registered itself: its result could not be re-run."""
+    for role, comp in case.components().items():
+        cls = type(comp)
+        if "registered_name" not in vars(cls):
+            raise ParameterError(
+                f"the {role} component is a {cls.__module__}.{cls.__qualname__}, which is not registered,"
+                " so the result could not name it or be re-run; register the class first"
+                " (e.g. sph1d.integrators.register('my_name')(MyClass)) or give a registered name"
+            )

@@ -68,7 +68,8 @@ def test_failed_write_keeps_existing_file(ds, tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(xr.Dataset, "to_netcdf", boom)
-    with pytest.raises(OSError, match="disk full"):
+    # a clear one-line error naming the file, not the library's exception
+    with pytest.raises(ResultError, match=r"cannot write .*r\.nc.*disk full.*is unchanged"):
         results.write(ds, path)
     assert path.read_bytes() == b"previous result"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.nc"]
