@@ -17,7 +17,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from .casefile import apply_overrides, read_case
+from .casefile import apply_overrides, check_values, read_case
 from .errors import CaseError, SPH1DError
 from .model import DEFAULT, Model
 from .model import registry as models
@@ -37,8 +37,14 @@ def load_case(
     """
     if isinstance(spec, Mapping):
         document, source = dict(spec), source or "<document>"
-    else:
+        check_values(document, source)
+    elif isinstance(spec, str | Path):
         document, source = read_case(spec)
+    else:
+        raise CaseError(
+            f"a case is a bundled case name, a TOML path or a document (dict), got {type(spec).__name__}"
+            f" {spec!r:.60}"
+        )
     original = document
     document = apply_overrides(document, overrides)
     model = document.get("model", {"name": DEFAULT})

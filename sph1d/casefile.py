@@ -64,12 +64,51 @@ def read_case(spec: str | Path) -> tuple[dict[str, Any], str]:
     return parse_case(cases[str(spec)].read_text(encoding="utf-8"), f"bundled:{spec}"), f"bundled:{spec}"
 
 
+#: Deepest nesting of tables and lists a case document may have (the bundled ones need 3).
+MAX_DEPTH = 16
+
+
 def parse_case(text: str, source: str) -> dict[str, Any]:
-    """Parse TOML text; a syntax error names the file, line and column."""
+    """Parse TOML text; a syntax error names the file, line and column; :func:`check_values` checks it."""
     try:
-        return tomllib.loads(text)
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{source}: not a valid TOML case file: {exc}") from None
+    except RecursionError:
+        raise CaseError(f"{source}: tables or lists nested too deep to read") from None
+    check_values(doc, source)
+    return doc
+
+
+def check_values(value: Any, source: str, where: str = "", depth: int = 0) -> None:
+    """Refuse what TOML allows but no number field can hold, wherever it stands in a document.
+
+    An integer beyond the range of a float (TOML integers are unbounded in
+    Python: ``1`` followed by 400 zeros) would overflow the moment a
+    component converts it, and nesting deeper than :data:`MAX_DEPTH` would
+    exhaust the recursion of every later walk of the document; both are
+    answered here, naming the key.
+    """
+    if depth > MAX_DEPTH:
+        raise CaseError(f"{source}: {where or 'the document'}: nested more than {MAX_DEPTH} levels deep")
+    if isinstance(value, bool):
+        return
+    if isinstance(value, int):
+        if abs(value) > _FLOAT_MAX:
+            raise CaseError(
+                f"{source}: {where} = {str(value)[:12]}... ({len(str(abs(value)))} digits): a number must lie"
+                " within +-1.8e308 (the largest float)"
+            )
+        return
+    if isinstance(value, dict):
+        for k, v in value.items():
+            check_values(v, source, f"{where}.{k}" if where else str(k), depth + 1)
+    elif isinstance(value, list):
+        for k, v in enumerate(value):
+            check_values(v, source, f"{where}[{k}]", depth + 1)
+
+
+_FLOAT_MAX = int(__import__("sys").float_info.max)
 
 
 def parse_value(text: str) -> Any:
@@ -78,6 +117,8 @@ def parse_value(text: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise CaseError(f"--set value {text[:40]!r}...: nested too deep to read") from None
 
 
 def apply_overrides(document: dict[str, Any], overrides: list[str] | dict[str, Any] | None) -> dict[str, Any]:
@@ -93,14 +134,24 @@ def apply_overrides(document: dict[str, Any], overrides: list[str] | dict[str, A
     items: list[tuple[str, Any]]
     if isinstance(overrides, dict):
         items = list(overrides.items())
-    else:
+    elif isinstance(overrides, list | tuple):
         items = []
         for item in overrides:
+            if not isinstance(item, str):
+                raise CaseError(f"--set {item!r}: each override is a 'KEY=VALUE' string")
             key, sep, raw = item.partition("=")
             if not sep or not key.strip():
                 raise CaseError(f"--set {item!r}: expected KEY=VALUE, e.g. --set domain.particles=50")
             items.append((key.strip(), parse_value(raw.strip())))
+    else:
+        raise CaseError(
+            "overrides must be a list of 'KEY=VALUE' strings or a mapping {'KEY': value},"
+            f" got {overrides!r:.60}"
+        )
     for key, value in items:
+        if not isinstance(key, str):
+            raise CaseError(f"--set key {key!r}: keys are dotted strings such as 'domain.particles'")
+        check_values(value, "--set", key)
         parts = key.split(".")
         if not all(parts):
             raise CaseError(f"--set {key!r}: empty key component")

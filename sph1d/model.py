@@ -103,6 +103,10 @@ class Model:
 
     # -- results ---------------------------------------------------------------------
     @classmethod
+    def check_result(cls, ds: Any) -> None:
+        """Refuse (:class:`~sph1d.errors.ResultError`) a result of this model that it cannot read."""
+
+    @classmethod
     def error_table(cls, ds: Any) -> str:
         """The errors against the exact solution at each output time, as printed by ``sph1d run``."""
         return ""

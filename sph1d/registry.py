@@ -221,6 +221,15 @@ class Registry(Generic[T]):
             cls = self.get(spec)
         elif isinstance(spec, type):
             cls = spec
+            if self.base is not None and not issubclass(cls, self.base):
+                raise ParameterError(
+                    f"{cls.__qualname__} is not a {self.kind} (a subclass of {self.base.__qualname__})"
+                )
+        elif self.base is not None and not isinstance(spec, self.base):
+            raise ParameterError(
+                f"a {self.kind} is given by its name, its class or an instance; got {type(spec).__name__}"
+                f" {spec!r:.60}; registered: {', '.join(self.names()) or '(none)'}"
+            )
         elif not params:
             return spec
         else:
@@ -234,8 +243,12 @@ class Registry(Generic[T]):
             )
         try:
             return cls(**params) if instance is None else attrs.evolve(instance, **params)
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, ArithmeticError) as exc:
             raise ParameterError(f"{self.kind} {_name_of(cls)!r}: {exc}") from None
+        except Exception as exc:  # a plugin's constructor failing in its own way
+            raise ParameterError(
+                f"{self.kind} {_name_of(cls)!r} could not be created: {type(exc).__name__}: {exc}"
+            ) from None
 
 
 def load_bundles() -> None:

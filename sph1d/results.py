@@ -97,6 +97,8 @@ def open_result(path: str | Path) -> Any:
 
     from . import accessor  # noqa: F401  (registers ds.sph1d)
 
+    if not isinstance(path, str | Path) or not str(path):
+        raise ResultError(f"a result is a file name (a string or path), got {path!r:.60}")
     p = Path(path)
     if p.is_dir():
         raise ResultError(f"result file {str(p)!r} is a directory; give a .nc file written by 'sph1d run -o'")
@@ -109,4 +111,29 @@ def open_result(path: str | Path) -> Any:
         raise ResultError(f"{p}: not a netCDF file sph1d can read ({type(exc).__name__}: {exc})") from None
     if "sph1d_case" not in ds.attrs:
         raise ResultError(f"{p}: not an sph1d result (it has no 'sph1d_case' attribute)")
+    try:
+        check_layout(ds)
+    except ResultError as exc:
+        raise ResultError(f"{p}: {exc}") from None
     return ds
+
+
+def check_layout(ds: Any) -> None:
+    """Refuse a result whose layout its model cannot read, with one line naming what is wrong.
+
+    The common part: a string ``sph1d_case``, a known ``sph1d_model``, and a
+    non-empty, finite, non-decreasing ``time`` coordinate; then the model's
+    own :meth:`~sph1d.model.Model.check_result`.
+    """
+    from .model import model_of
+
+    if not isinstance(ds.attrs.get("sph1d_case"), str):
+        kind = type(ds.attrs["sph1d_case"]).__name__
+        raise ResultError(f"its sph1d_case attribute is a {kind}, not the case text")
+    model = model_of(ds)
+    if "time" not in ds.coords or ds["time"].ndim != 1 or ds.sizes.get("time", 0) == 0:
+        raise ResultError("it has no output times (a 'time' coordinate with at least one value)")
+    t = np.asarray(ds["time"].values)
+    if t.dtype.kind not in "fiu" or not np.isfinite(t).all() or np.any(np.diff(t) < 0):
+        raise ResultError("its 'time' coordinate is not a non-decreasing list of finite numbers (seconds)")
+    model.check_result(ds)

@@ -58,6 +58,39 @@ def coordinate(ds: Any) -> str:
     return c
 
 
+def check_result(ds: Any) -> None:
+    """The attributes and variables the fixed model's analysis reads, each checked, one line if wrong."""
+
+    def positive(key: str) -> None:
+        v = ds.attrs.get(key)
+        if isinstance(v, np.ndarray) and v.size == 1:
+            v = v.item()
+        if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating) or not (
+            np.isfinite(v) and v > 0
+        ):
+            raise ResultError(f"its {key} attribute is {v!r}; expected a positive number")
+
+    for key in ("sph1d_depth", "sph1d_value_scale", "sph1d_time_scale"):
+        positive(key)
+    if "t_star" not in ds.coords:
+        raise ResultError("it has no 't_star' coordinate (dimensionless time)")
+    if is_convergence(ds):
+        for name in ("particles", "dy"):
+            if name not in ds.coords:
+                raise ResultError(f"this convergence study has no {name!r} coordinate")
+        for name in ("linf", "l2", "linf_final", "l2_final"):
+            if name not in ds:
+                raise ResultError(f"this convergence study has no {name!r} variable")
+        return
+    coordinate(ds)
+    name = ds.attrs.get("sph1d_variable")
+    if not isinstance(name, str) or name not in ds.data_vars:
+        raise ResultError(f"its sph1d_variable attribute {name!r} names none of its variables")
+    for key in (name, f"{name}_exact"):
+        if key in ds and (ds[key].dtype.kind not in "fiu" or not np.isfinite(ds[key].values).any()):
+            raise ResultError(f"its variable {key!r} holds no finite numbers")
+
+
 def _require_run(ds: Any, what: str) -> None:
     if is_convergence(ds):
         raise ResultError(
@@ -170,6 +203,8 @@ def exact_profile(ds: Any, points: int = 201, *, normalised: bool = True) -> Any
     """
     import xarray as xr
 
+    if isinstance(points, bool) or not isinstance(points, int | np.integer) or points < 2:
+        raise ResultError(f"points = {points!r}: an exact profile needs a whole number of points >= 2")
     _require_run(ds, "an exact profile")
     case = case_of(ds)
     ph = case.physics

@@ -355,6 +355,11 @@ class FixedModel(Model):
 
     # -- results: the model interface ------------------------------------------
     @classmethod
+    def check_result(cls, ds: Any) -> None:
+        """The layout of a fixed-particle run or study (see :func:`sph1d.fixed.analysis.check_result`)."""
+        _analysis.check_result(ds)
+
+    @classmethod
     def error_table(cls, ds: Any) -> str:
         """max and RMS error over the value scale at each output time (nothing without an exact solution)."""
         if f"{ds.attrs.get('sph1d_variable')}_exact" not in ds:
