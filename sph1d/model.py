@@ -48,6 +48,10 @@ class Model:
     times: np.ndarray
     particles: int
 
+    #: set on each registered model class by :data:`registry` (its ``[model] name``)
+    registered_name: ClassVar[str]
+    registered_origin: ClassVar[str]
+
     #: the model's analysis namespace (a module or object of functions of a result Dataset),
     #: offered by the ``ds.sph1d`` accessor; None if it has none
     analysis: ClassVar[Any] = None
@@ -77,8 +81,11 @@ class Model:
         doc = self.document()
         doc.setdefault("domain", {})["particles"] = int(particles)
         case = type(self).from_document(doc, self.source)
-        if attrs.has(type(case)) and "source" in attrs.fields_dict(type(case)):
-            case = attrs.evolve(case, source=self.source)
+        cls = type(case)
+        if attrs.has(cls) and "source" in attrs.fields_dict(cls):
+            # attrs.has() narrows the class, not the instance: mypy's attrs plugin cannot see that
+            # this Model is an attrs instance
+            case = attrs.evolve(case, source=self.source)  # type: ignore[misc]
         return case
 
     # -- running -------------------------------------------------------------------
@@ -99,12 +106,12 @@ class Model:
     @classmethod
     def norms(cls, ds: Any) -> Any:
         """Error norms of a result at each output time (a Dataset on ``time``)."""
-        raise ResultError(f"model {cls.registered_name!r} defines no error norms")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} defines no error norms")
 
     @classmethod
     def figure(cls, ds: Any, **kwargs: Any) -> Any:
         """A matplotlib Figure of a result (``sph1d plot``)."""
-        raise ResultError(f"model {cls.registered_name!r} draws no figures")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} draws no figures")
 
     def check_study(self) -> None:
         """Refuse (with :class:`~sph1d.errors.CaseError`) a case a convergence study cannot measure."""
@@ -112,7 +119,7 @@ class Model:
     @classmethod
     def study(cls, runs: Sequence[tuple[Model, Any]]) -> Any:
         """A convergence study (a Dataset on ``particles``) from runs at several resolutions."""
-        raise ResultError(f"model {cls.registered_name!r} defines no convergence study")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} defines no convergence study")
 
     @classmethod
     def study_table(cls, study: Any) -> str:
@@ -122,7 +129,7 @@ class Model:
     @classmethod
     def study_figure(cls, study: Any, **kwargs: Any) -> Any:
         """A matplotlib Figure of a convergence study."""
-        raise ResultError(f"model {cls.registered_name!r} draws no study figures")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} draws no study figures")
 
 
 registry: Registry[Model] = Registry("model", "sph1d.models", base=Model)

@@ -27,13 +27,14 @@ import importlib
 import importlib.metadata
 import warnings
 from collections.abc import Callable, Iterable
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar, cast, overload
 
 import attrs
 
 from .errors import ParameterError, UnknownComponentError
 
 T = TypeVar("T")
+C = TypeVar("C", bound=type)
 
 #: Every registry, by kind, in the order they were created (the command line lists them so).
 REGISTRIES: dict[str, Registry[Any]] = {}
@@ -48,11 +49,11 @@ class PluginWarning(UserWarning):
 
 
 @attrs.define
-class Entry:
+class Entry(Generic[T]):
     """A registered component class and where it came from."""
 
     name: str
-    cls: type
+    cls: type[T]
     origin: str  # "sph1d" for built-ins, else "plugin <dist> (<value>)" or the module
 
 
@@ -78,7 +79,7 @@ class Registry(Generic[T]):
         kind: str,
         group: str,
         *,
-        base: type | None = None,
+        base: type[T] | None = None,
         key: str | None = None,
         plural: str | None = None,
     ) -> None:
@@ -87,7 +88,7 @@ class Registry(Generic[T]):
         self.base = base
         self.key = key or kind
         self.plural = plural or (kind + "s")
-        self._entries: dict[str, Entry] = {}
+        self._entries: dict[str, Entry[T]] = {}
         self._aliases: dict[str, str] = {}
         self._plugins_loaded = False
         REGISTRIES[self.key] = self
@@ -97,9 +98,17 @@ class Registry(Generic[T]):
         self._aliases[old] = name
 
     # -- registration -------------------------------------------------------
+    @overload
     def register(
-        self, name: str, cls: type | None = None, *, replace: bool = False, origin: str | None = None
-    ) -> Callable[[type], type] | type:
+        self, name: str, cls: None = None, *, replace: bool = False, origin: str | None = None
+    ) -> Callable[[C], C]: ...
+
+    @overload
+    def register(self, name: str, cls: C, *, replace: bool = False, origin: str | None = None) -> C: ...
+
+    def register(
+        self, name: str, cls: C | None = None, *, replace: bool = False, origin: str | None = None
+    ) -> Callable[[C], C] | C:
         """Register ``cls`` under ``name``; usable as ``@registry.register("name")``.
 
         Registering a taken name raises :class:`ValueError` unless ``replace``.
@@ -107,7 +116,7 @@ class Registry(Generic[T]):
         if not isinstance(name, str) or not name.isidentifier():
             raise ValueError(f"{self.kind} name must be an identifier, got {name!r}")
 
-        def decorator(c: type) -> type:
+        def decorator(c: C) -> C:
             self._add(name, c, replace=replace, origin=origin or _origin_of(c))
             return c
 
@@ -127,9 +136,13 @@ class Registry(Generic[T]):
                 f"{self.kind} name {name!r} is taken by {old.cls.__module__}.{old.cls.__qualname__}"
                 " (pass replace=True to override)"
             )
+        # component classes are plain classes: the registry stamps its name and origin on them
+        # (a base class may declare ``registered_name: ClassVar[str]`` for its subclasses' users)
         cls.registered_name = name  # type: ignore[attr-defined]
         cls.registered_origin = origin  # type: ignore[attr-defined]
-        self._entries[name] = Entry(name, cls, origin)
+        # a registry with a base has just checked the subclass relation; one without (base=None)
+        # accepts any class, and is then a Registry[Any]
+        self._entries[name] = Entry(name, cast("type[T]", cls), origin)
 
     # -- plugins ------------------------------------------------------------
     def _load_plugins(self) -> None:
@@ -179,7 +192,7 @@ class Registry(Generic[T]):
         self._load_plugins()
         return sorted(self._entries)
 
-    def entries(self) -> list[Entry]:
+    def entries(self) -> list[Entry[T]]:
         """Registered entries with their origin, sorted by name."""
         return [self._entries[n] for n in self.names()]
 
@@ -189,7 +202,7 @@ class Registry(Generic[T]):
             self._load_plugins()
         return name in self._entries
 
-    def get(self, name: str) -> type:
+    def get(self, name: str) -> type[T]:
         """The class registered as ``name``; unknown names list the known ones."""
         if not isinstance(name, str):
             raise UnknownComponentError(f"a {self.kind} name must be a string, got {name!r}")
@@ -295,7 +308,7 @@ def _origin_of(cls: type) -> str:
     return "sph1d" if mod == "sph1d" or mod.startswith("sph1d.") else mod
 
 
-def describe(entry: Entry) -> str:
+def describe(entry: Entry[Any]) -> str:
     """First line of a component's docstring."""
     doc = (entry.cls.__doc__ or "").strip().splitlines()
     return doc[0] if doc else ""
