@@ -40,9 +40,10 @@ main; main(['cubic'])"``.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -105,12 +106,16 @@ class CheckResult:
     value: Any = attrs.field(default=None, eq=False, repr=False)
 
 
+def _as_tuple(checks: Iterable[CheckResult]) -> tuple[CheckResult, ...]:
+    return tuple(checks)
+
+
 @attrs.frozen
 class KernelReport:
     """The checks of one kernel."""
 
     kernel: str
-    checks: tuple[CheckResult, ...] = attrs.field(converter=tuple)
+    checks: tuple[CheckResult, ...] = attrs.field(converter=_as_tuple)
     origin: str = ""
 
     @property
@@ -499,7 +504,7 @@ def check_kernel(spec: Any, h: float = 1.0) -> KernelReport:
     cls = type(kernel)
     entry = {e.name: e for e in kernels.registry.entries()}.get(name)
     registered = entry is not None and entry.cls is cls
-    origin = entry.origin if registered else f"{cls.__module__}.{cls.__qualname__}"
+    origin = entry.origin if entry is not None and registered else f"{cls.__module__}.{cls.__qualname__}"
     try:
         q, sigma, pieces = kernel.symbolic()
         f = _Form(
@@ -518,7 +523,7 @@ def check_kernel(spec: Any, h: float = 1.0) -> KernelReport:
         _safe("brookshaw moment", lambda: _check_brookshaw(f)),
         _safe("continuity", lambda: _check_continuity(f, kernel)),
         *(
-            _safe(f"numeric {lab}", lambda o=o: _check_numeric(f, kernel, hs, o))
+            _safe(f"numeric {lab}", functools.partial(_check_numeric, f, kernel, hs, o))
             for o, lab in enumerate(("W", "dW/dr", "d2W/dr2"))
         ),
         _safe("second moment", lambda: _check_m2(f, name, registered)),

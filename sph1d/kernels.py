@@ -47,8 +47,11 @@ class Kernel:
     h: float = attrs.field(converter=float, validator=_positive)
 
     support: ClassVar[float]
-    sigma: ClassVar[float]
+    sigma: ClassVar[float | Fr]  # exact (a Fraction) for the polynomial kernels
     continuity: ClassVar[int]
+
+    #: set on each registered kernel class by :data:`registry`
+    registered_name: ClassVar[str]
 
     # dimensionless shape and its q-derivatives, vectorised, zero beyond support
     def w(self, q: np.ndarray) -> np.ndarray:
@@ -100,6 +103,13 @@ class PiecewisePolynomialKernel(Kernel):
     """
 
     pieces: ClassVar[tuple[tuple[Fr, Poly], ...]]
+
+    # derived from ``pieces`` by __init_subclass__
+    _d1: ClassVar[tuple[Poly, ...]]  # w' on each piece
+    _d2: ClassVar[tuple[Poly, ...]]  # w''
+    _breaks: ClassVar[np.ndarray]
+    _ends: ClassVar[np.ndarray]
+    _taylor: ClassVar[tuple[tuple[Poly, ...], ...]]  # [order][half]
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
