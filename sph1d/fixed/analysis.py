@@ -22,15 +22,41 @@ value scale ``S``):
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from ..case import case_of
 from ..errors import ResultError
 from ..model import STUDY as CONVERGENCE
+from .physics import Physics
 
 __all__ = ["case_of"]
+
+
+@runtime_checkable
+class _FixedCase(Protocol):
+    """What the analysis reads of a fixed-particle case (a :class:`sph1d.fixed.model.FixedModel`).
+
+    A protocol rather than the class: the model imports this module, so this one does not import it.
+    """
+
+    @property
+    def physics(self) -> Physics: ...
+
+    @property
+    def depth(self) -> float: ...
+
+
+def _fixed_case(ds: Any) -> _FixedCase:
+    """The fixed-particle case a result was run from; a result of another model raises ResultError."""
+    case = case_of(ds)
+    if not isinstance(case, _FixedCase):
+        raise ResultError(
+            f"{ds.attrs.get('title', 'this result')}: written by the {type(case).registered_name!r} model,"
+            " not by the fixed-particle one"
+        )
+    return case
 
 
 def variable(ds: Any) -> str:
@@ -119,7 +145,7 @@ def _reference(ds: Any) -> float:
     if "sph1d_value_reference" in ds.attrs:
         return float(ds.attrs["sph1d_value_reference"])
     try:
-        return float(case_of(ds).physics.value_reference)
+        return float(_fixed_case(ds).physics.value_reference)
     except Exception:
         return 0.0
 
@@ -156,7 +182,7 @@ def exact_profile(ds: Any, points: int = 201, *, normalised: bool = True) -> Any
     import xarray as xr
 
     _require_run(ds, "an exact profile")
-    case = case_of(ds)
+    case = _fixed_case(ds)
     ph = case.physics
     if not ph.has_exact:
         raise ResultError(f"{ds.attrs.get('title', 'this result')}: the case has no exact solution")
@@ -184,11 +210,11 @@ def observed_order(errors: Any, dy: Any, dim: str = "particles") -> Any:
     import xarray as xr
 
     if isinstance(errors, xr.DataArray):
-        e = errors.transpose(dim, ...)
+        da = errors.transpose(dim, ...)
         d = np.asarray(dy.values if isinstance(dy, xr.DataArray) else dy, dtype=float)
-        p = observed_order(e.values, d)
+        p = observed_order(da.values, d)
         return (
-            e.copy(data=p).rename("order").assign_attrs(long_name="observed order of convergence", units="1")
+            da.copy(data=p).rename("order").assign_attrs(long_name="observed order of convergence", units="1")
         )
     e = np.asarray(errors, dtype=float)
     d = np.asarray(dy, dtype=float)
@@ -297,7 +323,7 @@ def study(runs: Any) -> Any:
 
     ns = [int(c.particles) for c, _ in runs]
     linf, l2, linf_abs, l2_abs, dys, hs = [], [], [], [], [], []
-    first = None
+    first: tuple[Any, Any] | None = None
     for c, ds in runs:
         nm = norms(ds)
         linf.append(nm["linf"].values)
@@ -308,6 +334,8 @@ def study(runs: Any) -> Any:
         hs.append(float(getattr(getattr(c, "kernel", None), "h", np.nan)))
         if first is None:
             first = (c, ds)
+    if first is None:
+        raise ValueError("a convergence study needs at least one run")
     case0, ds0 = first
     dy = np.array(dys)
     dims = ("particles", "time")

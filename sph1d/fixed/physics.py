@@ -52,6 +52,9 @@ class Physics:
 
     depth: float = attrs.field(converter=float, validator=_positive)
 
+    #: set on each registered physics class by :data:`registry`
+    registered_name: ClassVar[str]
+
     variable: ClassVar[str] = "value"
     units: ClassVar[str] = "1"
     long_name: ClassVar[str] = "diffused quantity"
@@ -190,6 +193,7 @@ class FilmFlow(Physics):
     def diffusivity(self) -> float:
         if self.viscosity is not None:
             return self.viscosity
+        assert self.reynolds is not None  # exactly one of the two is given (checked on construction)
         return math.sqrt(self.G * self.depth**3 / (3.0 * self.reynolds))
 
     def source(self, y: np.ndarray) -> np.ndarray:
