@@ -327,7 +327,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     with warnings.catch_warnings():
         warnings.simplefilter("default")
-        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {msg}\n"  # type: ignore[assignment]
+        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {msg}\n"
         try:
             return int(args.func(args))
         except SPH1DError as exc:
