@@ -20,12 +20,16 @@ a model without one says so.
 from __future__ import annotations
 
 import warnings
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import xarray as xr
 
 from .errors import ResultError
-from .model import is_study, model_of
+from .model import Model, is_study, model_of
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["SPH1DAccessor"]
 
@@ -37,7 +41,7 @@ class SPH1DAccessor:
         self._ds = ds
 
     @property
-    def model(self) -> Any:
+    def model(self) -> type[Model]:
         """The model class that wrote this result."""
         return model_of(self._ds)
 
@@ -61,13 +65,13 @@ class SPH1DAccessor:
         model = self.model
         return model.study_table(self._ds) if is_study(self._ds) else model.error_table(self._ds)
 
-    def case(self) -> Any:
+    def case(self) -> Model:
         """The case the result was run from (rebuilt from ``sph1d_case``)."""
         from .case import case_of
 
         return case_of(self._ds)
 
-    def plot(self, path: Any = None, **kwargs: Any) -> Any:
+    def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
         """The result's figure (profiles of a run, errors of a study); saved as PNG if ``path``."""
         from . import plotting
 

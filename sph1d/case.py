@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import attrs
 import numpy as np
@@ -22,6 +22,9 @@ from .errors import CaseError, SPH1DError
 from .model import DEFAULT, Model
 from .model import registry as models
 from .registry import Registry, parameter_names, parameters
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 def load_case(
@@ -225,7 +228,7 @@ def for_engine(rd: Reader, where: str, table: Mapping[str, Any], registry: Regis
     return comp
 
 
-def case_of(ds: Any) -> Model:
+def case_of(ds: xr.Dataset) -> Model:
     """The case a result was run from, rebuilt from its ``sph1d_case`` attribute."""
     from .casefile import parse_case
     from .errors import ResultError

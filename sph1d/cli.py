@@ -181,7 +181,7 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(f"  history: {a.get('history', '')}")
     print(
         f"  {ds.sizes.get('time', 0)} times x {ds.sizes.get('particle', 0)} particles;"
-        f" variables: {', '.join(ds.data_vars)}"
+        f" variables: {', '.join(map(str, ds.data_vars))}"
     )
     roles = sorted({k[: -len("_name")] for k in a if k.endswith("_name") and not k.startswith("sph1d")})
     for role in roles:

@@ -23,12 +23,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import ParameterError
 from .model import Model
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 DEFAULT_PARTICLES = (25, 50, 100)
 
@@ -57,7 +60,9 @@ def _particles(particles: Sequence[int]) -> list[int]:
     return sorted(int(p) for p in values)
 
 
-def load_base(case: Any, overrides: list[str] | dict[str, Any] | None = None) -> Model:
+def load_base(
+    case: str | Path | Mapping[str, Any] | Model, overrides: list[str] | dict[str, Any] | None = None
+) -> Model:
     """The validated case a study starts from (a bundled name, a path, a document or a loaded case)."""
     from .case import load_case
 
@@ -76,13 +81,13 @@ def at_resolution(base: Model, particles: int) -> Model:
 
 
 def convergence(
-    case: Any,
+    case: str | Path | Mapping[str, Any] | Model,
     particles: Sequence[int] = DEFAULT_PARTICLES,
     overrides: list[str] | dict[str, Any] | None = None,
     *,
     output: str | Path | None = None,
-    progress: Callable[[int, Any], None] | None = None,
-) -> Any:
+    progress: Callable[[int, xr.Dataset], None] | None = None,
+) -> xr.Dataset:
     """Run ``case`` at each particle count and return the model's study of the runs.
 
     ``case`` is a bundled name, a TOML path, a document or a loaded case;

@@ -26,12 +26,16 @@ group ``sph1d.models`` for a plugin's).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from .errors import ResultError
 from .registry import Registry
+
+if TYPE_CHECKING:  # both are imported only by what needs them (import sph1d stays cheap)
+    import xarray as xr
+    from matplotlib.figure import Figure
 
 Progress = Callable[[float], None]
 
@@ -93,23 +97,23 @@ class Model:
         """Build the system and yield ``(t, {field: values})`` at each output time."""
         raise NotImplementedError
 
-    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
+    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> xr.Dataset:
         """The states on ``(time, particle)`` as a Dataset, exact solution beside them where known."""
         raise NotImplementedError
 
     # -- results ---------------------------------------------------------------------
     @classmethod
-    def error_table(cls, ds: Any) -> str:
+    def error_table(cls, ds: xr.Dataset) -> str:
         """The errors against the exact solution at each output time, as printed by ``sph1d run``."""
         return ""
 
     @classmethod
-    def norms(cls, ds: Any) -> Any:
+    def norms(cls, ds: xr.Dataset) -> xr.Dataset:
         """Error norms of a result at each output time (a Dataset on ``time``)."""
         raise ResultError(f"model {cls.registered_name!r} defines no error norms")
 
     @classmethod
-    def figure(cls, ds: Any, **kwargs: Any) -> Any:
+    def figure(cls, ds: xr.Dataset, **kwargs: Any) -> Figure:
         """A matplotlib Figure of a result (``sph1d plot``)."""
         raise ResultError(f"model {cls.registered_name!r} draws no figures")
 
@@ -117,17 +121,17 @@ class Model:
         """Refuse (with :class:`~sph1d.errors.CaseError`) a case a convergence study cannot measure."""
 
     @classmethod
-    def study(cls, runs: Sequence[tuple[Model, Any]]) -> Any:
+    def study(cls, runs: Sequence[tuple[Model, xr.Dataset]]) -> xr.Dataset:
         """A convergence study (a Dataset on ``particles``) from runs at several resolutions."""
         raise ResultError(f"model {cls.registered_name!r} defines no convergence study")
 
     @classmethod
-    def study_table(cls, study: Any) -> str:
+    def study_table(cls, study: xr.Dataset) -> str:
         """A convergence study's errors and observed orders, as printed by ``sph1d convergence``."""
         return ""
 
     @classmethod
-    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
+    def study_figure(cls, study: xr.Dataset, **kwargs: Any) -> Figure:
         """A matplotlib Figure of a convergence study."""
         raise ResultError(f"model {cls.registered_name!r} draws no study figures")
 
@@ -144,7 +148,7 @@ registry.alias("diffusion", "fixed")  # the fixed-particle model's name before i
 STUDY = "convergence"
 
 
-def model_of(ds: Any) -> type[Model]:
+def model_of(ds: xr.Dataset) -> type[Model]:
     """The model class that wrote a result (its ``sph1d_model`` attribute)."""
     name = ds.attrs.get("sph1d_model", DEFAULT)
     if not isinstance(name, str):
@@ -157,6 +161,6 @@ def model_of(ds: Any) -> type[Model]:
         ) from None
 
 
-def is_study(ds: Any) -> bool:
+def is_study(ds: xr.Dataset) -> bool:
     """True for a convergence study (rather than a single run)."""
     return str(ds.attrs.get("sph1d_kind", "")).endswith(STUDY)

@@ -13,17 +13,21 @@ result's model and figure (``sph1d plot`` reads a result file and calls it:
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .files import atomic_path
 from .model import is_study, model_of
 
+if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.figure import Figure
+
 DPI = 130
 
 
-def _figure(width: float = 6.4, height: float = 4.8) -> Any:
+def _figure(width: float = 6.4, height: float = 4.8) -> Figure:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -82,7 +86,7 @@ _GAS_FIELDS = {
 }
 
 
-def plot(ds: Any, path: str | Path | None = None, **kwargs: Any) -> Any:
+def plot(ds: xr.Dataset, path: str | Path | None = None, **kwargs: Any) -> Figure:
     """The result's own figure (a run's profiles, a study's errors), saved as PNG if ``path``."""
     model = model_of(ds)
     fig = model.study_figure(ds, **kwargs) if is_study(ds) else model.figure(ds, **kwargs)
@@ -91,7 +95,7 @@ def plot(ds: Any, path: str | Path | None = None, **kwargs: Any) -> Any:
     return fig
 
 
-def save(fig: Any, path: str | Path) -> Path:
+def save(fig: Figure, path: str | Path) -> Path:
     """Write ``fig`` as a PNG, atomically (a temporary file beside ``path``, then a rename)."""
     with atomic_path(path, suffix=".png") as tmp:
         fig.savefig(tmp, format="png", dpi=DPI)

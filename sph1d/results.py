@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import datetime as _dt
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,11 @@ from .casefile import dumps
 from .errors import ResultError
 from .files import atomic_path, check_writable, partial_path
 from .registry import parameters
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from .model import Model
 
 __all__ = ["check_writable", "finalise", "open_result", "partial_path", "write"]
 
@@ -45,8 +50,8 @@ def _attr_value(v: Any) -> Any:
 
 
 def finalise(
-    ds: Any, case: Any, *, status: str = "complete", command: str = "sph1d run", history: str = ""
-) -> Any:
+    ds: xr.Dataset, case: Model, *, status: str = "complete", command: str = "sph1d run", history: str = ""
+) -> xr.Dataset:
     """Add the CF global attributes and the case provenance to a run's Dataset.
 
     ``command`` is what made the result (the CLI passes the whole command line,
@@ -81,7 +86,7 @@ def finalise(
     return ds
 
 
-def write(ds: Any, path: str | Path) -> Path:
+def write(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` to netCDF4 atomically: a temporary file beside ``path``, then a rename.
 
     An existing file at ``path`` is replaced only once the new one is complete.
@@ -91,7 +96,7 @@ def write(ds: Any, path: str | Path) -> Path:
     return Path(path)
 
 
-def open_result(path: str | Path) -> Any:
+def open_result(path: str | Path) -> xr.Dataset:
     """Read an sph1d result into memory; anything else is a :class:`ResultError`."""
     import xarray as xr
 

@@ -11,33 +11,37 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import results
 from .case import load_case
 from .errors import SPH1DError
+from .model import Model
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 class RunStoppedError(SPH1DError):
     """A run that did not reach its last output time; ``partial`` holds what it had."""
 
-    def __init__(self, message: str, partial: Any = None, saved: Path | None = None) -> None:
+    def __init__(self, message: str, partial: xr.Dataset | None = None, saved: Path | None = None) -> None:
         super().__init__(message)
         self.partial = partial
         self.saved = saved
 
 
 def run(
-    case: Any,
+    case: str | Path | Mapping[str, Any] | Model,
     overrides: list[str] | dict[str, Any] | None = None,
     *,
     output: str | Path | None = None,
     progress: Callable[[float], None] | None = None,
     command: str = "sph1d.run",
     history: str = "",
-) -> Any:
+) -> xr.Dataset:
     """Run a case (a bundled name, a path, a document or a loaded case) to an xarray Dataset.
 
     ``command`` and ``history`` go into the result's CF ``history``
