@@ -123,3 +123,14 @@ def test_not_an_sph1d_dataset_is_a_clear_error():
         other.sph1d.profiles()
     with pytest.raises(ResultError, match="sph1d_case"):
         an.case_of(other)
+
+
+def test_fixed_analysis_of_another_models_result_names_that_model():
+    from sph1d.casefile import dumps, read_case
+
+    doc, _ = read_case("acoustic_wave")  # a moving-particle (gas) case
+    gas = xr.Dataset(attrs={"sph1d_case": dumps(doc), "title": "sound"})
+    with pytest.raises(
+        ResultError, match=r"sound: written by the 'gas' model, not by the fixed-particle one"
+    ):
+        an.exact_profile(gas)
