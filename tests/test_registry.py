@@ -5,8 +5,15 @@ from __future__ import annotations
 import attrs
 import pytest
 
+from sph1d import registry
 from sph1d.errors import ParameterError, UnknownComponentError
 from sph1d.registry import Registry, parameter_names, parameters
+
+
+@pytest.fixture(autouse=True)
+def _own_registries(monkeypatch):
+    """The registries made here stay out of sph1d's own list (sph1d list would show them)."""
+    monkeypatch.setattr(registry, "REGISTRIES", dict(registry.REGISTRIES))
 
 
 @pytest.fixture
