@@ -20,6 +20,8 @@ class BoundaryTreatment:
     """Base class of every boundary treatment; ``applies_to`` names its engine."""
 
     applies_to: ClassVar[str] = "fixed"
+    #: set on each registered boundary class by :data:`registry`
+    registered_name: ClassVar[str]
 
 
 registry: Registry[BoundaryTreatment] = Registry(

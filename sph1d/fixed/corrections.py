@@ -6,6 +6,8 @@ A correction returns one factor per real particle; the corrected operator is
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import attrs
 import numpy as np
 import scipy.sparse as sp
@@ -23,6 +25,9 @@ get = registry.get
 @attrs.frozen
 class Correction:
     """Base class: ``factors(stencil)`` gives the row scaling of the operator."""
+
+    #: set on each registered correction class by :data:`registry`
+    registered_name: ClassVar[str]
 
     def factors(self, stencil: Stencil) -> np.ndarray:
         raise NotImplementedError

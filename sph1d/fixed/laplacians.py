@@ -31,7 +31,7 @@ a symmetric stencil (a lattice, or mirror ghosts).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 import attrs
 import numpy as np
@@ -50,6 +50,9 @@ get = registry.get
 @attrs.frozen
 class Laplacian:
     """Base class: ``matrix(stencil) -> scipy.sparse.csr_matrix``."""
+
+    #: set on each registered Laplacian class by :data:`registry`
+    registered_name: ClassVar[str]
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
         raise NotImplementedError
