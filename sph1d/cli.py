@@ -181,7 +181,7 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(f"  history: {a.get('history', '')}")
     print(
         f"  {ds.sizes.get('time', 0)} times x {ds.sizes.get('particle', 0)} particles;"
-        f" variables: {', '.join(ds.data_vars)}"
+        f" variables: {', '.join(map(str, ds.data_vars))}"
     )
     roles = sorted({k[: -len("_name")] for k in a if k.endswith("_name") and not k.startswith("sph1d")})
     for role in roles:
@@ -327,7 +327,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     with warnings.catch_warnings():
         warnings.simplefilter("default")
-        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {msg}\n"  # type: ignore[assignment]
+        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {msg}\n"
         try:
             return int(args.func(args))
         except SPH1DError as exc:
