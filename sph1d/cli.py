@@ -39,24 +39,97 @@ def _kind(text: str) -> str:
     raise argparse.ArgumentTypeError(f"unknown kind {text!r}; choose from {', '.join(regs)}")
 
 
+def _safe(text: object) -> str:
+    """Text from a file (a title, a history, an attribute) with control characters escaped.
+
+    A result or case file can hold anything; printed raw, an escape sequence
+    in its title would reach the terminal. Tabs and newlines stay.
+    """
+    out = []
+    for ch in str(text):
+        code = ord(ch)
+        if ch in "\n\t" or (code >= 0x20 and code != 0x7F and not 0x80 <= code < 0xA0):
+            out.append(ch)
+        else:
+            out.append(ch.encode("unicode_escape").decode("ascii"))
+    return "".join(out)
+
+
+def _value(v: object) -> str:
+    """A parameter value as printed: floats in short form (``h=0.00065``, not ``0.0006500000000000001``)."""
+    if isinstance(v, float):
+        return f"{v:.10g}"
+    if hasattr(v, "tolist") and not isinstance(v, str):
+        return _value(v.tolist())  # type: ignore[union-attr]
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    return _safe(v)
+
+
+def _plain(doc: str) -> str:
+    """A docstring's first line without reST markup (``code``, :role:`target`)."""
+    import re
+
+    line = doc.strip().splitlines()[0] if doc.strip() else ""
+    line = re.sub(r":[a-z]+:`~?([^`]+)`", lambda m: m.group(1).split(".")[-1], line)
+    return line.replace("``", "")
+
+
 # -- subcommands ---------------------------------------------------------------
 
 
 def cmd_list(args: argparse.Namespace) -> int:
     from .casefile import bundled_cases
-    from .registry import describe
 
+    if args.kind in ("case", "cases"):
+        _list_cases(bundled_cases())
+        return 0
     regs = _registries()
     kinds = list(regs) if args.kind is None else [_kind(args.kind)]
     for kind in kinds:
         print(f"{regs[kind].plural}:")
         for entry in regs[kind].entries():
-            print(f"  {entry.name:<22} {describe(entry)}  [{entry.origin}]")
+            print(f"  {entry.name:<22} {_plain(entry.cls.__doc__ or '')}  [{entry.origin}]")
+            if args.kind is not None:  # one kind: each component's parameters and defaults
+                params = _parameters(entry.cls)
+                if params:
+                    print(f"  {'':<22}   parameters: {params}")
     if args.kind is None:
         print("cases (bundled):")
         for name in sorted(bundled_cases()):
             print(f"  {name}")
     return 0
+
+
+def _parameters(cls: type) -> str:
+    """``name=default`` for each parameter of a component class (``name`` alone when required)."""
+    import attrs
+
+    if not attrs.has(cls):
+        return ""
+    out = []
+    for f in attrs.fields(cls):
+        if not f.init or f.name in ("h", "depth"):  # set from [domain]
+            continue
+        if f.default is attrs.NOTHING:
+            out.append(f"{f.alias or f.name} (required)")
+        elif isinstance(f.default, attrs.Factory):  # type: ignore[arg-type]
+            out.append(f"{f.alias or f.name}")
+        else:
+            out.append(f"{f.alias or f.name}={_value(f.default)}")
+    return ", ".join(out)
+
+
+def _list_cases(cases: dict[str, Any]) -> None:
+    import tomllib
+
+    print("cases (bundled):")
+    for name in sorted(cases):
+        try:
+            title = tomllib.loads(cases[name].read_text(encoding="utf-8")).get("title", "")
+        except (OSError, tomllib.TOMLDecodeError):  # pragma: no cover - shipped files parse
+            title = "?"
+        print(f"  {name:<26} {_safe(title)}")
 
 
 class _Progress:
@@ -106,6 +179,7 @@ def _duration(seconds: float) -> str:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from .case import load_case
+    from .model import is_study
     from .results import open_result
     from .runner import RunStoppedError, run
 
@@ -114,6 +188,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         from .casefile import parse_case
 
         previous = open_result(spec)
+        if is_study(previous):
+            raise ResultError(
+                f"{args.case} is a convergence study, not a run; 'sph1d run' re-runs one run. Its case is"
+                " the first resolution's: re-run the study with 'sph1d convergence CASE --particles ...'"
+                " ('sph1d info' shows it)"
+            )
         history = str(previous.attrs.get("history", ""))
         spec = parse_case(previous.attrs["sph1d_case"], f"{args.case} (sph1d_case attribute)")
     case = load_case(spec, args.set, source=args.case if history else None)
@@ -133,7 +213,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         return 130 if isinstance(exc.__cause__, KeyboardInterrupt) else 1
     progress.done()
     elapsed = time.perf_counter() - start
-    print(f"{case.title}  [{case.source}]")
+    print(f"{_safe(case.title)}  [{_safe(case.source)}]")
     print(_component_line(case))
     table = type(case).error_table(ds)
     if table:
@@ -175,10 +255,10 @@ def cmd_info(args: argparse.Namespace) -> int:
 
     ds = open_result(args.result)
     a = ds.attrs
-    print(f"{args.result}: {a.get('title', '')}")
-    print(f"  source: {a.get('source', '?')}, status: {a.get('sph1d_status', '?')}")
-    print(f"  case: {a.get('sph1d_case_source', '?')}")
-    print(f"  history: {a.get('history', '')}")
+    print(f"{_safe(args.result)}: {_safe(a.get('title', ''))}")
+    print(f"  source: {_safe(a.get('source', '?'))}, status: {_safe(a.get('sph1d_status', '?'))}")
+    print(f"  case: {_safe(a.get('sph1d_case_source', '?'))}")
+    print(f"  history: {_safe(a.get('history', ''))}")
     print(
         f"  {ds.sizes.get('time', 0)} times x {ds.sizes.get('particle', 0)} particles;"
         f" variables: {', '.join(map(str, ds.data_vars))}"
@@ -187,13 +267,13 @@ def cmd_info(args: argparse.Namespace) -> int:
     for role in roles:
         own = {f"{role}_name", f"{role}_origin"}
         params = ", ".join(
-            f"{k[len(role) + 1 :]}={a[k]}" for k in a if k.startswith(role + "_") and k not in own
+            f"{k[len(role) + 1 :]}={_value(a[k])}" for k in a if k.startswith(role + "_") and k not in own
         )
         origin = a.get(f"{role}_origin", "sph1d")
         print(
-            f"  {role}: {a[role + '_name']}"
+            f"  {role}: {_safe(a[role + '_name'])}"
             + (f" ({params})" if params else "")
-            + (f" [{origin}]" if origin != "sph1d" else "")
+            + (f" [{_safe(origin)}]" if origin != "sph1d" else "")
         )
     model = model_of(ds)
     table = model.study_table(ds) if is_study(ds) else model.error_table(ds)
@@ -227,8 +307,14 @@ def cmd_convergence(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(f"  N = {n:5d} done", file=sys.stderr, flush=True)
 
+    from .runner import RunStoppedError
+
     start = time.perf_counter()
-    study = convergence(args.case, args.particles, args.set, output=args.output, progress=progress)
+    try:
+        study = convergence(args.case, args.particles, args.set, output=args.output, progress=progress)
+    except RunStoppedError as exc:
+        print(f"sph1d: {exc}", file=sys.stderr)
+        return 130 if isinstance(exc.__cause__, KeyboardInterrupt) else 1
     print(f"{study.attrs['title']}  [{study.attrs['sph1d_case_source']}]")
     print(model_of(study).study_table(study))
     print(f"{study.sizes['particles']} resolutions in {time.perf_counter() - start:.2f} s", end="")
@@ -238,13 +324,21 @@ def cmd_convergence(args: argparse.Namespace) -> int:
 
 def plot_file(result: str | Path, output: str | Path | None = None) -> Path:
     """Read an sph1d result (run or study) and write its figure; default ``RESULT.png`` beside it."""
+    import importlib.util
+
+    from .files import check_writable
     from .plotting import plot
     from .results import open_result
 
+    if importlib.util.find_spec("matplotlib") is None:
+        raise ResultError(
+            "'sph1d plot' draws with matplotlib, which is not installed: pip install 'sph1d[plot]'"
+        )
     ds = open_result(result)
     out = Path(output) if output is not None else Path(result).with_suffix(".png")
     if out.suffix.lower() != ".png":
         raise ResultError(f"figure {str(out)!r}: sph1d writes PNG figures; give a name ending in .png")
+    check_writable(out, inputs=(result,))
     plot(ds, out)
     return out
 

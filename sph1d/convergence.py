@@ -111,15 +111,49 @@ def convergence(
     base = load_base(case, overrides)
     base.check_study()
     if output is not None:
-        results.check_writable(output)
+        source = Path(base.source)
+        results.check_writable(output, inputs=(source,) if source.is_file() else ())
     cases = [base.at_resolution(n) for n in ns]  # every resolution validated before any runs
-    runs = []
-    for n, c in zip(ns, cases, strict=True):
-        ds = run(c)
-        runs.append((c, ds))
-        if progress is not None:
-            progress(n, ds)
+    runs: list[tuple[Model, Any]] = []
+    try:
+        for n, c in zip(ns, cases, strict=True):
+            ds = run(c)
+            runs.append((c, ds))
+            if progress is not None:
+                progress(n, ds)
+    except (Exception, KeyboardInterrupt) as exc:
+        raise _stopped_study(exc, base, runs, len(ns), output) from exc
     study = type(base).study(runs)
     if output is not None:
         results.write(study, output)
     return study
+
+
+def _stopped_study(
+    exc: BaseException, base: Model, runs: list[tuple[Model, Any]], total: int, output: str | Path | None
+) -> Exception:
+    """A stopped study: the resolutions done are kept (with ``output``, saved as a partial study)."""
+    from . import results
+    from .errors import SPH1DError
+    from .runner import RunStoppedError
+
+    if isinstance(exc, RunStoppedError) and isinstance(exc.__cause__, KeyboardInterrupt):
+        exc = exc.__cause__
+    partial, where = None, ""
+    if runs:
+        try:
+            partial = type(base).study(runs)
+            partial.attrs["sph1d_status"] = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+            if output is not None:
+                where = f"; they are in {results.write(partial, results.partial_path(output))}"
+        except Exception as save_exc:
+            where = f"; they could not be saved ({type(save_exc).__name__}: {save_exc})"
+    if isinstance(exc, KeyboardInterrupt):
+        what = "interrupted"
+    else:
+        what = f"failed: {exc}" if isinstance(exc, SPH1DError) else f"failed: {type(exc).__name__}: {exc}"
+    stopped = RunStoppedError(
+        f"convergence study {what} ({len(runs)} of {total} resolutions done{where})", partial
+    )
+    stopped.__cause__ = exc
+    return stopped

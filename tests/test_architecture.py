@@ -305,7 +305,7 @@ def _sections(text: str) -> dict[str, list[str]]:
         if line and not line.startswith(" "):
             assert line.endswith(":"), line
             heading = out.setdefault(line[:-1], [])
-        elif line.strip():
+        elif line.startswith("  ") and not line.startswith("   "):  # a name (deeper: its parameters)
             heading.append(line.split()[0])
     return out
 
