@@ -58,8 +58,18 @@ def load_case(
         cls = models.get(name)
     except SPH1DError as exc:
         raise CaseError(f"{source}: [model] name = {name!r}: {exc}") from None
-    _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
-    return cls.from_document(document, source)
+    dropped = _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
+    case = cls.from_document(document, source)
+    if dropped:  # said once the case is valid, so that an error is the only line a bad case prints
+        import warnings
+
+        warnings.warn(
+            f"dropped the case file's {', '.join(dropped)}: not a parameter of the component chosen"
+            " with --set (set it again with --set if it should apply)",
+            DroppedParameterWarning,
+            stacklevel=2,
+        )
+    return case
 
 
 def _drop_stale_parameters(
@@ -67,18 +77,19 @@ def _drop_stale_parameters(
     document: dict[str, Any],
     overrides: list[str] | dict[str, Any] | None,
     sections: Mapping[str, tuple[Registry[Any], tuple[str, ...]]],
-) -> None:
-    """After ``--set SECTION.name=OTHER``, drop the file's parameters OTHER does not take.
+) -> list[str]:
+    """After ``--set SECTION.name=OTHER``, drop the file's parameters OTHER does not take (and list them).
 
     ``--set integrator.name=euler`` on a case written for ``rk4`` should not
     fail on a parameter the file gave ``rk4``; parameters given with ``--set``
     are kept (and validated), as are a section's non-parameter keys.
     """
     if not overrides:
-        return
+        return []
     keys = (
         list(overrides) if isinstance(overrides, dict) else [o.partition("=")[0].strip() for o in overrides]
     )
+    dropped = []
     for section, (registry, keep) in sections.items():
         if f"{section}.name" not in keys:
             continue
@@ -91,7 +102,12 @@ def _drop_stale_parameters(
         allowed = set(parameter_names(registry.get(name))) | {"name", *keep}
         for key in list(new):
             if key not in allowed and f"{section}.{key}" not in keys:
-                del new[key]
+                dropped.append(f"{section}.{key} = {new.pop(key)!r}")
+    return dropped
+
+
+class DroppedParameterWarning(UserWarning):
+    """A case file's parameter dropped because ``--set SECTION.name=OTHER`` chose a component without it."""
 
 
 def _lookup(doc: Mapping[str, Any], dotted: str) -> Any:
@@ -138,10 +154,19 @@ class Reader:
         return dict(value)
 
     def only(self, where: str, table: Mapping[str, Any], allowed: list[str]) -> None:
-        unknown = sorted(set(table) - set(allowed))
+        import difflib
+
+        unknown = sorted(set(table) - set(allowed), key=str)
         if unknown:
+            hints = [
+                f"{k!r} -> {close[0]!r}"
+                for k in unknown
+                if isinstance(k, str) and (close := difflib.get_close_matches(k, allowed, n=1, cutoff=0.6))
+            ]
             raise self.fail(
-                where, f"unknown key {', '.join(map(repr, unknown))}; allowed: {', '.join(sorted(allowed))}"
+                where,
+                f"unknown key {', '.join(map(repr, unknown))}; allowed: {', '.join(sorted(allowed))}"
+                + (f"; did you mean {', '.join(hints)}?" if hints else ""),
             )
 
     def number(

@@ -54,6 +54,11 @@ def read_case(spec: str | Path) -> tuple[dict[str, Any], str]:
             raise CaseError(f"{path}: cannot be read: {exc}") from None
         return parse_case(text, str(path)), str(path)
     cases = bundled_cases()
+    if str(spec) not in cases and Path(f"{spec}.toml").is_file():
+        raise CaseError(
+            f"unknown case {str(spec)!r}: no bundled case has that name; did you mean the file"
+            f" {f'{spec}.toml'!r} here? (give the file name, with .toml)"
+        )
     if str(spec) not in cases:
         msg = f"unknown case {str(spec)!r}: not a file, and no bundled case has that name; bundled: "
         msg += ", ".join(sorted(cases))

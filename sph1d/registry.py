@@ -248,6 +248,17 @@ class Registry(Generic[T]):
         else:
             instance, cls = spec, type(spec)
         allowed = parameter_names(cls)
+        required = [
+            f.alias or f.name
+            for f in (attrs.fields(cls) if attrs.has(cls) else ())
+            if f.init and f.default is attrs.NOTHING
+        ]
+        missing = [p for p in required if p not in params]
+        if instance is None and missing:
+            raise ParameterError(
+                f"{self.kind} {_name_of(cls)!r} needs {', '.join(map(repr, missing))}; its parameters are:"
+                f" {', '.join(allowed)} ('sph1d list {self.key}' shows their defaults)"
+            )
         unknown = sorted(set(params) - set(allowed))
         if unknown:
             raise ParameterError(
