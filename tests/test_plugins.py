@@ -445,28 +445,37 @@ def _offline_build_problem() -> str | None:
     return None
 
 
-@pytest.fixture(scope="module")
-def installed(tmp_path_factory) -> SimpleNamespace:
-    """The example plugin pip-installed into a temporary folder, and the environment that sees it."""
+def install_offline(plugin: Path, root: Path, module: str) -> SimpleNamespace:
+    """pip-install the plugin folder ``plugin`` into ``root/site`` offline; the environment that sees it.
+
+    Fails in CI (skips elsewhere) if pip cannot build offline here; fails
+    everywhere if pip runs and the install does not give ``module``
+    (a path relative to the site folder, such as ``sph1d_example/kernels.py``).
+    """
     problem = _offline_build_problem()
     if problem:
         if os.environ.get("CI"):  # CI installs the test extra, which brings what the build needs
             pytest.fail(problem)
         pytest.skip(problem)
-    root = tmp_path_factory.mktemp("example_plugin")
     src = root / "src"
-    shutil.copytree(PLUGIN, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+    shutil.copytree(plugin, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
     target = root / "site"
     cmd = [sys.executable, "-m", "pip", "install", "--no-deps", "--no-build-isolation", "--no-index"]
     cmd += ["--disable-pip-version-check", "--quiet", "--target", str(target), str(src)]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=root)
     assert proc.returncode == 0, f"pip failed:\n{proc.stdout}\n{proc.stderr}"
-    assert (target / "sph1d_example" / "kernels.py").is_file()
+    assert (target / module).is_file(), f"pip installed no {module} into {target}"
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
         [str(target), str(SPH1D_PATH), *([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])]
     )
     return SimpleNamespace(root=root, env=env)
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory) -> SimpleNamespace:
+    """The example plugin pip-installed into a temporary folder, and the environment that sees it."""
+    return install_offline(PLUGIN, tmp_path_factory.mktemp("example_plugin"), "sph1d_example/kernels.py")
 
 
 def _python(installed: SimpleNamespace, *args: str) -> subprocess.CompletedProcess:
