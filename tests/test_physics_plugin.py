@@ -24,6 +24,7 @@ at N = 25, 50, 100, 200.
 from __future__ import annotations
 
 import math
+import os
 import re
 import textwrap
 import tomllib
@@ -219,6 +220,36 @@ def test_convergence_study_reports_second_order(installed):
     # largest error over the output times / dx**2: the constant the bound is taken from
     largest = [float(r[1]) / (1.0 / int(r[0])) ** 2 for r in rows[3:]]
     assert all(1.15 < c < C_BOUND for c in largest), largest
+
+
+@pytest.fixture(scope="module")
+def both_installed(installed, tmp_path_factory) -> SimpleNamespace:
+    """This plugin and the example plugin, each installed offline, seen together; run from the repository."""
+    example = install_offline(
+        ROOT / "plugins" / "sph1d-example-plugin",
+        tmp_path_factory.mktemp("example_plugin_too"),
+        "sph1d_example/kernels.py",
+    )
+    env = dict(installed.env)
+    env["PYTHONPATH"] = os.pathsep.join([str(example.root / "site"), env["PYTHONPATH"]])
+    return SimpleNamespace(root=ROOT, env=env)
+
+
+def test_every_python_snippet_of_the_plugin_guide_runs(both_installed):
+    """docs/plugins.md's Python blocks, each on its own; test functions a block defines are called."""
+    text = (ROOT / "docs" / "plugins.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", text, re.MULTILINE | re.DOTALL)
+    assert len(blocks) >= 7, len(blocks)
+    call_tests = textwrap.dedent(
+        """
+        for _name, _f in list(globals().items()):
+            if _name.startswith("test_") and callable(_f):
+                _f()
+        """
+    )
+    for block in blocks:
+        out = _python(both_installed, "-c", block + call_tests)
+        assert out.returncode == 0, f"{block}\n{out.stdout}\n{out.stderr}"
 
 
 def test_installed_physics_is_imported_only_when_asked_for(installed):
