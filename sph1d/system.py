@@ -30,12 +30,15 @@ boundary data, stops the run naming the step, the time and the particle.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from typing import Any
 
 import attrs
 import numpy as np
 import scipy.sparse as sp
+
+from .spectrum import spectral_radius
 
 #: Every capability a system may declare, with what it means (for messages and docs).
 CAPABILITIES: dict[str, str] = {
@@ -171,10 +174,11 @@ class LinearSystem(System):
         return self.A
 
     def rates(self, t: float, y: np.ndarray) -> Rates:
-        from .integrators.spectrum import system_spectral_radius
-
-        diffusive = system_spectral_radius(self) if self.diffusive is None else self.diffusive
-        return Rates(diffusive=diffusive, advective=self.advective)
+        if self.diffusive is not None:
+            return Rates(diffusive=self.diffusive, advective=self.advective)
+        if self not in _RADIUS:
+            _RADIUS[self] = spectral_radius(self.A)
+        return Rates(diffusive=_RADIUS[self], advective=self.advective)
 
 
 @attrs.frozen(eq=False)
@@ -217,6 +221,10 @@ class NonlinearSystem(System):
         if self.rates_fn is None:
             raise NotImplementedError("this system declares no step limit")
         return self.rates_fn(t, y)
+
+
+#: the measured spectral radius of each linear system's A (a frozen system's A never changes)
+_RADIUS: weakref.WeakKeyDictionary[LinearSystem, float] = weakref.WeakKeyDictionary()
 
 
 def missing(system: Any, needs: frozenset[str]) -> list[str]:
