@@ -248,7 +248,9 @@ def test_every_python_snippet_of_the_plugin_guide_runs(both_installed):
         """
     )
     for block in blocks:
-        out = _python(both_installed, "-c", block + call_tests)
+        # -P: the repository's folder (the working directory, for the blocks' relative paths) is not
+        # put on sys.path, so the blocks import the sph1d under test, as the other subprocesses do
+        out = _python(both_installed, "-P", "-c", block + call_tests)
         assert out.returncode == 0, f"{block}\n{out.stdout}\n{out.stderr}"
 
 
