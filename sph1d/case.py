@@ -12,16 +12,19 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import attrs
 import numpy as np
 
-from .casefile import apply_overrides, read_case
+from .casefile import apply_overrides, check_values, read_case
 from .errors import CaseError, SPH1DError
 from .model import DEFAULT, Model
 from .model import registry as models
 from .registry import Registry, parameter_names, parameters
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 def load_case(
@@ -37,8 +40,14 @@ def load_case(
     """
     if isinstance(spec, Mapping):
         document, source = dict(spec), source or "<document>"
-    else:
+        check_values(document, source)
+    elif isinstance(spec, str | Path):
         document, source = read_case(spec)
+    else:
+        raise CaseError(
+            f"a case is a bundled case name, a TOML path or a document (dict), got {type(spec).__name__}"
+            f" {spec!r:.60}"
+        )
     original = document
     document = apply_overrides(document, overrides)
     model = document.get("model", {"name": DEFAULT})
@@ -225,7 +234,7 @@ def for_engine(rd: Reader, where: str, table: Mapping[str, Any], registry: Regis
     return comp
 
 
-def case_of(ds: Any) -> Model:
+def case_of(ds: xr.Dataset) -> Model:
     """The case a result was run from, rebuilt from its ``sph1d_case`` attribute."""
     from .casefile import parse_case
     from .errors import ResultError

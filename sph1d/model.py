@@ -26,12 +26,16 @@ group ``sph1d.models`` for a plugin's).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from .errors import ResultError
 from .registry import Registry
+
+if TYPE_CHECKING:  # both are imported only by what needs them (import sph1d stays cheap)
+    import xarray as xr
+    from matplotlib.figure import Figure
 
 Progress = Callable[[float], None]
 
@@ -47,6 +51,10 @@ class Model:
     title: str
     times: np.ndarray
     particles: int
+
+    #: set on each registered model class by :data:`registry` (its ``[model] name``)
+    registered_name: ClassVar[str]
+    registered_origin: ClassVar[str]
 
     #: the model's analysis namespace (a module or object of functions of a result Dataset),
     #: offered by the ``ds.sph1d`` accessor; None if it has none
@@ -77,8 +85,11 @@ class Model:
         doc = self.document()
         doc.setdefault("domain", {})["particles"] = int(particles)
         case = type(self).from_document(doc, self.source)
-        if attrs.has(type(case)) and "source" in attrs.fields_dict(type(case)):
-            case = attrs.evolve(case, source=self.source)
+        cls = type(case)
+        if attrs.has(cls) and "source" in attrs.fields_dict(cls):
+            # attrs.has() narrows the class, not the instance: mypy's attrs plugin cannot see that
+            # this Model is an attrs instance
+            case = attrs.evolve(case, source=self.source)  # type: ignore[misc]
         return case
 
     # -- running -------------------------------------------------------------------
@@ -97,43 +108,47 @@ class Model:
         """Yield ``(t, {field: values})`` at each output time (from :meth:`prepare`'s result if given)."""
         raise NotImplementedError
 
-    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
+    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> xr.Dataset:
         """The states on ``(time, particle)`` as a Dataset, exact solution beside them where known."""
         raise NotImplementedError
 
     # -- results ---------------------------------------------------------------------
     @classmethod
-    def error_table(cls, ds: Any) -> str:
+    def check_result(cls, ds: xr.Dataset) -> None:
+        """Refuse (:class:`~sph1d.errors.ResultError`) a result of this model that it cannot read."""
+
+    @classmethod
+    def error_table(cls, ds: xr.Dataset) -> str:
         """The errors against the exact solution at each output time, as printed by ``sph1d run``."""
         return ""
 
     @classmethod
-    def norms(cls, ds: Any) -> Any:
+    def norms(cls, ds: xr.Dataset) -> xr.Dataset:
         """Error norms of a result at each output time (a Dataset on ``time``)."""
-        raise ResultError(f"model {cls.registered_name!r} defines no error norms")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} defines no error norms")
 
     @classmethod
-    def figure(cls, ds: Any, **kwargs: Any) -> Any:
+    def figure(cls, ds: xr.Dataset, **kwargs: Any) -> Figure:
         """A matplotlib Figure of a result (``sph1d plot``)."""
-        raise ResultError(f"model {cls.registered_name!r} draws no figures")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} draws no figures")
 
     def check_study(self) -> None:
         """Refuse (with :class:`~sph1d.errors.CaseError`) a case a convergence study cannot measure."""
 
     @classmethod
-    def study(cls, runs: Sequence[tuple[Model, Any]]) -> Any:
+    def study(cls, runs: Sequence[tuple[Model, xr.Dataset]]) -> xr.Dataset:
         """A convergence study (a Dataset on ``particles``) from runs at several resolutions."""
-        raise ResultError(f"model {cls.registered_name!r} defines no convergence study")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} defines no convergence study")
 
     @classmethod
-    def study_table(cls, study: Any) -> str:
+    def study_table(cls, study: xr.Dataset) -> str:
         """A convergence study's errors and observed orders, as printed by ``sph1d convergence``."""
         return ""
 
     @classmethod
-    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
+    def study_figure(cls, study: xr.Dataset, **kwargs: Any) -> Figure:
         """A matplotlib Figure of a convergence study."""
-        raise ResultError(f"model {cls.registered_name!r} draws no study figures")  # type: ignore[attr-defined]
+        raise ResultError(f"model {cls.registered_name!r} draws no study figures")
 
 
 registry: Registry[Model] = Registry("model", "sph1d.models", base=Model)
@@ -148,7 +163,7 @@ registry.alias("diffusion", "fixed")  # the fixed-particle model's name before i
 STUDY = "convergence"
 
 
-def model_of(ds: Any) -> type[Model]:
+def model_of(ds: xr.Dataset) -> type[Model]:
     """The model class that wrote a result (its ``sph1d_model`` attribute)."""
     name = ds.attrs.get("sph1d_model", DEFAULT)
     if not isinstance(name, str):
@@ -161,6 +176,6 @@ def model_of(ds: Any) -> type[Model]:
         ) from None
 
 
-def is_study(ds: Any) -> bool:
+def is_study(ds: xr.Dataset) -> bool:
     """True for a convergence study (rather than a single run)."""
     return str(ds.attrs.get("sph1d_kind", "")).endswith(STUDY)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import datetime as _dt
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,11 @@ from .casefile import dumps
 from .errors import ResultError
 from .files import atomic_path, check_writable, partial_path
 from .registry import parameters
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from .model import Model
 
 __all__ = ["check_writable", "finalise", "open_result", "partial_path", "write"]
 
@@ -45,8 +50,8 @@ def _attr_value(v: Any) -> Any:
 
 
 def finalise(
-    ds: Any, case: Any, *, status: str = "complete", command: str = "sph1d run", history: str = ""
-) -> Any:
+    ds: xr.Dataset, case: Model, *, status: str = "complete", command: str = "sph1d run", history: str = ""
+) -> xr.Dataset:
     """Add the CF global attributes and the case provenance to a run's Dataset.
 
     ``command`` is what made the result (the CLI passes the whole command line,
@@ -81,7 +86,7 @@ def finalise(
     return ds
 
 
-def write(ds: Any, path: str | Path) -> Path:
+def write(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` to netCDF4 atomically: a temporary file beside ``path``, then a rename.
 
     An existing file at ``path`` is replaced only once the new one is complete.
@@ -91,12 +96,14 @@ def write(ds: Any, path: str | Path) -> Path:
     return Path(path)
 
 
-def open_result(path: str | Path) -> Any:
+def open_result(path: str | Path) -> xr.Dataset:
     """Read an sph1d result into memory; anything else is a :class:`ResultError`."""
     import xarray as xr
 
     from . import accessor  # noqa: F401  (registers ds.sph1d)
 
+    if not isinstance(path, str | Path) or not str(path):
+        raise ResultError(f"a result is a file name (a string or path), got {path!r:.60}")
     p = Path(path)
     if p.is_dir():
         raise ResultError(f"result file {str(p)!r} is a directory; give a .nc file written by 'sph1d run -o'")
@@ -109,4 +116,29 @@ def open_result(path: str | Path) -> Any:
         raise ResultError(f"{p}: not a netCDF file sph1d can read ({type(exc).__name__}: {exc})") from None
     if "sph1d_case" not in ds.attrs:
         raise ResultError(f"{p}: not an sph1d result (it has no 'sph1d_case' attribute)")
+    try:
+        check_layout(ds)
+    except ResultError as exc:
+        raise ResultError(f"{p}: {exc}") from None
     return ds
+
+
+def check_layout(ds: Any) -> None:
+    """Refuse a result whose layout its model cannot read, with one line naming what is wrong.
+
+    The common part: a string ``sph1d_case``, a known ``sph1d_model``, and a
+    non-empty, finite, non-decreasing ``time`` coordinate; then the model's
+    own :meth:`~sph1d.model.Model.check_result`.
+    """
+    from .model import model_of
+
+    if not isinstance(ds.attrs.get("sph1d_case"), str):
+        kind = type(ds.attrs["sph1d_case"]).__name__
+        raise ResultError(f"its sph1d_case attribute is a {kind}, not the case text")
+    model = model_of(ds)
+    if "time" not in ds.coords or ds["time"].ndim != 1 or ds.sizes.get("time", 0) == 0:
+        raise ResultError("it has no output times (a 'time' coordinate with at least one value)")
+    t = np.asarray(ds["time"].values)
+    if t.dtype.kind not in "fiu" or not np.isfinite(t).all() or np.any(np.diff(t) < 0):
+        raise ResultError("its 'time' coordinate is not a non-decreasing list of finite numbers (seconds)")
+    model.check_result(ds)

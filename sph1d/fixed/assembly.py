@@ -18,8 +18,8 @@ import attrs
 import numpy as np
 import scipy.sparse as sp
 
-from ..integrators.spectrum import spectral_radius
 from ..kernels import Kernel
+from ..spectrum import spectral_radius
 from ..system import LinearSystem, NonlinearSystem, Rates, System
 from .boundaries import Boundary, Ghosts, Wall, check_ends
 from .corrections import Correction
