@@ -173,7 +173,7 @@ def test_installed_physics_is_listed_with_its_origin(installed):
     assert out.returncode == 0, out.stderr
     assert "warning" not in out.stderr
     assert re.search(
-        r"^  reaction_diffusion +Linear reaction-diffusion ``u_t = nu u_xx - k u``.*"
+        r"^  reaction_diffusion +Linear reaction-diffusion u_t = nu u_xx - k u.*"
         r"\[plugin sph1d-reaction-diffusion \(sph1d_reaction\.physics:ReactionDiffusion\)\]$",
         out.stdout,
         re.MULTILINE,
