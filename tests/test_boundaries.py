@@ -394,11 +394,27 @@ def test_ghost_maps_are_sparse() -> None:
 
 
 def test_a_wall_value_that_overflows_names_the_expression():
+    """On a physics without an exact solution any wall value is allowed; one that overflows stops the run."""
+    import attrs
+
     import sph1d
+    from sph1d.fixed import physics
     from sph1d.runner import RunStoppedError
 
-    with pytest.raises(RunStoppedError, match=r"the expression '\(t\+1\)\*\*\(10\*\*10\)' is not finite"):
-        sph1d.run(
-            "channel_flow",
-            ['boundary.bottom={name="antisymmetric_ghost", value="(t+1)**(10**10)"}', "output.t_star=[1.0]"],
-        )
+    @attrs.frozen
+    class FilmWithoutExact(physics.FilmFlow):
+        has_exact = False
+
+    physics.registry.register("film_without_exact", FilmWithoutExact)
+    try:
+        with pytest.raises(RunStoppedError, match=r"the expression '\(t\+1\)\*\*\(10\*\*10\)' is not finite"):
+            sph1d.run(
+                "channel_flow",
+                [
+                    'boundary.bottom={name="antisymmetric_ghost", value="(t+1)**(10**10)"}',
+                    "output.t_star=[1.0]",
+                    'physics.name="film_without_exact"',
+                ],
+            )
+    finally:
+        physics.registry._entries.pop("film_without_exact")

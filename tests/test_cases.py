@@ -106,10 +106,19 @@ def test_boundary_values_are_those_of_the_exact_solution(name):
     assert boundary_mismatches(case.physics, case.bottom, case.top) == []
 
 
-def test_a_wrong_boundary_value_is_detected():
-    case = sph1d.load_case("couette", ["boundary.top.value=1e-5"])
-    (msg,) = boundary_mismatches(case.physics, case.bottom, case.top)
-    assert "[boundary.top]" in msg and "2.5e-05" in msg
+def test_a_wrong_boundary_value_is_refused():
+    """A wall value that contradicts the exact solution would be compared with the wrong solution."""
+    from sph1d.errors import CaseError
+
+    with pytest.raises(CaseError, match=r"\[boundary.top\].*2\.5e-05") as exc:
+        sph1d.load_case("couette", ["boundary.top.value=1e-5"])
+    assert "holds only for that value" in str(exc.value)
+    for name, override in (
+        ("heat_dirichlet", "boundary.bottom.value=50"),
+        ("channel_flow", "boundary.bottom.value=1.0"),
+    ):
+        with pytest.raises(CaseError, match="holds only for that value"):
+            sph1d.load_case(name, [override])
 
 
 @pytest.mark.parametrize("name", CASES)

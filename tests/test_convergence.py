@@ -88,8 +88,10 @@ def test_case_without_an_exact_solution(monkeypatch):
 
 
 def test_a_boundary_that_disagrees_with_the_exact_solution_warns():
+    # a treatment of another kind (no ghosts at all) is a deliberate experiment: warned about;
+    # a contradicting value is refused when the case is loaded (tests/test_cases.py)
     with pytest.warns(BoundaryMismatchWarning, match=r"\[boundary.top\]"):
-        convergence("couette", [6, 12], {**SHORT, "boundary.top.value": 0.0})
+        convergence("couette", [6, 12], {**SHORT, "boundary.top": {"name": "none"}})
 
 
 def _cli(argv, capsys):

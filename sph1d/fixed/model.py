@@ -139,6 +139,7 @@ class FixedModel(Model):
 
         field_boundaries = _read_boundaries(rd, rd.table(doc, "boundary"), phys, kern, depth)
         first = field_boundaries[phys.field_names()[0]]
+        _refuse_contradicting_values(rd, phys, first)
 
         integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, "fixed")
         _check_needs(rd, integ, capabilities(phys))
@@ -448,6 +449,29 @@ def _check_needs(rd: Reader, integ: Any, caps: frozenset[str]) -> None:
         f"this integrator needs {what}, which this case's system does not have; integrators that fit:"
         f" {', '.join(fits)}",
     )
+
+
+def _refuse_contradicting_values(
+    rd: Reader, ph: physics.Physics, ends: tuple[boundaries.Boundary, boundaries.Boundary]
+) -> None:
+    """A wall value that differs from the one the exact solution assumes is refused: one source of truth.
+
+    Compared with that exact solution, such a run would report the error of a
+    different problem. A treatment of another kind (``none``, or a gradient
+    where a value is assumed) is a deliberate experiment with the boundary
+    rule and stays allowed; convergence studies warn about it.
+    """
+    if not ph.has_exact:
+        return
+    for side, bc in zip(ph.sides, ends, strict=True):
+        expected = ph.expected_boundary(side)
+        msg = ph.boundary_mismatch(side, bc)
+        if msg and expected is not None and getattr(bc, "condition", None) == expected[0]:
+            raise rd.fail(
+                f"[boundary.{side}]",
+                f"{msg}; the exact solution the run is compared with holds only for that value"
+                f" (set [boundary.{side}] {expected[0]} = {expected[1]!r}, or change the physics)",
+            )
 
 
 def _read_boundaries(
