@@ -29,7 +29,9 @@ compares it with NUMERICS_REFERENCE table 1.1 for the built-in kernels.
 
 Exact zeros: a difference is zero when ``sympy.simplify`` gives 0; a
 transcendental difference it cannot reduce (as for the Gaussian) is
-evaluated to 30 significant digits and accepted below 1e-25.
+evaluated to 60 significant digits and accepted below 1e-45 times the largest
+term of its expression: the tolerance follows the kernel's own scale, so a
+jump of ``108 exp(-81)`` (1e-34 of a kernel whose value is 1) is a jump.
 
 SymPy is imported here only, when a check runs, never by a simulation.
 Command line: ``sph1d check-kernel NAME ...`` or ``sph1d check-kernel --all``;
@@ -59,8 +61,11 @@ from .errors import SPH1DError
 #: <= 1.5e-14 for the built-ins) and far below any formula error.
 REL_TOL = 1e-13
 #: Digits and threshold of the numeric zero test used when simplify cannot decide.
-ZERO_DIGITS = 30
-ZERO_TOL = 1e-25
+ZERO_DIGITS = 60
+#: a value is zero when below this fraction of the largest term of its expression: far below
+#: any jump a kernel can have (a jump of 1e-34 relative to the kernel's scale is a jump) and far
+#: above the round-off of a ZERO_DIGITS evaluation
+ZERO_TOL = 1e-45
 #: Multiples of the base h at which the numeric functions are compared.
 H_FACTORS = (1.0, 0.37, 0.0123, 3.7)
 #: M2 = integral q^2 W dq of the built-ins, NUMERICS_REFERENCE table 1.1.
@@ -191,8 +196,11 @@ def _is_zero(sp: Any, e: Any) -> tuple[bool, str]:
     if s.free_symbols:
         return False, f"not a number: {s}"
     v = complex(sp.N(s, ZERO_DIGITS))
-    if abs(v) < ZERO_TOL:
-        return True, f"|difference| < {ZERO_TOL:g} at {ZERO_DIGITS} digits"
+    # the scale of the expression: its largest term (a sum of O(1) terms that cancels to 1e-50 is
+    # zero; a lone term of 1e-34, such as exp(-81), is not)
+    scale = max((abs(complex(sp.N(term, 20))) for term in sp.Add.make_args(s)), default=0.0)
+    if abs(v) <= ZERO_TOL * scale:
+        return True, f"|difference| < {ZERO_TOL:g} x its largest term at {ZERO_DIGITS} digits"
     return False, f"difference {_show(sp, s)}"
 
 

@@ -144,6 +144,36 @@ class TruncatedGaussian(Kernel):
 
 
 @attrs.frozen
+class SuperGaussian(Kernel):
+    """``exp(-q^4) - exp(-81)`` cut at 3: C^0 at the cut, where W' = -108 exp(-81) (1e-34 of W(0))."""
+
+    support = 3.0
+    continuity = 0
+
+    def w(self, q: np.ndarray) -> np.ndarray:
+        return np.where(q < 3.0, np.exp(-(q**4)) - math.exp(-81.0), 0.0)
+
+    def dw(self, q: np.ndarray) -> np.ndarray:
+        return np.where(q < 3.0, -4 * q**3 * np.exp(-(q**4)), 0.0)
+
+    def d2w(self, q: np.ndarray) -> np.ndarray:
+        return np.where(q < 3.0, (16 * q**6 - 12 * q**2) * np.exp(-(q**4)), 0.0)
+
+    def symbolic(self) -> tuple[Any, Any, list[tuple[Any, Any, Any]]]:
+        import sympy as sp
+
+        q = sp.Symbol("q", nonnegative=True)
+        w = sp.exp(-(q**4)) - sp.exp(-81)
+        return q, 1 / (2 * sp.integrate(w, (q, 0, 3))), [(0, 3, w)]
+
+
+def test_a_tiny_but_real_jump_is_a_jump() -> None:
+    """The zero tolerance follows the kernel's scale: W'(3-) = -108 e^-81 != 0, so C^0, not C^5."""
+    (_, _, _), (b3, c3, exact3) = report(SuperGaussian(h=1.0))["continuity"].value
+    assert (str(b3), c3, exact3) == ("3", 0, True)
+
+
+@attrs.frozen
 class Cosine(Kernel):
     """A transcendental plugin-style kernel: w = 1 + cos(pi q / 2) on q < 2, sigma = 1/4, C1 at q = 2."""
 
