@@ -19,6 +19,9 @@ engines to the core, never back (docs/architecture.md).
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
 from typing import Any
 
 __version__ = "0.1.0"
@@ -58,6 +61,38 @@ _FUNCTIONS = {
 }
 
 __all__ = sorted(_SUBMODULES | set(_FUNCTIONS) | {"__version__"})
+
+
+class _AccessorOnXarrayImport(importlib.abc.MetaPathFinder):
+    """Registers ``ds.sph1d`` the moment xarray is imported, so that ``import sph1d`` stays cheap.
+
+    ``import sph1d; import xarray as xr; xr.open_dataset(...).sph1d`` then works
+    without sph1d importing xarray itself (0.6 s) at its own import. The
+    finder only wraps xarray's own loader, and removes itself once used.
+    """
+
+    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
+        if fullname != "xarray":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(fullname)
+        if spec is None or spec.loader is None:
+            return spec
+        loader = spec.loader
+        original = loader.exec_module
+
+        def exec_module(module: Any) -> None:
+            original(module)
+            importlib.import_module(f"{__name__}.accessor")
+
+        loader.exec_module = exec_module  # type: ignore[method-assign]
+        return spec
+
+
+if "xarray" in sys.modules:
+    importlib.import_module(f"{__name__}.accessor")
+else:
+    sys.meta_path.insert(0, _AccessorOnXarrayImport())
 
 
 def __getattr__(name: str) -> Any:

@@ -191,3 +191,29 @@ def test_history_records_the_command_and_a_rerun_extends_it(tmp_path, monkeypatc
         "sph1d run channel_flow --set 'output.t_star=[1.0]' -o a.nc (bundled:channel_flow)"
     )
     assert lines[1].endswith("sph1d run a.nc -o b.nc (a.nc)")
+
+
+def test_accessor_exists_after_import_sph1d_then_xarray(tmp_path):
+    """``import sph1d`` does not import xarray, yet ``ds.sph1d`` works on any Dataset opened later."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "r.nc"
+    sph1d.run("channel_flow", {"domain.particles": 10}, output=path)
+    script = (
+        "import sys, sph1d\n"
+        "assert 'xarray' not in sys.modules\n"
+        "import xarray as xr\n"
+        f"ds = xr.open_dataset({str(path)!r})\n"
+        "print(float(ds.sph1d.norms()['linf'][0]))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert float(out.stdout) == pytest.approx(float(sph1d.open_result(path).sph1d.norms()["linf"][0]))
+
+
+def test_accessor_on_a_gas_result_gives_its_l1_norms():
+    ds = sph1d.run("sod", {"domain.particles": 100, "output.time": [0.05]})
+    norms = ds.sph1d.norms()
+    assert "l1_density" in norms and float(norms["l1_density"][0]) > 0
+    assert "L1" in ds.sph1d.error_table()
