@@ -12,16 +12,19 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import attrs
 import numpy as np
 
-from .casefile import apply_overrides, read_case
+from .casefile import apply_overrides, check_values, read_case
 from .errors import CaseError, SPH1DError
 from .model import DEFAULT, Model
 from .model import registry as models
 from .registry import Registry, parameter_names, parameters
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 def load_case(
@@ -37,8 +40,14 @@ def load_case(
     """
     if isinstance(spec, Mapping):
         document, source = dict(spec), source or "<document>"
-    else:
+        check_values(document, source)
+    elif isinstance(spec, str | Path):
         document, source = read_case(spec)
+    else:
+        raise CaseError(
+            f"a case is a bundled case name, a TOML path or a document (dict), got {type(spec).__name__}"
+            f" {spec!r:.60}"
+        )
     original = document
     document = apply_overrides(document, overrides)
     model = document.get("model", {"name": DEFAULT})
@@ -49,8 +58,18 @@ def load_case(
         cls = models.get(name)
     except SPH1DError as exc:
         raise CaseError(f"{source}: [model] name = {name!r}: {exc}") from None
-    _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
-    return cls.from_document(document, source)
+    dropped = _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
+    case = cls.from_document(document, source)
+    if dropped:  # said once the case is valid, so that an error is the only line a bad case prints
+        import warnings
+
+        warnings.warn(
+            f"dropped the case file's {', '.join(dropped)}: not a parameter of the component chosen"
+            " with --set (set it again with --set if it should apply)",
+            DroppedParameterWarning,
+            stacklevel=2,
+        )
+    return case
 
 
 def _drop_stale_parameters(
@@ -58,18 +77,19 @@ def _drop_stale_parameters(
     document: dict[str, Any],
     overrides: list[str] | dict[str, Any] | None,
     sections: Mapping[str, tuple[Registry[Any], tuple[str, ...]]],
-) -> None:
-    """After ``--set SECTION.name=OTHER``, drop the file's parameters OTHER does not take.
+) -> list[str]:
+    """After ``--set SECTION.name=OTHER``, drop the file's parameters OTHER does not take (and list them).
 
     ``--set integrator.name=euler`` on a case written for ``rk4`` should not
     fail on a parameter the file gave ``rk4``; parameters given with ``--set``
     are kept (and validated), as are a section's non-parameter keys.
     """
     if not overrides:
-        return
+        return []
     keys = (
         list(overrides) if isinstance(overrides, dict) else [o.partition("=")[0].strip() for o in overrides]
     )
+    dropped = []
     for section, (registry, keep) in sections.items():
         if f"{section}.name" not in keys:
             continue
@@ -82,7 +102,12 @@ def _drop_stale_parameters(
         allowed = set(parameter_names(registry.get(name))) | {"name", *keep}
         for key in list(new):
             if key not in allowed and f"{section}.{key}" not in keys:
-                del new[key]
+                dropped.append(f"{section}.{key} = {new.pop(key)!r}")
+    return dropped
+
+
+class DroppedParameterWarning(UserWarning):
+    """A case file's parameter dropped because ``--set SECTION.name=OTHER`` chose a component without it."""
 
 
 def _lookup(doc: Mapping[str, Any], dotted: str) -> Any:
@@ -129,10 +154,19 @@ class Reader:
         return dict(value)
 
     def only(self, where: str, table: Mapping[str, Any], allowed: list[str]) -> None:
-        unknown = sorted(set(table) - set(allowed))
+        import difflib
+
+        unknown = sorted(set(table) - set(allowed), key=str)
         if unknown:
+            hints = [
+                f"{k!r} -> {close[0]!r}"
+                for k in unknown
+                if isinstance(k, str) and (close := difflib.get_close_matches(k, allowed, n=1, cutoff=0.6))
+            ]
             raise self.fail(
-                where, f"unknown key {', '.join(map(repr, unknown))}; allowed: {', '.join(sorted(allowed))}"
+                where,
+                f"unknown key {', '.join(map(repr, unknown))}; allowed: {', '.join(sorted(allowed))}"
+                + (f"; did you mean {', '.join(hints)}?" if hints else ""),
             )
 
     def number(
@@ -225,7 +259,7 @@ def for_engine(rd: Reader, where: str, table: Mapping[str, Any], registry: Regis
     return comp
 
 
-def case_of(ds: Any) -> Model:
+def case_of(ds: xr.Dataset) -> Model:
     """The case a result was run from, rebuilt from its ``sph1d_case`` attribute."""
     from .casefile import parse_case
     from .errors import ResultError
