@@ -77,8 +77,8 @@ def gather_pairs(
     bins = label[bins]
     parts = []
     used = np.flatnonzero(np.bincount(bins))
-    for b in used:
-        idx = np.arange(targets.size) if used.size == 1 else np.flatnonzero(bins == b)
+    for bin_ in used:
+        idx = np.arange(targets.size) if used.size == 1 else np.flatnonzero(bins == bin_)
         xt = targets[idx]
         rb = float(radius[idx].max())
         lo = int(np.searchsorted(s, xt.min() - rb, side="right"))

@@ -34,6 +34,7 @@ integrators use).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import attrs
 import numpy as np
@@ -110,7 +111,8 @@ class MovingSystem(System):
     m: np.ndarray
     table: KernelTable = attrs.field(init=False)
     frozen: Frozen | None = attrs.field(default=None, init=False)
-    frozen_state: dict[str, np.ndarray] | None = attrs.field(default=None, init=False)
+    #: the buffer particles' end particle ("end"), then their density, h, Omega and derived state
+    frozen_state: dict[str, Any] = attrs.field(factory=dict, init=False)
     #: the smoothing lengths of the last :meth:`rhs`, its next Newton start
     h_hint: np.ndarray | None = attrs.field(default=None, init=False)
 
@@ -172,10 +174,12 @@ class MovingSystem(System):
             if f is not None:
                 parts.append((f, k))
         if not parts:
-            self.frozen, self.frozen_state = None, None
+            self.frozen, self.frozen_state = None, {}
             return
         self.frozen = Frozen(
-            *(np.concatenate([getattr(f, n) for f, _ in parts]) for n in ("x", "m", "v")),
+            np.concatenate([f.x for f, _ in parts]),
+            np.concatenate([f.m for f, _ in parts]),
+            np.concatenate([f.v for f, _ in parts]),
             {name: np.concatenate([f.evolved[name] for f, _ in parts]) for name in parts[0][0].evolved},
         )
         self.frozen_state = {"end": np.concatenate([np.full(f.x.size, k) for f, k in parts])}

@@ -14,7 +14,7 @@ boundaries, integrator, output); the physics adds
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, cast
 
 import attrs
 
@@ -38,17 +38,22 @@ class GasModel(MovingModel):
 
     # the physics' components, as the gas cases name them
     @property
+    def gas(self) -> GasPhysics:
+        """The physics, as the gas physics it is."""
+        return cast(GasPhysics, self.physics)
+
+    @property
     def problem(self) -> problems.Problem:
-        return self.physics.problem
+        return self.gas.posed
 
     @property
     def eos(self) -> eos_mod.Eos:
-        return self.physics.eos
+        return self.gas.eos
 
     @property
     def viscosity(self) -> forces.Viscosity:
-        return self.physics.viscosity
+        return self.gas.viscosity
 
     @property
     def conductivity(self) -> forces.Conductivity:
-        return self.physics.conductivity
+        return self.gas.conductivity

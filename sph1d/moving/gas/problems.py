@@ -105,6 +105,8 @@ class RiemannProblem(Problem):
         return State(self.right_density, self.right_velocity, self.right_pressure)
 
     def solution(self, eos: Eos) -> RiemannSolution:
+        if not isinstance(eos, IdealGas):  # check() refuses any other for the case files
+            raise CaseError(f"the riemann problem's exact solution is for an ideal gas, not {eos!r}")
         return solve(self.left_state, self.right_state, eos.gamma)
 
     def check(self, eos, left, right, where):
@@ -198,6 +200,8 @@ class AcousticWave(Problem):
         """``(rho0, p0, u0, c0)`` of the background state."""
         rho0 = self.density
         if eos.uses_energy:
+            if self.pressure is None:  # check() refuses it for the case files
+                raise CaseError("acoustic_wave: a gas needs the background 'pressure'")
             p0 = float(self.pressure)
             u0 = float(eos.internal_energy(rho0, p0))
         else:
