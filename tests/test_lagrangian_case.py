@@ -11,6 +11,7 @@ import pytest
 
 import sph1d
 from sph1d import results
+from sph1d.case import DroppedParameterWarning
 from sph1d.casefile import read_case
 from sph1d.errors import CaseError, ParameterError, ResultError
 from sph1d.moving import analysis
@@ -96,12 +97,19 @@ def test_acoustic_wave_needs_periodic_ends_and_a_pressure():
         sph1d.load_case("acoustic_wave", {"eos": {"name": "tait"}})
 
 
-def test_a_fixed_dt_above_the_stable_limit_is_refused_before_the_first_step():
-    with pytest.raises(RunStoppedError) as info:
-        sph1d.run("sod", [*SHORT, "integrator.dt=0.01"])
-    cause = info.value.__cause__
-    assert isinstance(cause, ParameterError)
-    assert "[integrator] dt = 0.01 is above the stable limit" in str(cause) and "particle" in str(cause)
+def test_a_fixed_dt_above_the_stable_limit_is_refused_before_the_run_starts(tmp_path):
+    """The model's prepare() lets the integrator check it: an input error, no partial result."""
+    out = tmp_path / "sod.nc"
+    with pytest.raises(ParameterError) as info:
+        sph1d.run("sod", [*SHORT, "integrator.dt=0.01"], output=out)
+    message = str(info.value)
+    assert "[integrator] dt = 0.01 is above the stable limit" in message and "particle" in message
+    assert not out.exists() and not results.partial_path(out).exists()
+    # solve() refuses it too, for a caller that skips prepare()
+    case = sph1d.load_case("sod", [*SHORT, "integrator.dt=0.01"])
+    system, state = case.setup()
+    with pytest.raises(ParameterError, match="above the stable limit"):
+        next(case.integrator.solve(system, state, case.times))
 
 
 def test_an_unstable_run_stops_naming_step_time_and_particles_and_keeps_its_outputs(tmp_path):
@@ -199,10 +207,29 @@ def test_convergence_study_of_a_gas_case():
 
 def test_switching_a_component_with_set_drops_the_parameters_only_the_old_one_takes():
     """sod.toml gives summation's tolerance and price's alpha_u; continuity and none take neither."""
-    case = sph1d.load_case("sod", ["density.name='continuity'", "conductivity.name='none'"])
+    with pytest.warns(DroppedParameterWarning, match=r"density.tolerance = 1e-06, conductivity.alpha_u"):
+        case = sph1d.load_case("sod", ["density.name='continuity'", "conductivity.name='none'"])
     assert case.document()["density"] == {"name": "continuity", "eta": 1.2}
     assert case.document()["conductivity"] == {"name": "none"}
     assert case.document()["viscosity"] == {"name": "signal_velocity", "alpha": 1.0, "beta": 2.0}
     # a parameter given with --set is kept, and refused if the new component does not take it
     with pytest.raises(CaseError, match="'tolerance'"):
         sph1d.load_case("sod", ["density.name='continuity'", "density.tolerance=1e-6"])
+
+
+@pytest.mark.parametrize(
+    ("damage", "words"),
+    [
+        (lambda ds: ds.drop_vars("mass"), "no 'mass'"),
+        (lambda ds: ds.drop_vars(["pressure", "pressure_exact"]), "no 'pressure'"),
+        (lambda ds: ds.reset_coords("x", drop=True), "particle positions 'x'"),
+    ],
+    ids=["mass", "pressure", "x"],
+)
+def test_a_damaged_gas_result_is_refused_when_opened(tmp_path, damage, words):
+    ds = sph1d.run("sod", SHORT)
+    results.write(damage(ds), tmp_path / "bad.nc")
+    with pytest.raises(ResultError, match=words):
+        results.open_result(tmp_path / "bad.nc")
+    results.write(ds, tmp_path / "good.nc")
+    assert results.open_result(tmp_path / "good.nc").attrs["sph1d_model"] == "gas"

@@ -36,15 +36,33 @@ def physics_of(ds: Any) -> Any:
     Raises :class:`ResultError` for a result that is not a moving-particle one.
     """
     from ..model import model_of
-    from .model import MovingModel
+    from .physics import MovingPhysics
 
-    model = model_of(ds)
-    if not (isinstance(model, type) and issubclass(model, MovingModel)) or "x" not in ds.coords:
+    # the model's PHYSICS rather than isinstance(MovingModel): the model module imports this one
+    physics = getattr(model_of(ds), "PHYSICS", None)
+    if not (isinstance(physics, type) and issubclass(physics, MovingPhysics)) or "x" not in ds.coords:
         raise ResultError(
             f"not a moving-particle result (model {ds.attrs.get('sph1d_model', '?')!r}): it has no 'x'"
             " coordinate on (time, particle)"
         )
-    return model.PHYSICS
+    return physics
+
+
+def check_result(ds: Any, physics: Any) -> None:
+    """Refuse (:class:`ResultError`) a result of a moving physics that the analysis cannot read."""
+    from ..model import is_study
+
+    if is_study(ds):
+        if "particles" not in ds.coords or not any(str(v).startswith("l1_") for v in ds.data_vars):
+            raise ResultError("this convergence study has no 'particles' coordinate or no L1 errors")
+        return
+    if "x" not in ds.coords or ds["x"].dims != ("time", "particle"):
+        raise ResultError("it has no particle positions 'x' on (time, particle)")
+    missing = [name for name in (*physics.FIELDS, "mass") if name not in ds]
+    if missing:
+        raise ResultError(f"it has no {', '.join(map(repr, missing))} (the fields of its physics)")
+    if "sph1d_window" not in ds.attrs:
+        raise ResultError("it has no sph1d_window attribute (where the L1 norms are taken)")
 
 
 def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[str] | None = None) -> Any:

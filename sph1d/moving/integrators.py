@@ -49,6 +49,7 @@ import numpy as np
 
 from ..errors import CaseError, ParameterError, SimulationError
 from ..integrators import Integrator, registry
+from ..integrators.base import label
 from ..system import missing
 from ..validators import optional_float as _optional_float
 from ..validators import positive as _positive_or_none
@@ -117,24 +118,24 @@ class MovingIntegrator(Integrator):
             s.rho = ev.rho
         return ev
 
-    def solve(
-        self,
-        system: MovingSystem,
-        v0: MovingState,
-        times: Sequence[float],
-        progress: Callable[[float], None] | None = None,
-    ) -> Iterator[tuple[float, MovingState]]:
-        """Yield ``(t, state)`` at each output time, starting from ``v0`` (the initial state) at t = 0."""
+    def check(self, system: MovingSystem, v0: MovingState, times: Sequence[float] | np.ndarray) -> None:
+        """Refuse, before the run, a system without the ``moving`` capability or a fixed dt above the limit.
+
+        What :meth:`solve` refuses first, without running it (the model's
+        ``prepare`` calls it): one evaluation at a copy of ``v0``.
+        """
+        self._require(system, v0)
+        self._check_dt(self.evaluate(system, v0.copy()))
+
+    def _require(self, system: Any, v0: Any) -> None:
         if missing(system, self.needs) or not isinstance(v0, MovingState):
-            name = type(self).registered_name
             raise CaseError(
-                f"integrator {name!r} is for moving particles (a moving-particle model such as 'gas';"
-                f" applies_to = 'moving', needs {', '.join(sorted(self.needs))}); a fixed-particle case"
-                " needs a fixed-particle integrator (see 'sph1d list integrator')"
+                f"integrator {label(self)!r} is for moving particles (a moving-particle model such as"
+                f" 'gas'; applies_to = 'moving', needs {', '.join(sorted(self.needs))}); a fixed-particle"
+                " case needs a fixed-particle integrator (see 'sph1d list integrator')"
             )
-        s = v0.copy()
-        ev = self.evaluate(system, s)
-        system.freeze_state(ev)
+
+    def _check_dt(self, ev: Evaluation) -> None:
         if self.dt is not None:
             lim, what, k = self.limit(ev)
             if self.dt > lim:
@@ -142,13 +143,27 @@ class MovingIntegrator(Integrator):
                     f"[integrator] dt = {self.dt:g} is above the stable limit {lim:.4g} at t = 0 set by"
                     f" the {what} at particle {k}; use dt <= {lim:.4g} or leave dt out to let the step adapt"
                 )
+
+    # a moving system and state, not the flat vector of the fixed-particle integrators' signature
+    def solve(  # type: ignore[override]
+        self,
+        system: MovingSystem,
+        v0: MovingState,
+        times: Sequence[float] | np.ndarray,
+        progress: Callable[[float], None] | None = None,
+    ) -> Iterator[tuple[float, MovingState]]:
+        """Yield ``(t, state)`` at each output time, starting from ``v0`` (the initial state) at t = 0."""
+        self._require(system, v0)
+        s = v0.copy()
+        ev = self.evaluate(system, s)
+        system.freeze_state(ev)
+        self._check_dt(ev)
         for target in times:
             while s.t < target:
                 dt, ev = self._choose(system, s, ev, target)
-                s, ev = self.advance(system, s, ev, dt)
+                s, ev_end = self.advance(system, s, ev, dt)
                 self._check(system, s, dt)
-                if ev is None:
-                    ev = self.evaluate(system, s)
+                ev = ev_end if ev_end is not None else self.evaluate(system, s)
                 if progress is not None and s.step % self.progress_every == 0:
                     progress(s.t)
             self.settle(system, s, ev)

@@ -34,7 +34,7 @@ from .. import boundaries as shared_boundaries
 from .. import integrators as shared_integrators
 from .. import kernels
 from ..case import Reader, component_table, for_engine
-from ..model import Model
+from ..model import Model, Progress
 from ..registry import Registry
 from . import analysis as _analysis
 from . import density as density_mod
@@ -174,7 +174,7 @@ class MovingModel(Model):
         """The fully resolved case (every component parameter), re-runnable as is."""
         doc = {
             "title": self.title,
-            "model": {"name": type(self).registered_name},  # type: ignore[attr-defined]
+            "model": {"name": type(self).registered_name},
             "domain": {
                 "left": self.x_left,
                 "right": self.x_right,
@@ -243,9 +243,17 @@ class MovingModel(Model):
         return system, state
 
     # -- running ------------------------------------------------------------
-    def simulate(self, progress: Any = None) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
-        """Set up, then yield ``(t, fields)`` at each output time."""
+    def prepare(self) -> tuple[MovingSystem, MovingState]:
+        """Set up, and let the integrator refuse what it cannot advance (before anything runs)."""
         system, state = self.setup()
+        self.integrator.check(system, state, self.times)
+        return system, state
+
+    def simulate(
+        self, progress: Progress | None = None, prepared: tuple[MovingSystem, MovingState] | None = None
+    ) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
+        """Set up (unless ``prepared``), then yield ``(t, fields)`` at each output time."""
+        system, state = self.setup() if prepared is None else prepared
         for t, s in self.integrator.solve(system, state, self.times, progress):
             yield t, self.output(s)
 
@@ -263,13 +271,14 @@ class MovingModel(Model):
         n = self.particles
         x = np.array([s["x"] for s in states]).reshape(times.size, n)
         data: dict[str, Any] = {}
-        exact = [physics.exact(x[k], float(t), a, b) for k, t in enumerate(times)]
+        found = [physics.exact(x[k], float(t), a, b) for k, t in enumerate(times)]
+        exact = [e for e in found if e is not None]
         for name, field in physics.FIELDS.items():
             values = np.array([s[name] for s in states]).reshape(times.size, n)
             data[name] = (
                 ("time", "particle"), values, {"units": field.units, "long_name": f"{field.long_name} (SPH)"},
             )  # fmt: skip
-            if all(e is not None and name in e for e in exact):
+            if len(exact) == len(found) and all(name in e for e in exact):
                 ex = np.array([e[name] for e in exact]).reshape(times.size, n)
                 data[f"{name}_exact"] = (
                     ("time", "particle"), ex,
@@ -292,7 +301,7 @@ class MovingModel(Model):
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(
             {
-                "sph1d_model": type(self).registered_name,  # type: ignore[attr-defined]
+                "sph1d_model": type(self).registered_name,
                 "sph1d_variable": physics.DENSITY,
                 "sph1d_value_scale": 1.0,
                 "sph1d_value_scale_name": "1",
@@ -314,6 +323,11 @@ class MovingModel(Model):
 
     # -- results: the model interface ------------------------------------------
     analysis: ClassVar[Any] = _analysis
+
+    @classmethod
+    def check_result(cls, ds: Any) -> None:
+        """The variables the moving-particle analysis reads, for a run or a study; one line if wrong."""
+        _analysis.check_result(ds, cls.PHYSICS)
 
     @classmethod
     def error_table(cls, ds: Any) -> str:
