@@ -29,7 +29,9 @@ compares it with NUMERICS_REFERENCE table 1.1 for the built-in kernels.
 
 Exact zeros: a difference is zero when ``sympy.simplify`` gives 0; a
 transcendental difference it cannot reduce (as for the Gaussian) is
-evaluated to 30 significant digits and accepted below 1e-25.
+evaluated to 60 significant digits and accepted below 1e-45 times the largest
+term of its expression: the tolerance follows the kernel's own scale, so a
+jump of ``108 exp(-81)`` (1e-34 of a kernel whose value is 1) is a jump.
 
 SymPy is imported here only, when a check runs, never by a simulation.
 Command line: ``sph1d check-kernel NAME ...`` or ``sph1d check-kernel --all``;
@@ -40,9 +42,10 @@ main; main(['cubic'])"``.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -58,8 +61,11 @@ from .errors import SPH1DError
 #: <= 1.5e-14 for the built-ins) and far below any formula error.
 REL_TOL = 1e-13
 #: Digits and threshold of the numeric zero test used when simplify cannot decide.
-ZERO_DIGITS = 30
-ZERO_TOL = 1e-25
+ZERO_DIGITS = 60
+#: a value is zero when below this fraction of the largest term of its expression: far below
+#: any jump a kernel can have (a jump of 1e-34 relative to the kernel's scale is a jump) and far
+#: above the round-off of a ZERO_DIGITS evaluation
+ZERO_TOL = 1e-45
 #: Multiples of the base h at which the numeric functions are compared.
 H_FACTORS = (1.0, 0.37, 0.0123, 3.7)
 #: M2 = integral q^2 W dq of the built-ins, NUMERICS_REFERENCE table 1.1.
@@ -105,12 +111,16 @@ class CheckResult:
     value: Any = attrs.field(default=None, eq=False, repr=False)
 
 
+def _as_tuple(checks: Iterable[CheckResult]) -> tuple[CheckResult, ...]:
+    return tuple(checks)
+
+
 @attrs.frozen
 class KernelReport:
     """The checks of one kernel."""
 
     kernel: str
-    checks: tuple[CheckResult, ...] = attrs.field(converter=tuple)
+    checks: tuple[CheckResult, ...] = attrs.field(converter=_as_tuple)
     origin: str = ""
 
     @property
@@ -186,8 +196,11 @@ def _is_zero(sp: Any, e: Any) -> tuple[bool, str]:
     if s.free_symbols:
         return False, f"not a number: {s}"
     v = complex(sp.N(s, ZERO_DIGITS))
-    if abs(v) < ZERO_TOL:
-        return True, f"|difference| < {ZERO_TOL:g} at {ZERO_DIGITS} digits"
+    # the scale of the expression: its largest term (a sum of O(1) terms that cancels to 1e-50 is
+    # zero; a lone term of 1e-34, such as exp(-81), is not)
+    scale = max((abs(complex(sp.N(term, 20))) for term in sp.Add.make_args(s)), default=0.0)
+    if abs(v) <= ZERO_TOL * scale:
+        return True, f"|difference| < {ZERO_TOL:g} x its largest term at {ZERO_DIGITS} digits"
     return False, f"difference {_show(sp, s)}"
 
 
@@ -499,7 +512,7 @@ def check_kernel(spec: Any, h: float = 1.0) -> KernelReport:
     cls = type(kernel)
     entry = {e.name: e for e in kernels.registry.entries()}.get(name)
     registered = entry is not None and entry.cls is cls
-    origin = entry.origin if registered else f"{cls.__module__}.{cls.__qualname__}"
+    origin = entry.origin if entry is not None and registered else f"{cls.__module__}.{cls.__qualname__}"
     try:
         q, sigma, pieces = kernel.symbolic()
         f = _Form(
@@ -518,7 +531,7 @@ def check_kernel(spec: Any, h: float = 1.0) -> KernelReport:
         _safe("brookshaw moment", lambda: _check_brookshaw(f)),
         _safe("continuity", lambda: _check_continuity(f, kernel)),
         *(
-            _safe(f"numeric {lab}", lambda o=o: _check_numeric(f, kernel, hs, o))
+            _safe(f"numeric {lab}", functools.partial(_check_numeric, f, kernel, hs, o))
             for o, lab in enumerate(("W", "dW/dr", "d2W/dr2"))
         ),
         _safe("second moment", lambda: _check_m2(f, name, registered)),

@@ -22,15 +22,41 @@ value scale ``S``):
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from ..case import case_of
 from ..errors import ResultError
 from ..model import STUDY as CONVERGENCE
+from .physics import Physics
 
 __all__ = ["case_of"]
+
+
+@runtime_checkable
+class _FixedCase(Protocol):
+    """What the analysis reads of a fixed-particle case (a :class:`sph1d.fixed.model.FixedModel`).
+
+    A protocol rather than the class: the model imports this module, so this one does not import it.
+    """
+
+    @property
+    def physics(self) -> Physics: ...
+
+    @property
+    def depth(self) -> float: ...
+
+
+def _fixed_case(ds: Any) -> _FixedCase:
+    """The fixed-particle case a result was run from; a result of another model raises ResultError."""
+    case = case_of(ds)
+    if not isinstance(case, _FixedCase):
+        raise ResultError(
+            f"{ds.attrs.get('title', 'this result')}: written by the {type(case).registered_name!r} model,"
+            " not by the fixed-particle one"
+        )
+    return case
 
 
 def variable(ds: Any) -> str:
@@ -44,6 +70,53 @@ def variable(ds: Any) -> str:
 def is_convergence(ds: Any) -> bool:
     """True for a convergence study's Dataset (:func:`sph1d.convergence.convergence`)."""
     return ds.attrs.get("sph1d_kind") == CONVERGENCE
+
+
+#: the symbol of the extent each coordinate is measured against
+_EXTENT = {"y": "H", "x": "L"}
+
+
+def coordinate(ds: Any) -> str:
+    """The particles' coordinate: ``"y"`` (height, the film cases) or ``"x"`` (``sph1d_coordinate``)."""
+    c = str(ds.attrs.get("sph1d_coordinate", "y"))
+    if c not in _EXTENT or c not in ds.coords:
+        raise ResultError(f"not an sph1d fixed-particle result: it has no coordinate {c!r}")
+    return c
+
+
+def check_result(ds: Any) -> None:
+    """The attributes and variables the fixed model's analysis reads, each checked, one line if wrong."""
+
+    def positive(key: str) -> None:
+        v = ds.attrs.get(key)
+        if isinstance(v, np.ndarray) and v.size == 1:
+            v = v.item()
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, int | float | np.integer | np.floating)
+            or not (np.isfinite(v) and v > 0)
+        ):
+            raise ResultError(f"its {key} attribute is {v!r}; expected a positive number")
+
+    for key in ("sph1d_depth", "sph1d_value_scale", "sph1d_time_scale"):
+        positive(key)
+    if "t_star" not in ds.coords:
+        raise ResultError("it has no 't_star' coordinate (dimensionless time)")
+    if is_convergence(ds):
+        for name in ("particles", "dy"):
+            if name not in ds.coords:
+                raise ResultError(f"this convergence study has no {name!r} coordinate")
+        for name in ("linf", "l2", "linf_final", "l2_final"):
+            if name not in ds:
+                raise ResultError(f"this convergence study has no {name!r} variable")
+        return
+    coordinate(ds)
+    name = ds.attrs.get("sph1d_variable")
+    if not isinstance(name, str) or name not in ds.data_vars:
+        raise ResultError(f"its sph1d_variable attribute {name!r} names none of its variables")
+    for key in (name, f"{name}_exact"):
+        if key in ds and (ds[key].dtype.kind not in "fiu" or not np.isfinite(ds[key].values).any()):
+            raise ResultError(f"its variable {key!r} holds no finite numbers")
 
 
 def _require_run(ds: Any, what: str) -> None:
@@ -91,7 +164,7 @@ def norms(ds: Any) -> Any:
     """Per output time: ``linf`` and ``l2`` (RMS) errors over the particles, relative to the value scale.
 
     Also ``linf_abs`` and ``l2_abs`` (the same in the variable's units) and
-    ``argmax_y``, the position of the largest error.
+    ``argmax_y`` (``argmax_x`` for a physics on x), the position of the largest error.
     """
     import xarray as xr
 
@@ -101,14 +174,15 @@ def norms(ds: Any) -> Any:
     abs_err = np.abs(err)
     linf_abs = abs_err.max("particle")
     l2_abs = np.sqrt((err**2).mean("particle"))
-    where = ds["y"].values[abs_err.argmax("particle").values]
+    c = coordinate(ds)
+    where = ds[c].values[abs_err.argmax("particle").values]
     out = xr.Dataset(
         {
             "linf": (linf_abs / scale).assign_attrs(long_name="max |error| / value scale", units="1"),
             "l2": (l2_abs / scale).assign_attrs(long_name="RMS error / value scale", units="1"),
             "linf_abs": linf_abs.assign_attrs(long_name="max |error|", units=units),
             "l2_abs": l2_abs.assign_attrs(long_name="RMS error", units=units),
-            "argmax_y": ("time", where, {"long_name": "position of the largest error", "units": "m"}),
+            f"argmax_{c}": ("time", where, {"long_name": "position of the largest error", "units": "m"}),
         }
     )
     return out
@@ -119,7 +193,7 @@ def _reference(ds: Any) -> float:
     if "sph1d_value_reference" in ds.attrs:
         return float(ds.attrs["sph1d_value_reference"])
     try:
-        return float(case_of(ds).physics.value_reference)
+        return float(_fixed_case(ds).physics.value_reference)
     except Exception:
         return 0.0
 
@@ -142,7 +216,9 @@ def profiles(ds: Any) -> Any:
         if key in ds:
             data[key] = ((ds[key] - ref) / scale).assign_attrs(units="1", long_name=f"{name} / {s} ({what})")
     out = xr.Dataset(data)
-    out = out.assign_coords(y_star=("particle", ds["y"].values / depth, {"units": "1", "long_name": "y / H"}))
+    c = coordinate(ds)
+    star = {"units": "1", "long_name": f"{c} / {_EXTENT[c]}"}
+    out = out.assign_coords({f"{c}_star": ("particle", ds[c].values / depth, star)})
     out.attrs.update({"sph1d_value_scale_name": s, "sph1d_value_reference": ref})
     return out
 
@@ -155,8 +231,10 @@ def exact_profile(ds: Any, points: int = 201, *, normalised: bool = True) -> Any
     """
     import xarray as xr
 
+    if isinstance(points, bool) or not isinstance(points, int | np.integer) or points < 2:
+        raise ResultError(f"points = {points!r}: an exact profile needs a whole number of points >= 2")
     _require_run(ds, "an exact profile")
-    case = case_of(ds)
+    case = _fixed_case(ds)
     ph = case.physics
     if not ph.has_exact:
         raise ResultError(f"{ds.attrs.get('title', 'this result')}: the case has no exact solution")
@@ -167,8 +245,8 @@ def exact_profile(ds: Any, points: int = 201, *, normalised: bool = True) -> Any
         values = (values - ph.value_reference) / ph.value_scale
     return xr.DataArray(
         values,
-        dims=("time", "y_star"),
-        coords={"time": ds["time"], "t_star": ds["t_star"], "y_star": y / depth},
+        dims=("time", f"{coordinate(ds)}_star"),
+        coords={"time": ds["time"], "t_star": ds["t_star"], f"{coordinate(ds)}_star": y / depth},
         name=f"{ph.variable}_exact",
         attrs={"units": "1" if normalised else ph.units, "long_name": f"exact {ph.long_name}"},
     )
@@ -184,11 +262,11 @@ def observed_order(errors: Any, dy: Any, dim: str = "particles") -> Any:
     import xarray as xr
 
     if isinstance(errors, xr.DataArray):
-        e = errors.transpose(dim, ...)
+        da = errors.transpose(dim, ...)
         d = np.asarray(dy.values if isinstance(dy, xr.DataArray) else dy, dtype=float)
-        p = observed_order(e.values, d)
+        p = observed_order(da.values, d)
         return (
-            e.copy(data=p).rename("order").assign_attrs(long_name="observed order of convergence", units="1")
+            da.copy(data=p).rename("order").assign_attrs(long_name="observed order of convergence", units="1")
         )
     e = np.asarray(errors, dtype=float)
     d = np.asarray(dy, dtype=float)
@@ -215,11 +293,13 @@ def error_table(ds: Any) -> str:
     n = norms(ds)
     depth = float(ds.attrs.get("sph1d_depth", 1.0))
     s = str(ds.attrs.get("sph1d_value_scale_name", "scale"))
-    lines = [f"{'t*':>8} {'time [s]':>10} {'max|err|/' + s:>13} {'rms err/' + s:>12} {'at y/H':>7}"]
+    c = coordinate(ds)
+    at = f"at {c}/{_EXTENT[c]}"
+    lines = [f"{'t*':>8} {'time [s]':>10} {'max|err|/' + s:>13} {'rms err/' + s:>12} {at:>7}"]
     for k in range(ds.sizes["time"]):
         lines.append(
             f"{float(ds['t_star'][k]):8.3f} {float(ds['time'][k]):10.4g} {float(n['linf'][k]):13.3e}"
-            f" {float(n['l2'][k]):12.3e} {float(n['argmax_y'][k]) / depth:7.3f}"
+            f" {float(n['l2'][k]):12.3e} {float(n[f'argmax_{c}'][k]) / depth:7.3f}"
         )
     return "\n".join(lines)
 
@@ -297,7 +377,7 @@ def study(runs: Any) -> Any:
 
     ns = [int(c.particles) for c, _ in runs]
     linf, l2, linf_abs, l2_abs, dys, hs = [], [], [], [], [], []
-    first = None
+    first: tuple[Any, Any] | None = None
     for c, ds in runs:
         nm = norms(ds)
         linf.append(nm["linf"].values)
@@ -308,6 +388,8 @@ def study(runs: Any) -> Any:
         hs.append(float(getattr(getattr(c, "kernel", None), "h", np.nan)))
         if first is None:
             first = (c, ds)
+    if first is None:
+        raise ValueError("a convergence study needs at least one run")
     case0, ds0 = first
     dy = np.array(dys)
     dims = ("particles", "time")
