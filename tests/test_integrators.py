@@ -331,8 +331,8 @@ def test_exponential_and_steady_agree_with_a_fine_explicit_run():
 def test_a_singular_operator_runs_on_the_general_path():
     # zero-gradient ends: A is singular (no steady state), the mean grows like G t
     ph, _y, system = film(25, bottom="symmetric_ghost", top="symmetric_ghost")
-    with pytest.raises(SimulationError, match="no unique steady state"):
-        final(I.create("steady"), system, np.zeros(25), [1.0])
+    with pytest.raises(ParameterError, match="'steady': the system has no unique steady state"):
+        final(I.create("steady"), system, np.zeros(25), [1.0])  # refused by its check
     a = final(I.create("rk4"), system, np.zeros(25), [0.3])
     b = final(I.create("exponential"), system, np.zeros(25), [0.3])
     assert np.abs(a - b).max() < 1e-10 * np.abs(b).max()
@@ -523,8 +523,8 @@ def test_progress_is_reported():
 )
 def test_a_run_that_would_not_end_is_refused_before_it_starts(overrides):
     import sph1d
-    from sph1d.runner import RunStoppedError
 
-    with pytest.raises(RunStoppedError, match=r"steps, more than the 1e\+09 a run may take") as exc:
+    # the integrator's check refuses it while the case is prepared: an input error (exit 2),
+    # raised before the run starts, so there is nothing computed and nothing to keep
+    with pytest.raises(ParameterError, match=r"steps, more than the 1e\+09 a run may take"):
         sph1d.run("channel_flow", overrides)
-    assert exc.value.partial is None  # nothing was computed, nothing to keep

@@ -79,7 +79,7 @@ def test_the_motivating_case_with_rk4_stops_at_the_growth_with_step_time_and_par
         for t, v in it.solve(system, y0, case.times):
             out.append((t, v))
     msg = str(info.value)
-    assert "grew beyond 1e+06 times its data" in msg and "of field 'value'" in msg
+    assert "grew beyond 1e+06 times its data" in msg and f"of field {system.fields[0]!r}" in msg
     step = int(msg.split(" at step ")[1].split(" ")[0])
     t = float(msg.split("(t = ")[1].split(" s)")[0])
     particle = int(msg.split("at particle ")[1].split(" ")[0])

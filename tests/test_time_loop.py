@@ -91,7 +91,7 @@ def test_a_refusal_comes_before_the_system_is_touched():
 
 
 def test_check_is_what_solve_runs_first_and_its_spectrum_estimate_is_computed_once(monkeypatch):
-    from sph1d.integrators import spectrum
+    from sph1d import spectrum
 
     calls = []
     original = spectrum.arnoldi_radius

@@ -276,10 +276,11 @@ class Steady(Integrator):
     Ignores the transient and ``v0``: meant for steady-state studies (the
     convergence of the steady profile with resolution, a steady regression
     check). Needs a linear system with a constant source, a non-singular
-    ``A`` and no growing mode (a steady state that the transient would never
-    reach is refused). A nonlinear system is refused: Newton's method from an
-    arbitrary start is not a reliable steady solver; run bdf or
-    backward_euler to a long time instead.
+    ``A`` (a singular one, e.g. zero-gradient or periodic ends, has no unique
+    steady state) and no growing mode (a steady state that the transient
+    would never reach): both are refused by :meth:`check`. A nonlinear
+    system is refused: Newton's method from an arbitrary start is not a
+    reliable steady solver; run bdf or backward_euler to a long time instead.
     """
 
     linear_solver: str = attrs.field(default="auto", validator=linear_solver_name)
@@ -290,19 +291,24 @@ class Steady(Integrator):
     def unmet(self, system: Any, y0: np.ndarray | None = None) -> str | None:
         return super().unmet(system, y0) or autonomous_reason(system)
 
-    def _prepare(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    def _prepare(
+        self, system: Any, y0: np.ndarray, times: Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         self.require(system, y0)
         times, y = check_inputs(system, y0, times)
         check_no_growing_mode(self, system)
-        return times, y
+        try:  # the solve is the run; it is cached per system, so solve does not repeat it
+            vs = steady_state(system, self.linear_solver)
+        except SimulationError as exc:
+            raise ParameterError(f"integrator {label(self)!r}: {exc}") from None
+        return times, y, vs
 
     def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
-        """Needs (a linear system, a constant source), inputs, and no growing mode."""
+        """Needs (a linear system, a constant source), inputs, no growing mode, a unique steady state."""
         self._prepare(system, y0, times)
 
     def solve(
         self, system: Any, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
-        times, v = self._prepare(system, v0, times)
-        vs = steady_state(system, self.linear_solver)
+        times, v, vs = self._prepare(system, v0, times)
         return loop.run(self, system, v, times, _Constant(vs), progress, growth=False)

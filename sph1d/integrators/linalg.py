@@ -176,7 +176,7 @@ def steady_state(system: LinearSystem, method: str = "auto") -> np.ndarray:
     """
 
     def compute() -> Any:
-        hint = "(are both ends zero-gradient conditions?)"
+        hint = "(zero-gradient or periodic conditions at both ends leave it singular)"
         try:
             lu = LinearSolver(system, method).factor(1.0, 0.0)
         except SimulationError as exc:

@@ -55,10 +55,13 @@ __all__ = [
     "FULL_KRYLOV",
     "MARGIN",
     "arnoldi_radius",
+    "fitted_polynomial",
     "norm_bound",
+    "polynomial_imaginary_limit",
     "polynomial_stability_limit",
     "real_stability_limit",
     "spectral_radius",
+    "step_limit",
     "system_spectral_radius",
 ]
 
