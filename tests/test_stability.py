@@ -386,3 +386,15 @@ def test_an_undecided_operator_is_refused_not_passed(monkeypatch):
     _, system, y0 = case_system([*FATEHI, "domain.particles=401"])
     lam, how = guard.rightmost(system)
     assert how == "numpy.linalg.eigvals" and lam.real > 0
+
+
+def test_dt_factor_on_a_system_without_diffusivity():
+    # pure advection: dt_factor h^2 / nu means nothing; an explicit dt_factor is refused, and an
+    # implicit integrator's default step is dt_factor x the advective time 1 / a (a Courant number)
+    system = advection_diffusion(n=100, c=2.0, nu=0.0)
+    with pytest.raises(ParameterError, match=r"dt_factor = 0\.1 means .* no diffusivity"):
+        I.create("rk4", dt_factor=0.1).check(system, np.zeros(100), [1.0])
+    assert I.create("rk4").time_step(system) == pytest.approx(0.9 * 2 * math.sqrt(2) / 200.0, rel=1e-12)
+    assert I.create("crank_nicolson").time_step(system) == pytest.approx(1 / 200.0, rel=1e-12)
+    # with diffusion the shorter of h^2 / nu and 1 / a: here 1e-4 / 1e-3 = 0.1 s against 5e-3 s
+    assert I.create("crank_nicolson").time_step(advection_diffusion(100, 2.0, 1e-3)) == pytest.approx(5e-3)

@@ -217,10 +217,9 @@ class ExplicitIntegrator(Integrator):
                 dt = self.dt
             elif scale is None:
                 raise ParameterError(
-                    f"integrator {name!r}: dt_factor = {self.dt_factor:g} means"
-                    " dt = dt_factor h^2 / diffusivity,"
-                    " but this system has no diffusivity (diffusivity = 0); give dt in seconds, or leave both"
-                    f" unset for {self.safety:g} x the stability limit"
+                    f"integrator {name!r}: dt_factor = {self.dt_factor:g} means dt = dt_factor h^2 /"
+                    " diffusivity, but this system has no diffusivity (diffusivity = 0); give dt in seconds,"
+                    f" or leave both unset for {self.safety:g} x the stability limit"
                 )
             else:
                 dt = self.dt_factor * scale
@@ -236,10 +235,9 @@ class ExplicitIntegrator(Integrator):
         if limit is None:
             if not system.has("step_limit"):
                 raise ParameterError(
-                    f"integrator {name!r}: its default step is {self.safety:g} x the stability limit, from"
-                    " the"
-                    " system's rates (capability 'step_limit'), which this system does not declare; give dt"
-                    " (or dt_factor)"
+                    f"integrator {name!r}: its default step is {self.safety:g} x the stability limit,"
+                    " from the system's rates (capability 'step_limit'), which this system does not"
+                    " declare; give dt (or dt_factor)"
                 )
             raise ParameterError(
                 f"integrator {name!r}: its stability interval cannot be measured from its step;"
@@ -271,7 +269,8 @@ class ExplicitIntegrator(Integrator):
         else:
             why = (
                 f"dt |lambda_max| must not exceed {z_r:.4f} ({name}'s stability interval on the negative real"
-                f" axis), and |lambda_max| = {rates.diffusive:.4g} s-1 (estimated from the spectrum of A)"
+                f" axis), and |lambda_max| = {rates.diffusive:.4g} s-1"
+                f" ({'estimated from the spectrum of A' if system.has('linear') else 'the system rates'})"
             )
         return ParameterError(
             f"integrator {name!r}: dt = {dt:.4g} s{given} is above the stability limit of this operator,"
