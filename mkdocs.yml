@@ -1,0 +1,110 @@
+# The documentation site: `pip install -e ".[docs]"`, then `mkdocs serve` (or `mkdocs build --strict`).
+# Building executes docs/tutorial.ipynb, so a broken notebook, link or reference fails the build.
+site_name: sph1d
+site_description: One-dimensional Smoothed Particle Hydrodynamics checked against exact solutions
+docs_dir: docs
+site_dir: site
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - navigation.indexes
+    - content.code.copy
+    - search.highlight
+  palette:
+    - scheme: default
+      toggle:
+        icon: material/brightness-7
+        name: Dark mode
+    - scheme: slate
+      toggle:
+        icon: material/brightness-4
+        name: Light mode
+
+# a link to a missing page or anchor is a warning, and --strict makes every warning an error
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+exclude_docs: |
+  __pycache__/
+  /api/griffe_rest.py
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.details
+
+plugins:
+  - search
+  - mkdocs-jupyter:
+      include: ["*.ipynb"]  # not docs/make_validation.py, which is a script
+      execute: true
+      cache: false  # its cache key ignores the sph1d code: always execute against the code as it is
+      allow_errors: false
+      include_source: true
+      ignore_h1_titles: true
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          options:
+            # the docstrings' reST roles, tables and doctests, rewritten as Markdown for the site
+            extensions:
+              - docs/api/griffe_rest.py:RestMarkup
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            show_symbol_type_heading: true
+            show_signature_annotations: true
+            separate_signature: true
+            members_order: source
+            filters: ["!^_"]
+            merge_init_into_class: true
+            heading_level: 1  # the module is the page's title
+
+nav:
+  - Home: index.md
+  - User guide: user-guide.md
+  - Tutorial: tutorial.ipynb
+  - Architecture: architecture.md
+  - Numerics: numerics.md
+  - Components: components.md
+  - Kernels: kernels.md
+  - Validation: validation.md
+  - Performance: performance.md
+  - Gas dynamics: gas_dynamics.md
+  - Results: results.md
+  - Plugins: plugins.md
+  - API reference:
+      - api/index.md
+      - Core:
+          - sph1d.runner: api/runner.md
+          - sph1d.case: api/case.md
+          - sph1d.model: api/model.md
+          - sph1d.system: api/system.md
+          - sph1d.results: api/results.md
+          - sph1d.registry: api/registry.md
+          - sph1d.kernels: api/kernels.md
+          - sph1d.integrators: api/integrators.md
+      - Fixed particles:
+          - sph1d.fixed.operators: api/fixed/operators.md
+          - sph1d.fixed.physics: api/fixed/physics.md
+          - sph1d.fixed.transport: api/fixed/transport.md
+          - sph1d.fixed.boundaries: api/fixed/boundaries.md
+          - sph1d.fixed.laplacians: api/fixed/laplacians.md
+      - Moving particles:
+          - sph1d.moving: api/moving/index.md
+          - sph1d.moving.riemann: api/moving/riemann.md
+          - sph1d.moving.eos: api/moving/eos.md
