@@ -4,6 +4,8 @@ site_name: sph1d
 site_description: One-dimensional Smoothed Particle Hydrodynamics checked against exact solutions
 docs_dir: docs
 site_dir: site
+# page.html rather than page/index.html, so a built site/ can also be opened from disk
+use_directory_urls: false
 strict: true
 
 theme:
