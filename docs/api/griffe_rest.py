@@ -6,6 +6,7 @@ The docstrings are numpy style with Sphinx markup in their prose; loaded by mkdo
 * roles (``:class:`~sph1d.model.Model```, ``:mod:`.explicit```, ``:func:`text <target>```) into
   optional cross-references: a link where the target is on the site, inline code where it is not
   (no warning, so ``mkdocs build --strict`` does not fail on a reference to an undocumented name);
+  inside code (fenced or indented blocks, doctests, tables) a role becomes its plain text;
 * simple tables (``====  ====`` rules) into aligned preformatted blocks, the header underlined;
 * doctest lines (``>>>``) into ``pycon`` code blocks (Markdown would read ``>`` as a quote);
 * a paragraph ending in ``::`` into one ending in ``:`` (its indented block is already code).
@@ -25,6 +26,19 @@ _ROLE = re.compile(r":(?:py:)?(?P<role>func|meth|class|mod|attr|data|exc|obj|con
 _TITLED = re.compile(r"^(?P<title>.*?)\s*<(?P<target>[^<>]+)>$")
 _RULE = re.compile(r"^\s*=+(?:\s+=+)+\s*$")
 _CALLABLE = {"func", "meth"}
+
+
+def _title_target(match: re.Match[str]) -> tuple[str, str]:
+    """What a role shows and what it points at, as Sphinx reads ``~``, ``.`` and ``title <target>``."""
+    body = match["body"].strip()
+    titled = _TITLED.match(body)
+    if titled:
+        return titled["title"], titled["target"].strip().lstrip("~")
+    target = body.lstrip("~")
+    title = target.rsplit(".", 1)[-1] if body.startswith("~") else target.lstrip(".")
+    if match["role"] in _CALLABLE and not title.endswith(")"):
+        title += "()"
+    return title, target
 
 
 def _context(obj: griffe.Object) -> tuple[str, str | None]:
@@ -54,33 +68,38 @@ def _resolve(obj: griffe.Object, target: str) -> str:
     return next((c for c in candidates if _exists(obj, c)), candidates[0].lstrip("."))
 
 
-def _role(obj: griffe.Object, match: re.Match[str]) -> str:
-    body = match["body"].strip()
-    titled = _TITLED.match(body)
-    if titled:
-        title, target = titled["title"], titled["target"].strip()
-    else:
-        target = body
-        short = target.startswith("~")
-        target = target.lstrip("~")
-        title = target.rsplit(".", 1)[-1] if short else target.lstrip(".")
-        if match["role"] in _CALLABLE and not title.endswith(")"):
-            title += "()"
-    identifier = _resolve(obj, target.lstrip("~"))
-    return (
-        f'<autoref identifier="{html.escape(identifier)}" optional>'
-        f"<code>{html.escape(title)}</code></autoref>"
-    )
+def _roles(obj: griffe.Object, line: str) -> str:
+    """``line`` with each role an optional cross-reference (a link if autorefs knows the target)."""
+
+    def link(match: re.Match[str]) -> str:
+        title, target = _title_target(match)
+        identifier = html.escape(_resolve(obj, target))
+        return f'<autoref identifier="{identifier}" optional><code>{html.escape(title)}</code></autoref>'
+
+    return _ROLE.sub(link, line)
+
+
+def _plain_roles(line: str) -> str:
+    """``line`` with each role as the text it shows (for code, where a link cannot go)."""
+    return _ROLE.sub(lambda m: _title_target(m)[0], line)
 
 
 def _plain(cell: str) -> str:
     """A table cell's text without inline markup (the block it goes into is already monospace)."""
-    cell = _ROLE.sub(lambda m: m["body"].lstrip("~").lstrip("."), cell)
-    return re.sub(r"``(.+?)``", r"\1", cell)
+    return re.sub(r"``(.+?)``", r"\1", _plain_roles(cell))
+
+
+def _table_end(lines: list[str], i: int) -> int | None:
+    """The end (exclusive) of the simple table whose top rule is ``lines[i]``, or None."""
+    j, rules = i, 0
+    while j < len(lines) and rules < 3 and (lines[j].strip() or rules == 0):
+        rules += bool(_RULE.match(lines[j]))
+        j += 1
+    return j if rules == 3 else None
 
 
 def _table(lines: list[str]) -> list[str]:
-    """A reST simple table (its rules included) as an aligned ``text`` block."""
+    """A reST simple table (its three rules included) as an aligned ``text`` block."""
     rule = next(ln for ln in lines if _RULE.match(ln))
     spans = [(m.start(), m.end()) for m in re.finditer(r"=+", rule)]
     rows: list[list[str] | None] = []
@@ -101,49 +120,39 @@ def _table(lines: list[str]) -> list[str]:
     return out
 
 
-def _blocks(text: str) -> str:
+def rest_to_markdown(obj: griffe.Object, text: str) -> str:
+    """``text`` (a docstring of ``obj``) with its reST markup rewritten as Markdown."""
     lines = text.splitlines()
     out: list[str] = []
-    i = 0
     fenced = False
+    indented = False  # in an indented (literal) block: a blank line, then lines indented 4 or more
+    previous = ""
+    i = 0
     while i < len(lines):
         ln = lines[i]
         if ln.lstrip().startswith("```"):
             fenced = not fenced
-        if fenced:
-            out.append(ln)
-            i += 1
-            continue
-        if _RULE.match(ln):  # a simple table: three rules, the last one closes it
-            j, rules = i, 0
-            while j < len(lines) and rules < 3 and (lines[j].strip() or rules == 0):
-                rules += bool(_RULE.match(lines[j]))
-                j += 1
-            if rules == 3:
-                out.extend(_table(lines[i:j]))
-                i = j
-                continue
-        if ln.lstrip().startswith(">>>"):
+        if ln.strip():
+            indented = ln.startswith("    ") and (indented or not previous.strip())
+        end = None
+        if fenced or indented:
+            out.append(_plain_roles(ln))
+        elif _RULE.match(ln) and (end := _table_end(lines, i)) is not None:
+            out.extend(_table(lines[i:end]))
+        elif ln.lstrip().startswith(">>>"):
+            end = i
+            while end < len(lines) and lines[end].strip():
+                end += 1
             indent = ln[: len(ln) - len(ln.lstrip())]
-            j = i
-            while j < len(lines) and lines[j].strip():
-                j += 1
-            out.extend([f"{indent}```pycon", *lines[i:j], f"{indent}```"])
-            i = j
-            continue
-        if ln.rstrip().endswith("::") and not ln.lstrip().startswith(("..", ":")):
+            out.extend([f"{indent}```pycon", *map(_plain_roles, lines[i:end]), f"{indent}```"])
+        elif ln.rstrip().endswith("::") and not ln.lstrip().startswith(("..", ":")):
             stripped = ln.rstrip()[:-2].rstrip()
-            out.append(f"{stripped}:" if stripped else "")
-            i += 1
-            continue
-        out.append(ln)
-        i += 1
+            out.append(_roles(obj, f"{stripped}:" if stripped else ""))
+        else:
+            out.append(_roles(obj, ln))
+        i = end if end is not None else i + 1
+        previous = lines[i - 1]
     return "\n".join(out)
-
-
-def rest_to_markdown(obj: griffe.Object, text: str) -> str:
-    """``text`` (a docstring of ``obj``) with its reST markup rewritten as Markdown."""
-    return _ROLE.sub(lambda m: _role(obj, m), _blocks(text))
 
 
 class RestMarkup(griffe.Extension):
