@@ -23,12 +23,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import ParameterError
 from .model import Model
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 DEFAULT_PARTICLES = (25, 50, 100)
 
@@ -57,7 +60,9 @@ def _particles(particles: Sequence[int]) -> list[int]:
     return sorted(int(p) for p in values)
 
 
-def load_base(case: Any, overrides: list[str] | dict[str, Any] | None = None) -> Model:
+def load_base(
+    case: str | Path | Mapping[str, Any] | Model, overrides: list[str] | dict[str, Any] | None = None
+) -> Model:
     """The validated case a study starts from (a bundled name, a path, a document or a loaded case)."""
     from .case import load_case
 
@@ -76,13 +81,13 @@ def at_resolution(base: Model, particles: int) -> Model:
 
 
 def convergence(
-    case: Any,
+    case: str | Path | Mapping[str, Any] | Model,
     particles: Sequence[int] = DEFAULT_PARTICLES,
     overrides: list[str] | dict[str, Any] | None = None,
     *,
     output: str | Path | None = None,
-    progress: Callable[[int, Any], None] | None = None,
-) -> Any:
+    progress: Callable[[int, xr.Dataset], None] | None = None,
+) -> xr.Dataset:
     """Run ``case`` at each particle count and return the model's study of the runs.
 
     ``case`` is a bundled name, a TOML path, a document or a loaded case;
@@ -106,15 +111,49 @@ def convergence(
     base = load_base(case, overrides)
     base.check_study()
     if output is not None:
-        results.check_writable(output)
+        source = Path(base.source)
+        results.check_writable(output, inputs=(source,) if source.is_file() else ())
     cases = [base.at_resolution(n) for n in ns]  # every resolution validated before any runs
-    runs = []
-    for n, c in zip(ns, cases, strict=True):
-        ds = run(c)
-        runs.append((c, ds))
-        if progress is not None:
-            progress(n, ds)
+    runs: list[tuple[Model, Any]] = []
+    try:
+        for n, c in zip(ns, cases, strict=True):
+            ds = run(c)
+            runs.append((c, ds))
+            if progress is not None:
+                progress(n, ds)
+    except (Exception, KeyboardInterrupt) as exc:
+        raise _stopped_study(exc, base, runs, len(ns), output) from exc
     study = type(base).study(runs)
     if output is not None:
         results.write(study, output)
     return study
+
+
+def _stopped_study(
+    exc: BaseException, base: Model, runs: list[tuple[Model, Any]], total: int, output: str | Path | None
+) -> Exception:
+    """A stopped study: the resolutions done are kept (with ``output``, saved as a partial study)."""
+    from . import results
+    from .errors import SPH1DError
+    from .runner import RunStoppedError
+
+    if isinstance(exc, RunStoppedError) and isinstance(exc.__cause__, KeyboardInterrupt):
+        exc = exc.__cause__
+    partial, where = None, ""
+    if runs:
+        try:
+            partial = type(base).study(runs)
+            partial.attrs["sph1d_status"] = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+            if output is not None:
+                where = f"; they are in {results.write(partial, results.partial_path(output))}"
+        except Exception as save_exc:
+            where = f"; they could not be saved ({type(save_exc).__name__}: {save_exc})"
+    if isinstance(exc, KeyboardInterrupt):
+        what = "interrupted"
+    else:
+        what = f"failed: {exc}" if isinstance(exc, SPH1DError) else f"failed: {type(exc).__name__}: {exc}"
+    stopped = RunStoppedError(
+        f"convergence study {what} ({len(runs)} of {total} resolutions done{where})", partial
+    )
+    stopped.__cause__ = exc
+    return stopped

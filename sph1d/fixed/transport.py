@@ -184,7 +184,7 @@ class Burgers(_Transport):
         """The composed Laplacian and gradient of ``u`` (built once per discretisation)."""
         cache = d.cache
         if "burgers" not in cache:
-            from ..integrators.spectrum import spectral_radius
+            from ..spectrum import spectral_radius
 
             ops = d.ops["u"]
             lap, grad = ops.laplacian(), ops.gradient()
