@@ -108,5 +108,6 @@ nav:
           - sph1d.fixed.laplacians: api/fixed/laplacians.md
       - Moving particles:
           - sph1d.moving: api/moving/index.md
-          - sph1d.moving.riemann: api/moving/riemann.md
-          - sph1d.moving.eos: api/moving/eos.md
+          - sph1d.moving.physics: api/moving/physics.md
+          - sph1d.moving.gas.riemann: api/moving/gas_riemann.md
+          - sph1d.moving.gas.eos: api/moving/gas_eos.md
