@@ -60,7 +60,7 @@ def _value(v: object) -> str:
     if isinstance(v, float):
         return f"{v:.10g}"
     if hasattr(v, "tolist") and not isinstance(v, str):
-        return _value(v.tolist())  # type: ignore[union-attr]
+        return _value(v.tolist())
     if isinstance(v, list | tuple):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     return _safe(v)

@@ -35,6 +35,7 @@ from ..model import Model, register
 from ..registry import Registry
 from . import analysis as _analysis
 from . import boundaries, corrections, laplacians, operators, physics
+from . import physics as _physics  # the module, where a class body's ``physics`` is the field
 
 #: Most particles a fixed-particle case accepts. Each particle costs about a kilobyte (its
 #: neighbour pairs, the sparse operator, the output rows), and an explicit run needs
@@ -79,7 +80,7 @@ class FixedModel(Model):
 
     #: component sections: registry, and keys that are not parameters of the component
     COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
-        "physics": (physics.registry, ()),
+        "physics": (_physics.registry, ()),
         "kernel": (kernels.registry, ()),
         "laplacian": (laplacians.registry, ("correction",)),
         "gradient": (operators.gradients, ()),
@@ -336,18 +337,17 @@ class FixedModel(Model):
             ),
         }
         ds = xr.Dataset(data, coords=coords)
-        ds.attrs.update(
-            {
-                "sph1d_variable": names[0],
-                "sph1d_value_scale": ph.value_scale,
-                "sph1d_value_scale_name": ph.value_scale_name,
-                "sph1d_time_scale": ph.time_scale,
-                "sph1d_depth": self.depth,
-                "sph1d_particles": self.particles,
-                "sph1d_smoothing_ratio": self.smoothing_ratio,
-                "sph1d_dy": self.depth / self.particles,
-            }
-        )
+        attrs_: dict[str, Any] = {
+            "sph1d_variable": names[0],
+            "sph1d_value_scale": ph.value_scale,
+            "sph1d_value_scale_name": ph.value_scale_name,
+            "sph1d_time_scale": ph.time_scale,
+            "sph1d_depth": self.depth,
+            "sph1d_particles": self.particles,
+            "sph1d_smoothing_ratio": self.smoothing_ratio,
+            "sph1d_dy": self.depth / self.particles,
+        }
+        ds.attrs.update(attrs_)
         if coord != "y":
             ds.attrs["sph1d_coordinate"] = coord
         for k, v in ph.derived().items():
