@@ -350,8 +350,8 @@ class FixedModel(Model):
         ds.attrs.update(attrs_)
         if coord != "y":
             ds.attrs["sph1d_coordinate"] = coord
-        for k, v in ph.derived().items():
-            ds.attrs[f"physics_{k}"] = v
+        for key, value in ph.derived().items():
+            ds.attrs[f"physics_{key}"] = value
         return ds
 
     # -- results: the model interface ------------------------------------------
