@@ -130,15 +130,15 @@ class LinearSystem(System):
 
     A: sp.csr_matrix
     b: np.ndarray
-    h: float  # type: ignore[misc]
-    diffusivity: float  # type: ignore[misc]
+    h: float
+    diffusivity: float
     forcing: tuple[tuple[np.ndarray, Callable[[float], float]], ...] = ()
-    fields: tuple[str, ...] = ("value",)  # type: ignore[misc]
-    scale: float = 1.0  # type: ignore[misc]
+    fields: tuple[str, ...] = ("value",)
+    scale: float = 1.0
     real_spectrum: bool = True
     advective: float = 0.0
     diffusive: float | None = None
-    describe: str = ""  # type: ignore[misc]  # the operator, kernel, ratio and boundaries, for messages
+    describe: str = ""  # the operator, kernel, ratio and boundaries, for messages
 
     @property
     def n(self) -> int:  # type: ignore[override]
@@ -194,12 +194,12 @@ class NonlinearSystem(System):
     rhs_fn: Callable[[float, np.ndarray], np.ndarray]
     jacobian_fn: Callable[[float, np.ndarray], sp.csr_matrix] | None
     rates_fn: Callable[[float, np.ndarray], Rates] | None
-    n: int  # type: ignore[misc]
-    h: float  # type: ignore[misc]
-    diffusivity: float  # type: ignore[misc]
-    fields: tuple[str, ...] = ("value",)  # type: ignore[misc]
-    scale: float = 1.0  # type: ignore[misc]
-    describe: str = ""  # type: ignore[misc]
+    n: int
+    h: float
+    diffusivity: float
+    fields: tuple[str, ...] = ("value",)
+    scale: float = 1.0
+    describe: str = ""
 
     @property
     def capabilities(self) -> frozenset[str]:
@@ -234,5 +234,5 @@ def missing(system: Any, needs: frozenset[str]) -> list[str]:
     Any object may declare them with a ``capabilities`` attribute (a moving-particle
     system need not derive from :class:`System`); one without declares none.
     """
-    have = getattr(system, "capabilities", frozenset())
+    have: Any = getattr(system, "capabilities", frozenset())
     return sorted(needs - frozenset(have))

@@ -38,6 +38,8 @@ names = registry.names
 get = registry.get
 
 Progress = Callable[[float], None]
+#: output times as integrators take them: any sequence of floats, or an array
+Times = Sequence[float] | np.ndarray
 
 #: Relative difference below which two step sizes count as the same one (a few
 #: ulps: output times from ``linspace`` give intervals that differ in the last bits).
@@ -86,7 +88,7 @@ class Integrator:
         if reason is not None:
             raise refusal(self, system, reason, state)
 
-    def check(self, system: Any, y0: Any, times: Sequence[float]) -> None:
+    def check(self, system: Any, y0: Any, times: Times) -> None:
         """Raise :class:`ParameterError` before the run when this integrator cannot give the right answer.
 
         The base checks only :attr:`needs` (moving-particle integrators take
@@ -96,7 +98,7 @@ class Integrator:
         self.require(system, y0)
 
     def solve(
-        self, system: LinearSystem, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
+        self, system: Any, v0: Any, times: Times, progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
         raise NotImplementedError
 
@@ -167,7 +169,7 @@ def refusal(integrator: Any, system: Any, reason: str, y0: np.ndarray | None = N
     )
 
 
-def output_times(times: Sequence[float]) -> np.ndarray:
+def output_times(times: Times) -> np.ndarray:
     """The output times as a float array, checked: finite, ``>= 0``, non-decreasing."""
     t = np.atleast_1d(np.asarray(times, dtype=float))
     if t.ndim != 1:
@@ -220,7 +222,7 @@ def check_step_count(integrator: Any, times: np.ndarray, dt_max: float, max_step
 
 def same_step(a: float | None, b: float) -> bool:
     """True when two step sizes agree to a few ulps (so one factorisation serves both)."""
-    return a is not None and abs(a - b) <= SAME_STEP * max(abs(a), abs(b))
+    return a is not None and bool(abs(a - b) <= SAME_STEP * max(abs(a), abs(b)))
 
 
 def advective_rate(system: Any, y: np.ndarray | None) -> float:
@@ -254,7 +256,7 @@ def require_autonomous(integrator: Any, system: LinearSystem) -> None:
         raise refusal(integrator, system, reason)
 
 
-def check_inputs(system: System, y0: np.ndarray, times: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def check_inputs(system: System, y0: np.ndarray, times: Times) -> tuple[np.ndarray, np.ndarray]:
     """The output times and the initial state, checked (:func:`output_times`, :func:`initial_state`)."""
     return output_times(times), initial_state(system, y0)
 

@@ -37,7 +37,7 @@ declared ``stability_polynomial`` take the general path, which calls
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from typing import Any, ClassVar
 
 import attrs
@@ -52,6 +52,7 @@ from . import loop
 from .base import (
     Integrator,
     Progress,
+    Times,
     advective_rate,
     check_inputs,
     check_step_count,
@@ -279,21 +280,19 @@ class ExplicitIntegrator(Integrator):
         )
 
     # -- the run --------------------------------------------------------------
-    def _prepare(
-        self, system: Any, y0: np.ndarray, times: Sequence[float]
-    ) -> tuple[np.ndarray, np.ndarray, float]:
+    def _prepare(self, system: Any, y0: np.ndarray, times: Times) -> tuple[np.ndarray, np.ndarray, float]:
         self.require(system, y0)
         times, y = check_inputs(system, y0, times)
         dt_max = self.time_step(system, y)
         check_step_count(self, times, dt_max)
         return times, y, dt_max
 
-    def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
+    def check(self, system: Any, y0: np.ndarray, times: Times) -> None:
         """Needs, inputs, the step against the stability limit, and the step count."""
         self._prepare(system, y0, times)
 
     def solve(
-        self, system: Any, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
+        self, system: Any, v0: np.ndarray, times: Times, progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
         times, v, dt_max = self._prepare(system, v0, times)
         coeffs = self.stability_polynomial
@@ -324,7 +323,7 @@ class ExplicitIntegrator(Integrator):
         return _RKSteps(self, system, v, dt_max, verify=True)
 
     def _run_general(
-        self, system: Any, v: np.ndarray, times: Sequence[float], dt_max: float, progress: Progress | None
+        self, system: Any, v: np.ndarray, times: Times, dt_max: float, progress: Progress | None
     ) -> Iterator[tuple[float, np.ndarray]]:
         """The stage formulas with steps of at most ``dt_max``, unchecked (benchmarks time this path)."""
         stepper = _RKSteps(self, system, np.array(v, dtype=float), dt_max)

@@ -48,7 +48,7 @@ than ``MAX_STEPS`` products is refused. A time-dependent source is refused.
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import attrs
@@ -62,6 +62,7 @@ from .base import (
     MAX_STEPS,
     Integrator,
     Progress,
+    Times,
     autonomous_reason,
     check_inputs,
     label,
@@ -144,7 +145,7 @@ class Exponential(Integrator):
     def unmet(self, system: Any, y0: np.ndarray | None = None) -> str | None:
         return super().unmet(system, y0) or autonomous_reason(system)
 
-    def _prepare(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    def _prepare(self, system: Any, y0: np.ndarray, times: Times) -> tuple[np.ndarray, np.ndarray]:
         self.require(system, y0)
         times, v = check_inputs(system, y0, times)
         if not system.has("real_spectrum") and times.size:
@@ -160,12 +161,12 @@ class Exponential(Integrator):
         check_no_growing_mode(self, system)
         return times, v
 
-    def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
+    def check(self, system: Any, y0: np.ndarray, times: Times) -> None:
         """Needs (a linear system, a constant source), inputs, the cost, and no growing mode."""
         self._prepare(system, y0, times)
 
     def solve(
-        self, system: LinearSystem, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
+        self, system: LinearSystem, v0: np.ndarray, times: Times, progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
         times, v = self._prepare(system, v0, times)
         if not system.has("real_spectrum"):

@@ -30,7 +30,7 @@ Jacobian is refused (``needs``).
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import attrs
@@ -45,6 +45,7 @@ from . import loop
 from .base import (
     Integrator,
     Progress,
+    Times,
     advective_rate,
     autonomous_reason,
     check_inputs,
@@ -104,9 +105,7 @@ class ImplicitIntegrator(Integrator):
             )
         return factor * min(scales)
 
-    def _prepare(
-        self, system: Any, y0: np.ndarray, times: Sequence[float]
-    ) -> tuple[np.ndarray, np.ndarray, float]:
+    def _prepare(self, system: Any, y0: np.ndarray, times: Times) -> tuple[np.ndarray, np.ndarray, float]:
         self.require(system, y0)
         times, y = check_inputs(system, y0, times)
         dt_max = self.time_step(system, y)
@@ -115,12 +114,12 @@ class ImplicitIntegrator(Integrator):
             check_no_growing_mode(self, system)
         return times, y, dt_max
 
-    def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
+    def check(self, system: Any, y0: np.ndarray, times: Times) -> None:
         """Needs, inputs, the step count, and (a linear system) no growing mode."""
         self._prepare(system, y0, times)
 
     def solve(
-        self, system: Any, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
+        self, system: Any, v0: np.ndarray, times: Times, progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
         times, v, dt_max = self._prepare(system, v0, times)
         if system.has("linear"):
@@ -292,7 +291,7 @@ class Steady(Integrator):
         return super().unmet(system, y0) or autonomous_reason(system)
 
     def _prepare(
-        self, system: Any, y0: np.ndarray, times: Sequence[float]
+        self, system: Any, y0: np.ndarray, times: Times
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         self.require(system, y0)
         times, y = check_inputs(system, y0, times)
@@ -303,12 +302,12 @@ class Steady(Integrator):
             raise ParameterError(f"integrator {label(self)!r}: {exc}") from None
         return times, y, vs
 
-    def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
+    def check(self, system: Any, y0: np.ndarray, times: Times) -> None:
         """Needs (a linear system, a constant source), inputs, no growing mode, a unique steady state."""
         self._prepare(system, y0, times)
 
     def solve(
-        self, system: Any, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
+        self, system: Any, v0: np.ndarray, times: Times, progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
         times, v, vs = self._prepare(system, v0, times)
         return loop.run(self, system, v, times, _Constant(vs), progress, growth=False)

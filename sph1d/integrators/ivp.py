@@ -20,7 +20,7 @@ scipy import).
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import attrs
@@ -31,7 +31,7 @@ from ..validators import optional_float
 from ..validators import positive as _positive
 from ..validators import positive as positive_or_none
 from . import loop
-from .base import Integrator, Progress, check_inputs, label, register
+from .base import Integrator, Progress, Times, check_inputs, label, register
 
 
 @attrs.frozen
@@ -50,13 +50,13 @@ class SolveIVP(Integrator):
     method: ClassVar[str]
     needs: ClassVar[frozenset[str]] = frozenset({"rhs"})
 
-    def check(self, system: Any, y0: np.ndarray, times: Sequence[float]) -> None:
+    def check(self, system: Any, y0: np.ndarray, times: Times) -> None:
         """Needs and inputs."""
         self.require(system, y0)
         check_inputs(system, y0, times)
 
     def solve(
-        self, system: Any, v0: np.ndarray, times: Sequence[float], progress: Progress | None = None
+        self, system: Any, v0: np.ndarray, times: Times, progress: Progress | None = None
     ) -> Iterator[tuple[float, np.ndarray]]:
         self.require(system, v0)
         times, v = check_inputs(system, v0, times)

@@ -38,14 +38,14 @@ the largest ``|y|``), some 300 e-foldings before it would overflow.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
 
 from ..errors import SimulationError
 from ..system import LinearSystem, System
-from .base import Progress, label, substeps
+from .base import Progress, Times, label, substeps
 
 #: A state beyond this many times its data scale (see the module notes) stops the run.
 GROWTH = 1e6
@@ -257,7 +257,7 @@ def run(
     integrator: Any,
     system: System,
     y0: np.ndarray,
-    times: Sequence[float] | np.ndarray,
+    times: Times,
     stepper: Stepper,
     progress: Progress | None = None,
     *,

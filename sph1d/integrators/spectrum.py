@@ -168,13 +168,13 @@ def fitted_polynomial(R: Callable[[np.ndarray], np.ndarray], degree: int = 31) -
         ref = np.asarray(R(probe), dtype=complex)
     except Exception:  # a step that does not take complex arrays
         return None
-    c = _exact_zeros(c.real) if np.abs(c.imag).max() <= 1e-12 * np.abs(c).max() else None
-    if c is None:
-        return None
-    fit = np.polynomial.polynomial.polyval(probe, c)
+    if not np.abs(c.imag).max() <= 1e-12 * np.abs(c).max():
+        return None  # a real method has real coefficients
+    real = _exact_zeros(c.real)
+    fit = np.polynomial.polynomial.polyval(probe, real)
     if not np.all(np.abs(fit - ref) <= 1e-10 * np.maximum(1.0, np.abs(ref))):
         return None
-    return np.trim_zeros(c, "b")
+    return np.trim_zeros(real, "b")
 
 
 def step_limit(diffusive: float, advective: float, z_r: float, z_i: float) -> float:
