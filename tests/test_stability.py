@@ -398,3 +398,15 @@ def test_dt_factor_on_a_system_without_diffusivity():
     assert I.create("crank_nicolson").time_step(system) == pytest.approx(1 / 200.0, rel=1e-12)
     # with diffusion the shorter of h^2 / nu and 1 / a: here 1e-4 / 1e-3 = 0.1 s against 5e-3 s
     assert I.create("crank_nicolson").time_step(advection_diffusion(100, 2.0, 1e-3)) == pytest.approx(5e-3)
+
+
+@pytest.mark.parametrize("name", ["ssprk3", "rk4"])
+def test_the_triangle_of_the_combined_step_rule_is_inside_the_stability_region(name):
+    # dt (d / z_r + a / z_i) <= 1 puts dt lambda in the triangle 0, -z_r, i z_i (and its mirror)
+    it = I.create(name)
+    z_r, z_i = it.stability_interval(), it.imaginary_interval()
+    R = np.polynomial.polynomial.Polynomial(it.stability_polynomial)
+    a, b = np.meshgrid(np.linspace(0, 1, 401), np.linspace(0, 1, 401))
+    inside = a + b <= 1
+    z = -z_r * a[inside] + 1j * z_i * b[inside]
+    assert np.abs(R(z)).max() <= 1 + 1e-12

@@ -32,11 +32,11 @@ and ``2 sqrt(2)`` for four-stage fourth-order ones
 (``E = -y**6/72 + y**8/576``) (Hairer & Wanner, *Solving ODEs II*, IV.2,
 Fig. 2.1). A method with ``z_i = 0`` amplifies every advected mode at any
 step. With diffusive and advective rates ``d`` and ``a`` (spectral radii of
-the two parts), the step is taken from
-``dt (d / z_r + a / z_i) <= 1``: the segment between ``-z_r / dt`` and
-``i z_i / dt`` lies inside the stability regions of these methods, and the
-eigenvalues of a central advection-diffusion operator lie on or to the left
-of it.
+the two parts), the step is taken from ``dt (d / z_r + a / z_i) <= 1``: an
+eigenvalue ``-d_k + i a_k`` with ``d_k <= d`` and ``|a_k| <= a`` (a central
+advection-diffusion mode) then has ``dt lambda`` in the triangle with
+vertices ``0``, ``-z_r`` and ``+-i z_i``, which lies inside the stability
+regions of ssprk3 and rk4 (``max |R| = 1`` over it, to round-off: tested).
 """
 
 from __future__ import annotations
