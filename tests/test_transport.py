@@ -144,7 +144,7 @@ def test_high_peclet_advection_gets_a_stable_default_step():
 
 
 def test_advection_diffusion_refuses_an_integrator_that_assumes_a_real_spectrum():
-    """The CF exponential is exact only for a real spectrum; a refusal names what fits (or it runs exactly)."""
+    """The CF exponential is exact only for a real spectrum: refused, or integrated exactly another way."""
     try:
         case = sph1d.load_case("advection_diffusion", {"integrator": {"name": "exponential"}})
     except CaseError as exc:
