@@ -143,7 +143,7 @@ class FixedModel(Model):
         _refuse_contradicting_values(rd, phys, first)
 
         integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, "fixed")
-        _check_needs(rd, integ, capabilities(phys))
+        _check_needs(rd, integ, capabilities(phys), advects=_advects(phys))
 
         out = rd.table(doc, "output")
         rd.only("[output]", out, ["t_star", "time"])
@@ -429,7 +429,28 @@ def capabilities(ph: physics.Physics) -> frozenset[str]:
     return frozenset(caps)
 
 
-def _check_needs(rd: Reader, integ: Any, caps: frozenset[str]) -> None:
+def _advects(ph: physics.Physics) -> bool:
+    """Whether the physics' right-hand side has an advective part (eigenvalues off the real axis)."""
+    return bool(ph.advective_speed()) if ph.linear else bool(getattr(ph, "advects", False))
+
+
+def _fits(name: str, caps: frozenset[str], advects: bool) -> bool:
+    """Whether integrator ``name`` can run a system with ``caps`` (and an advective part if ``advects``)."""
+    cls = integrators.registry.get(name)
+    if getattr(cls, "applies_to", "fixed") != "fixed":
+        return False
+    if not frozenset(getattr(cls, "needs", frozenset({"rhs"}))) <= caps:
+        return False
+    interval = getattr(cls, "imaginary_interval", None)
+    if advects and interval is not None:
+        try:
+            return interval(cls()) != 0.0  # central advection needs part of the imaginary axis
+        except Exception:  # no default instance: judged when the system is built
+            return True
+    return True
+
+
+def _check_needs(rd: Reader, integ: Any, caps: frozenset[str], *, advects: bool = False) -> None:
     """Refuse an integrator whose declared needs the case's system will not meet, naming those that fit."""
     from ..system import CAPABILITIES
 
@@ -437,12 +458,7 @@ def _check_needs(rd: Reader, integ: Any, caps: frozenset[str]) -> None:
     lacking = sorted(needs - caps)
     if not lacking:
         return
-    fits = [
-        n
-        for n in integrators.registry.names()
-        if getattr(integrators.registry.get(n), "applies_to", "fixed") == "fixed"
-        and frozenset(getattr(integrators.registry.get(n), "needs", frozenset({"rhs"}))) <= caps
-    ]
+    fits = [n for n in integrators.registry.names() if _fits(n, caps, advects)]
     what = "; ".join(f"{c} ({CAPABILITIES.get(c, c)})" for c in lacking)
     raise rd.fail(
         f"[integrator] name = {type(integ).registered_name!r}",

@@ -153,6 +153,9 @@ class Burgers(_Transport):
     units = "m s-1"
     has_exact = True
     linear: ClassVar[bool] = False
+    #: the right-hand side has an advective part (``u u_x``): explicit methods need part of the
+    #: imaginary axis in their stability region
+    advects: ClassVar[bool] = True
 
     def diffusivity(self) -> float:
         return self.nu
