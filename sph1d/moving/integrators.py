@@ -57,6 +57,11 @@ from .state import MovingState
 from .system import Evaluation, MovingSystem, describe_particles
 
 
+#: Most particle-steps (steps times particles) a moving-particle run may take: about 3 hours at
+#: 1 microsecond per particle and step; Sod at 7200 particles takes 3e7.
+MAX_PARTICLE_STEPS = 1e10
+
+
 def _courant(instance: Any, attribute: attrs.Attribute, value: float) -> None:
     """A Courant factor in (0, 1]: the leapfrog is stable for sound waves to about 0.8 only."""
     if not (0 < value <= 1):
@@ -125,7 +130,9 @@ class MovingIntegrator(Integrator):
         ``prepare`` calls it): one evaluation at a copy of ``v0``.
         """
         self._require(system, v0)
-        self._check_dt(self.evaluate(system, v0.copy()))
+        ev = self.evaluate(system, v0.copy())
+        self._check_dt(ev)
+        self._check_work(ev, np.asarray(times, dtype=float), v0.x.size)
 
     def _require(self, system: Any, v0: Any) -> None:
         if missing(system, self.needs) or not isinstance(v0, MovingState):
@@ -133,6 +140,33 @@ class MovingIntegrator(Integrator):
                 f"integrator {label(self)!r} is for moving particles (a moving-particle model such as"
                 f" 'gas'; applies_to = 'moving', needs {', '.join(sorted(self.needs))}); a fixed-particle"
                 " case needs a fixed-particle integrator (see 'sph1d list integrator')"
+            )
+
+    def _check_work(self, ev: Evaluation, times: np.ndarray, n: int) -> None:
+        """Refuse a run that would not end: more than :data:`MAX_PARTICLE_STEPS` particle-steps.
+
+        The number of steps is estimated from the step at t = 0 (the fixed dt,
+        or the limit the CFL and force conditions give there); a run whose step
+        shrinks later may take longer, but one whose first step already implies
+        days of computing (a dt of 1e-300, an output time of 1e308, a pressure
+        of 1e15) is refused before it starts.
+        """
+        if times.size == 0:
+            return
+        step = self.dt if self.dt is not None else self.limit(ev)[0]
+        if not (step > 0 and np.isfinite(step)):
+            raise ParameterError(
+                f"integrator {label(self)!r}: the step at t = 0 is {step!r}; the initial state has no finite"
+                " signal speed or acceleration to take a step with"
+            )
+        steps = float(times[-1]) / step
+        if not steps * n <= MAX_PARTICLE_STEPS:  # also catches inf and nan
+            raise ParameterError(
+                f"integrator {label(self)!r}: reaching t = {float(times[-1]):.4g} s with steps of"
+                f" {step:.4g} s (the {'given dt' if self.dt is not None else 'stable step at t = 0'}) takes"
+                f" about {steps:.3g} steps of {n} particles, more than the {MAX_PARTICLE_STEPS:.0e}"
+                " particle-steps a run may take (hours of computing); give earlier output times, fewer"
+                " particles, a larger dt, or check the initial state's sound speed"
             )
 
     def _check_dt(self, ev: Evaluation) -> None:
