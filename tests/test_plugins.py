@@ -277,16 +277,44 @@ def test_plugin_reusing_a_builtin_kernel_name_is_not_even_imported(fresh_kernels
     assert mod not in sys.modules
 
 
-def test_unknown_kernel_lists_builtins_and_plugins_and_suggests(fresh_kernels, fake_dist, uid):
+def _registered(message: str) -> list[str]:
+    """The names an UnknownComponentError lists after "registered: " (up to "; did you mean")."""
+    listed = message.split("registered: ", 1)[1].split("; did you mean", 1)[0]
+    return [name.strip() for name in listed.split(",")]
+
+
+def _assert_unknown_kernel_message(msg: str, plugin: str) -> None:
+    """The unknown-kernel message names the built-ins and the plugin, sorted, and suggests 'cubic'.
+
+    Only the names this test is about are asserted: any other kernel installed in the environment
+    (whatever its name sorts as) may appear in the list too.
+    """
+    assert msg.startswith("unknown kernel 'cubic_splin'; registered: ")
+    names = _registered(msg)
+    assert names == sorted(names)
+    assert {"cubic", "gaussian", "quintic", "wendland_c2", plugin} <= set(names)
+    assert msg.endswith("did you mean 'cubic'?")
+
+
+@pytest.mark.parametrize("also_installed", [None, "aaa_first"])
+def test_unknown_kernel_lists_builtins_and_plugins_and_suggests(
+    fresh_kernels, fake_dist, uid, also_installed
+):
+    """With ``also_installed``, another plugin's kernel whose name sorts before every built-in."""
     mod = f"fake_{uid}_spiky"
     spiky = f"spiky_{uid}"
     fake_dist(f"fake-{uid}", {"sph1d.kernels": {spiky: f"{mod}:Good"}}, {mod: GOOD_KERNEL_SRC})
+    if also_installed:
+        other = f"fake_{uid}_first"
+        entry_points = {"sph1d.kernels": {also_installed: f"{other}:Good"}}
+        fake_dist(f"first-{uid}", entry_points, {other: GOOD_KERNEL_SRC})
     with pytest.raises(UnknownComponentError) as exc:
         kernels.get("cubic_splin")
     msg = str(exc.value)
-    assert msg.startswith("unknown kernel 'cubic_splin'; registered: cubic, gaussian, ")
-    assert f", {spiky}," in msg or msg.split("; did")[0].endswith(spiky)
-    assert msg.endswith("did you mean 'cubic'?")
+    _assert_unknown_kernel_message(msg, spiky)
+    if also_installed:
+        names = _registered(msg)  # it sorts before the built-ins, and the assertions above still hold
+        assert names.index(also_installed) < names.index("cubic")
     with pytest.raises(UnknownComponentError, match=rf"did you mean '{spiky}'\?$"):
         kernels.get(spiky[:-2])
 
@@ -557,7 +585,9 @@ def test_installed_plugin_passes_its_own_tests(installed):
         assert "skipped" not in out.stdout
 
 
-def test_broken_and_clashing_plugins_on_the_command_line(tmp_path):
+@pytest.mark.parametrize("also_installed", [None, "aaa_first"])
+def test_broken_and_clashing_plugins_on_the_command_line(tmp_path, also_installed):
+    """With ``also_installed``, a working plugin kernel whose name sorts before every built-in."""
     # no pip needed: a dist-info folder on PYTHONPATH is an installed distribution
     site = tmp_path / "site"
     info = site / "sph1d_broken_plugin-1.0.dist-info"
@@ -567,6 +597,12 @@ def test_broken_and_clashing_plugins_on_the_command_line(tmp_path):
         "[sph1d.kernels]\nbroken_kernel = sph1d_broken_mod:Kernel\ncubic = sph1d_broken_mod:Cubic\n"
     )
     (site / "sph1d_broken_mod.py").write_text("raise ImportError('needs a library that is not installed')\n")
+    if also_installed:
+        first = site / "sph1d_first_plugin-1.0.dist-info"
+        first.mkdir()
+        (first / "METADATA").write_text("Metadata-Version: 2.1\nName: sph1d-first-plugin\nVersion: 1.0\n")
+        (first / "entry_points.txt").write_text(f"[sph1d.kernels]\n{also_installed} = sph1d_first_mod:Good\n")
+        (site / "sph1d_first_mod.py").write_text(textwrap.dedent(GOOD_KERNEL_SRC))
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(site), str(SPH1D_PATH)])
     fake = SimpleNamespace(root=tmp_path, env=env)
@@ -581,7 +617,13 @@ def test_broken_and_clashing_plugins_on_the_command_line(tmp_path):
     ) in out.stderr
     assert "plugin sph1d-broken-plugin registers kernel 'cubic'" in out.stderr
     assert "the built-in is kept" in out.stderr
+    if also_installed:
+        assert re.search(rf"^  {also_installed} .*\[plugin sph1d-first-plugin ", out.stdout, re.MULTILINE)
 
     out = _python(fake, "-m", "sph1d", "run", "channel_flow", "-q", "--set", 'kernel.name="broken_kernel"')
     assert out.returncode == 2
-    assert "[kernel]: unknown kernel 'broken_kernel'; registered: cubic, " in out.stderr
+    assert "[kernel]: unknown kernel 'broken_kernel'; registered: " in out.stderr
+    listed = _registered(out.stderr.splitlines()[-1])
+    assert "cubic" in listed and "broken_kernel" not in listed and listed == sorted(listed)
+    if also_installed:
+        assert listed.index(also_installed) < listed.index("cubic")  # the assertions above still hold
