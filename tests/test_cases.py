@@ -19,8 +19,10 @@ rounded up to two digits; where NUMERICS_REFERENCE 5 gives the constant it is th
 (film, mirror ghosts: 0.332 V_max = 0.498 V_m; Poiseuille = two mirrored films of half the
 particles: 4 x 0.332 = 1.33 v_max).
 
-The cases integrate exactly in time (``exponential``; ``radau`` at rtol 1e-10 for the oscillating
-bed) and steady states are one sparse solve (``steady``), so the measured error is the spatial one.
+The cases integrate exactly in time (``exponential``; for the oscillating bed the case's own
+``radau`` at rtol 1e-8, atol 1e-12 m/s, whose time error, 4e-10 U0 at N = 160 against a run at
+rtol 1e-11, is far below the spatial one) and steady states are one sparse solve (``steady``),
+so the measured error is the spatial one.
 """
 
 from __future__ import annotations

@@ -193,6 +193,37 @@ def test_error_table_and_norms():
         analysis.l1_norms(sph1d.run("channel_flow", ["output.t_star=[0.5]"]))
 
 
+def test_the_table_calls_the_momentum_change_between_walls_a_wall_impulse():
+    """Between walls the momentum changes by the walls' impulse, (p_L - p_R) t = 0.9 t for Sod (to
+    2e-3 of it: the wall force of the mirrored lattice); periodic, it is a conservation check."""
+    ds = sph1d.run("sod", SHORT)
+    head, columns, *rows = analysis.error_table(ds).splitlines()
+    assert columns.split()[-2:] == ["wall", "impulse"] and "dP/|E|" not in columns
+    assert "impulse the ends give the fluid" in head and "not a conservation error" in head
+    energy = float(ds.attrs["sph1d_initial_energy"])  # 1.375
+    for t, row in zip((0.01, 0.02), rows, strict=True):
+        assert float(row.split()[-1]) == pytest.approx(0.9 * t / energy, rel=0.05)
+    wave = sph1d.run("acoustic_wave", ["domain.particles=32", "output.time=[0.25]"])
+    head, columns, _ = analysis.error_table(wave).splitlines()
+    assert columns.split()[-2:] == ["dE/|E|", "dP/|E|"] and "impulse" not in head + columns
+
+
+def test_periodic_l1_includes_the_segment_across_the_boundary():
+    """A uniform error c on the periodic [0, 1] integrates to c exactly: the trapezoid from the last
+    particle to the first one across the boundary (about 1/N of the period) is counted."""
+    ds = sph1d.run("acoustic_wave", ["domain.particles=32", "output.time=[0.25, 0.5]"])
+    shifted = ds.copy()
+    shifted["density"] = ds["density_exact"] + 1e-3
+    n = analysis.l1_norms(shifted, fields=["density"])
+    np.testing.assert_allclose(n["l1_density"].values, 1e-3, rtol=1e-12)
+    # positions outside [left, right) (a particle on the boundary, or an image) are read modulo the period
+    x = np.linspace(0.0, 1.0, 11)[:-1]
+    err = 1.0 + np.sin(2 * np.pi * x) ** 2  # its exact mean over the period is 1.5 (10 points integrate it)
+    assert analysis.l1(x + 3.0, err, 0.0 * err, [0.0, 1.0], period=1.0) == pytest.approx(1.5, rel=1e-12)
+    # without the period (a walled tube) the sum stops at the outer particles, as before
+    assert analysis.l1(x, err, 0.0 * err, [0.0, 1.0]) == pytest.approx(np.trapezoid(err, x), rel=1e-12)
+
+
 def test_convergence_study_of_a_gas_case():
     study = analysis.convergence("acoustic_wave", [32, 64], ["output.time=[0.5, 1.0]"])
     assert study["l1_density"].dims == ("particles", "time") and study["particles"].values.tolist() == [

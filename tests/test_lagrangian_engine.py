@@ -169,7 +169,7 @@ def test_a_physics_defined_here_runs_as_a_case_with_exact_solution_norms_and_pro
 
 
 def test_the_toy_sound_wave_converges_at_second_order(isothermal):
-    """L1(rho) / A at t = 1: 8.16e-2, 2.18e-2 at N = 32, 64 (measured), an order of 1.90."""
+    """L1(rho) / A at t = 1: 8.57e-2, 2.24e-2 at N = 32, 64 (measured), an order of 1.94."""
     study = analysis.convergence(wave_case(times=(1.0,)), [32, 64])
     assert study.attrs["sph1d_kind"] == f"{NAME}_convergence" and models.is_study(study)
     errors = study["l1_density"].values[:, -1] / 1e-6

@@ -8,7 +8,8 @@ Tolerances come from the observed convergence (docs/gas_dynamics.md has the meas
   the measured error at the smallest N, rounded up by 10 %, carried down with the slowest
   admissible order 0.7; the order between resolutions must lie in [0.7, 1.2];
 * the acoustic wave: second order; ``L1(rho) / A <= C / N**2`` with ``C`` the measured constant
-  (38 at N = 32 rising to 41.5 at 256 towards its limit), rounded up to 42;
+  (40.6 at N = 32 rising to 42.3 at 256 towards its limit; the L1 sum includes the segment across
+  the periodic boundary), rounded up to 43;
 * conservation: mass, momentum (periodic) and total energy to rounding, i.e. a few 1e-16
   relative per step, bounded here by 1e-13 over the whole run.
 """
@@ -157,7 +158,7 @@ def test_acoustic_wave_converges_at_second_order(change):
     for n in ns:
         ds = acoustic(n, change)
         errs.append(float(l1_norms(ds)["l1_density"][-1]) / AMPLITUDE)
-        assert errs[-1] <= 42.0 / n**2, (n, errs[-1])
+        assert errs[-1] <= 43.0 / n**2, (n, errs[-1])
     orders = [observed_order(ns[k : k + 2], errs[k : k + 2]) for k in range(2)]
     assert all(p > 1.9 for p in orders), orders
 

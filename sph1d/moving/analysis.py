@@ -5,9 +5,12 @@ come from the physics of the model that wrote the result
 (:func:`physics_of`; :attr:`MovingPhysics.FIELDS
 <sph1d.moving.physics.MovingPhysics.FIELDS>` and ``TOTALS``). The L1 norm of a
 field ``q`` at one time is the integral over ``x`` of ``|q - q_exact|``, by
-the trapezoid rule over the particle positions inside the window (the
-issue's definition; PySPH's Sod example and NUMERICS_REFERENCE section 3(f)
-use the same). Functions take a result Dataset and return xarray objects.
+the trapezoid rule over the particle positions inside the window (PySPH's
+Sod example measures its errors the same way). On a periodic tube whose
+window is the whole period the sum includes the segment from the last
+particle across the boundary to the first one, so that every part of the
+period is counted once. Functions take a result Dataset and return xarray
+objects.
 """
 
 from __future__ import annotations
@@ -20,8 +23,28 @@ import numpy as np
 from ..errors import ResultError
 
 
-def l1(x: np.ndarray, q: np.ndarray, q_exact: np.ndarray, window: Sequence[float]) -> float:
-    """``integral |q - q_exact| dx`` over ``window`` by the trapezoid rule on the (sorted) positions ``x``."""
+def l1(
+    x: np.ndarray,
+    q: np.ndarray,
+    q_exact: np.ndarray,
+    window: Sequence[float],
+    period: float | None = None,
+) -> float:
+    """``integral |q - q_exact| dx`` over ``window`` by the trapezoid rule on the (sorted) positions ``x``.
+
+    With ``period`` (a periodic tube) and a window that spans a whole period,
+    the positions are taken modulo the period from ``window[0]`` and the
+    trapezoid between the last particle and the first one, across the periodic
+    boundary, is included: the integral then covers the period exactly once.
+    """
+    if period is not None and window[1] - window[0] >= period * (1.0 - 1e-12):
+        xs = window[0] + np.mod(np.asarray(x, dtype=float) - window[0], period)
+        order = np.argsort(xs, kind="stable")
+        xs, err = xs[order], np.abs(q - q_exact)[order]
+        if xs.size < 2:
+            return 0.0
+        across = 0.5 * (err[-1] + err[0]) * (xs[0] + period - xs[-1])
+        return float(np.trapezoid(err, xs) + across)
     order = np.argsort(x, kind="stable")
     xs, err = x[order], np.abs(q - q_exact)[order]
     inside = (xs >= window[0]) & (xs <= window[1])
@@ -78,12 +101,13 @@ def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[st
     if fields is None:
         fields = [name for name in physics.FIELDS if f"{name}_exact" in ds]
     x = ds["x"].values
+    period = _period(ds)
     out = {}
     for name in fields:
         if f"{name}_exact" not in ds:
             raise ResultError(f"the result has no exact solution for {name!r}")
         q, qe = ds[name].values, ds[f"{name}_exact"].values
-        vals = [l1(x[k], q[k], qe[k], window) for k in range(ds.sizes["time"])]
+        vals = [l1(x[k], q[k], qe[k], window, period) for k in range(ds.sizes["time"])]
         units = ds[name].attrs.get("units", "")
         out[f"l1_{name}"] = (
             "time",
@@ -94,6 +118,13 @@ def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[st
             },
         )
     return xr.Dataset(out, coords={"time": ds["time"]}, attrs={"window": list(window)})
+
+
+def _period(ds: Any) -> float | None:
+    """The length of a periodic result's tube, ``None`` if its ends are not periodic."""
+    if not int(ds.attrs.get("sph1d_periodic", 0)):
+        return None
+    return float(ds.attrs["sph1d_right"]) - float(ds.attrs["sph1d_left"])
 
 
 def totals(ds: Any) -> Any:
@@ -116,7 +147,12 @@ def error_table(ds: Any) -> str:
     """The text table ``sph1d run`` prints: L1 errors and conservation at each time.
 
     The conservation columns are the changes of the physics' totals and of the
-    momentum since t = 0, relative to the first of the physics' totals.
+    momentum since t = 0, relative to the first of the physics' totals. On a
+    periodic tube the momentum is conserved and its change is a conservation
+    check (``dP/|E|``). Between walls (or buffer particles) it is not: the
+    momentum changes by the impulse the ends give the fluid (for a shock tube
+    ``(p_left - p_right) t`` per unit area until a wave reaches an end), so the
+    column is headed ``wall impulse`` and the header line says so.
     """
     physics = physics_of(ds)
     n = l1_norms(ds)
@@ -133,17 +169,29 @@ def error_table(ds: Any) -> str:
     sym0 = conserved[first][0]
     fields = [name[3:] for name in n.data_vars]
     labels = {name: physics.FIELDS[name].short if name in physics.FIELDS else name for name in fields}
-    lines = [
+    heads = {name: f"d{sym}/|{sym0}|" for name, (sym, _) in conserved.items()}
+    first_line = (
         f"L1 errors over [{w[0]:g}, {w[1]:g}] (integral of |q - q_exact| dx); changes of the total {names}"
-        f" since {since}, relative to |{sym0}|",
+        f" since {since}, relative to |{sym0}|"
+    )
+    if _period(ds) is None:
+        heads["momentum"] = "wall impulse"
+        first_line += (
+            "; the ends are not periodic, so the momentum P changes by the impulse the ends give the fluid"
+            " (a shock tube: (p_left - p_right) t until a wave reaches an end): the 'wall impulse' column is"
+            f" that change relative to |{sym0}|, not a conservation error"
+        )
+    widths = {name: max(10, len(head)) for name, head in heads.items()}
+    lines = [
+        first_line,
         f"{'time [s]':>10}"
         + "".join(f" {'L1 ' + labels[f]:>11}" for f in fields)
-        + "".join(f" {'d' + sym + '/|' + sym0 + '|':>10}" for sym, _ in conserved.values()),
+        + "".join(f" {heads[name]:>{widths[name]}}" for name in conserved),
     ]
     for k in range(ds.sizes["time"]):
         row = f"{float(ds['time'][k]):10.4g}" + "".join(f" {float(n[f'l1_{f}'][k]):11.3e}" for f in fields)
         for name in conserved:
-            row += f" {(float(tot[name][k]) - start[name]) / scale:10.1e}"
+            row += f" {(float(tot[name][k]) - start[name]) / scale:{widths[name]}.1e}"
         lines.append(row)
     return "\n".join(lines)
 
