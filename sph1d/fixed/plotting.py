@@ -3,9 +3,9 @@
 * :func:`profile_figure`: y/H against V/V_m (the value over the case's scale),
   SPH particles as markers and the exact solution as a curve, one colour per
   output time labelled with its t* (Pinto & Vasco's Figures 3 and 4).
-* :func:`convergence_figure`: max and RMS error against dy on log-log axes at
-  the last output time, with the least-squares fitted order in the legend
-  and a reference slope.
+* :func:`convergence_figure`: max and RMS error against dy on log-log axes,
+  each resolution's largest over the output times (or at one output time),
+  with the least-squares fitted order in the legend and reference slopes.
 * :func:`comparison_figure`: several studies of one case on one plot.
 """
 
@@ -16,7 +16,18 @@ from typing import Any
 import numpy as np
 
 from ..errors import ResultError, SPH1DError
-from ..plotting import _colours, _figure, _fmt_p, _log_ticks, _reference_slopes, _tex
+from ..plotting import (
+    _case_name,
+    _colours,
+    _figure,
+    _fmt_p,
+    _keep_annotations_inside,
+    _log_ticks,
+    _reference_slopes,
+    _resolutions,
+    _set_title,
+    _tex,
+)
 from . import analysis
 
 
@@ -88,12 +99,20 @@ def profile_figure(ds: Any, *, ax: Any = None, title: str | None = None, points:
             Line2D([], [], ls="-", color="0.3", label="exact solution"),
         ]
     ax.legend(handles=handles, fontsize=8, loc="best", framealpha=0.85)
-    ax.set_title(title if title is not None else str(ds.attrs.get("title", "")), fontsize=10)
+    _set_title(ax, title if title is not None else str(ds.attrs.get("title", "")))
     return fig
 
 
-def convergence_figure(ds: Any, *, ax: Any = None, title: str | None = None, time: int = -1) -> Any:
-    """Log-log error against dy at output ``time`` (default the last), with the fitted orders."""
+def convergence_figure(ds: Any, *, ax: Any = None, title: str | None = None, time: int | None = None) -> Any:
+    """Log-log error against dy, with the fitted orders.
+
+    By default the error of each resolution is its largest over the output
+    times (the start-up error, as the second block of the study's table), not
+    the error at the last output, which near a steady state can be a round-off
+    leftover; ``time`` (an output index) plots that output's error instead.
+    The title is the case's name and "convergence study" with the resolutions
+    (not the case's own title, which may name one particle count).
+    """
     if not analysis.is_convergence(ds):
         raise ResultError(f"{ds.attrs.get('title', 'this result')}: not a convergence study")
     if ax is None:
@@ -104,10 +123,13 @@ def convergence_figure(ds: Any, *, ax: Any = None, title: str | None = None, tim
     dy = ds["dy"].values
     depth = float(ds.attrs.get("sph1d_depth", 1.0))
     x = dy / depth
+
+    def errors(key: str) -> np.ndarray:
+        return ds[key].max("time").values if time is None else ds[key].isel(time=time).values
+
     s = _tex(str(ds.attrs.get("sph1d_value_scale_name", "scale")))
-    t_star = float(ds["t_star"].values[time])
     for key, marker, label in (("linf", "o", "max |error|"), ("l2", "s", "RMS error")):
-        e = ds[key].isel(time=time).values
+        e = errors(key)
         p = analysis.fitted_order(e, dy)
         ok = e > 0
         (line,) = ax.loglog(x[ok], e[ok], marker + "-", ms=5, label=f"{label} / {s}: fitted order {p:.2f}")
@@ -115,19 +137,60 @@ def convergence_figure(ds: Any, *, ax: Any = None, title: str | None = None, tim
             # the fitted power law, dashed, through the finest point
             xf = np.array([x[ok].min(), x[ok].max()])
             ax.loglog(xf, e[ok][-1] * (xf / x[ok][-1]) ** p, "--", color=line.get_color(), lw=0.9, alpha=0.7)
-    if not np.any(ds["linf"].isel(time=time).values > 0):
+    linf = errors("linf")
+    if not np.any(linf > 0):
         ax.text(0.5, 0.5, "error is zero (exact to round-off)", transform=ax.transAxes, ha="center")
-    _reference_slopes(ax, x, ds["linf"].isel(time=time).values)
-    for xi, ei, n in zip(x, ds["linf"].isel(time=time).values, ds["particles"].values, strict=True):
-        if ei > 0:
-            ax.annotate(f"N={int(n)}", (xi, ei), textcoords="offset points", xytext=(4, 5), fontsize=7)
+    _reference_slopes(ax, x, linf)
+    ax.margins(x=0.08, y=0.12)
     _log_ticks(ax)
+    ok = linf > 0
+    notes = [
+        ax.annotate(f"N={int(n)}", (xi, ei), textcoords="offset points", xytext=(4, 5), fontsize=7)
+        for xi, ei, n in zip(x[ok], linf[ok], ds["particles"].values[ok], strict=True)
+    ]
     ax.set_xlabel("$dy$ / $H$")
-    ax.set_ylabel(f"error / {s} at $t^*$ = {t_star:g}")
+    if time is None:
+        ax.set_ylabel(f"largest error / {s} over the output times")
+    else:
+        ax.set_ylabel(f"error / {s} at $t^*$ = {float(ds['t_star'].values[time]):g}")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, loc="best", framealpha=0.85)
-    ax.set_title(title if title is not None else str(ds.attrs.get("title", "")), fontsize=10)
+    _set_title(ax, title if title is not None else study_title(ds))
+    _keep_annotations_inside(ax, notes)
     return fig
+
+
+def study_title(ds: Any) -> str:
+    """``couette: convergence study, N = 20 to 160`` and, on a second line, the operator and ghosts."""
+    a = ds.attrs
+    head = f"{_case_name(ds)}: convergence study, {_resolutions(ds)}"
+    if "laplacian_name" not in a:
+        return head
+    operator = str(a["laplacian_name"])
+    if a.get("correction_name", "none") != "none":
+        operator += f" + {a['correction_name']}"
+    ghosts = f"{a.get('boundary_bottom_name', '?')} / {a.get('boundary_top_name', '?')}"
+    return f"{head}\n{operator}; {ghosts}"
+
+
+#: errors that agree to this relative tolerance at every resolution are one line on a log plot
+#: (a thousandth of a decade is far below a pixel)
+COINCIDE = 1e-3
+
+
+def _coincident_groups(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> list[list[int]]:
+    """Indices of ``(label, x, e)`` curves grouped where they coincide to plotting precision."""
+    groups: list[list[int]] = []
+    for k, (_, x, e) in enumerate(curves):
+        for group in groups:
+            _, x0, e0 = curves[group[0]]
+            same = x.shape == x0.shape and np.allclose(x, x0, rtol=1e-12, atol=0.0)
+            if same and np.all(np.isfinite(e)) and np.allclose(e, e0, rtol=COINCIDE, atol=0.0):
+                group.append(k)
+                break
+        else:
+            groups.append([k])
+    return groups
 
 
 def comparison_figure(
@@ -142,25 +205,38 @@ def comparison_figure(
 
     ``studies`` are ``(label, study)`` pairs; the error is ``key`` (``linf`` or
     ``l2``), its largest value over the output times if ``over_time`` else at
-    the last one. Each legend entry carries the fitted order.
+    the last one. Each legend entry carries the fitted order. Every line has its
+    own marker and line style; studies whose errors coincide to plotting
+    precision (:data:`COINCIDE` at every resolution, e.g. the renormalised
+    operators on a symmetric stencil) are drawn as one line whose legend entry
+    names all of them.
     """
+    import textwrap
+
     if ax is None:
         fig = _figure(9.6, 5.2)
         ax = fig.add_subplot()
     else:
         fig = ax.figure
     markers = "osD^vP*Xh<>"
-    all_x, all_e = [], []
-    for k, (label, ds) in enumerate(studies):
+    styles = ("-", "--", "-.", ":")
+    curves = []
+    for label, ds in studies:
         if not analysis.is_convergence(ds):
             raise ResultError(f"{label}: not a convergence study")
         x = ds["dy"].values / float(ds.attrs.get("sph1d_depth", 1.0))
         e = ds[key].max("time").values if over_time else ds[key].isel(time=-1).values
-        p = analysis.fitted_order(e, ds["dy"].values)
+        curves.append((label, x, e))
+    all_x, all_e = [], []
+    for k, group in enumerate(_coincident_groups(curves)):
+        _, x, e = curves[group[0]]
+        names = " = ".join(curves[i][0] for i in group)
+        p = analysis.fitted_order(e, x)
         ok = e > 0
         ax.loglog(
-            x[ok], e[ok], marker=markers[k % len(markers)], ms=4.5, lw=1.2, label=f"{label}  ({_fmt_p(p)})"
-        )
+            x[ok], e[ok], marker=markers[k % len(markers)], ls=styles[k % len(styles)], ms=4.5, lw=1.2,
+            label=textwrap.fill(f"{names}  ({_fmt_p(p)})", 48, subsequent_indent="  "),
+        )  # fmt: skip
         all_x.append(x[ok])
         all_e.append(e[ok])
     if all_x and np.concatenate(all_x).size:
@@ -176,5 +252,5 @@ def comparison_figure(
     ax.set_ylabel(f"max |error| / {s}" + (" over the output times" if over_time else " at the last output"))
     ax.grid(True, which="major", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.85)
-    ax.set_title(title, fontsize=10)
+    _set_title(ax, title)
     return fig

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..plotting import _figure, _log_ticks
+from ..plotting import _case_name, _figure, _log_ticks, _resolutions, _set_suptitle, _set_title
 
 
 def profile_figure(
@@ -47,13 +47,17 @@ def profile_figure(
         ax.set_xlabel("$x$ [m]")
     axes[0, 0].legend(fontsize=8, framealpha=0.85)
     t = float(ds["time"].isel(time=time))
-    fig.suptitle(title if title is not None else f"{ds.attrs.get('title', '')} at t = {t:g} s", fontsize=10)
+    _set_suptitle(fig, title if title is not None else f"{ds.attrs.get('title', '')} at t = {t:g} s")
     return fig
 
 
 def convergence_figure(ds: Any, *, time: int = -1, title: str | None = None) -> Any:
     """A moving-particle convergence study: L1 error of each field against the particle count, log-log,
-    with the least-squares order in the legend (L1 suits solutions with shocks)."""
+    with the least-squares order in the legend (L1 suits solutions with shocks).
+
+    The errors are those at output ``time`` (default the last, as the study's table prints them).
+    The title is the case's name, "convergence study", the resolutions and that time.
+    """
     from .analysis import observed_order
 
     fig = _figure()
@@ -65,13 +69,15 @@ def convergence_figure(ds: Any, *, time: int = -1, title: str | None = None) -> 
         p = observed_order(n, e)
         label = f"{name[3:].replace('_', ' ')}: order {p:.2f}"
         ax.loglog(n, e, marker=next(markers, "o"), ms=4, label=label)
+    ax.margins(x=0.08, y=0.1)
     _log_ticks(ax)
+    t = float(ds["time"].isel(time=time))
     ax.set_xlabel("particles $N$")
-    ax.set_ylabel(r"L1 error $\int |q - q_\mathrm{exact}|\,dx$")
+    ax.set_ylabel(r"L1 error $\int |q - q_\mathrm{exact}|\,dx$" + f" at $t$ = {t:g} s")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, framealpha=0.85)
-    t = float(ds["time"].isel(time=time))
-    ax.set_title(title if title is not None else f"{ds.attrs.get('title', '')}, t = {t:g} s", fontsize=10)
+    default = f"{_case_name(ds)}: convergence study, {_resolutions(ds)}, t = {t:g} s"
+    _set_title(ax, title if title is not None else default)
     return fig
 
 
