@@ -7,7 +7,7 @@ with the exact solution: ``max |v - V| / V_m`` and the observed order
 operator (Brookshaw + kernel_gradient, the paper's ghosts: first order), the
 uncorrected one (a resolution-independent lattice bias: order 0), and the
 renormalised operator with mirror ghosts (antisymmetric bed, symmetric
-surface: second order, NUMERICS).
+surface: second order; docs/components.md, "The film flow at steady state").
 
 Round-off. ``cond(A) ~ |lambda_max| / |lambda_min|`` grows like N^2
 (|lambda_max| ~ 2 / (0.41 h^2 / nu), |lambda_min| ~ pi^2 nu / (4 H^2)), and

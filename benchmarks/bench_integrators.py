@@ -11,7 +11,7 @@ exact-in-time semi-discrete solution (the exponential integrator's). Target:
 an exact-in-time integrator under 0.2 s at an error no larger than the explicit
 run's.
 
-For scale (quoted in the issue, not measured here): PySPH 1.0b2 needed about
+For scale (a figure reported for PySPH, not measured here): PySPH 1.0b2 needed about
 173 s on this kind of machine for this case with forward Euler (1.08 million
 steps, dt = 0.1 h^2 / nu); the `euler, dt_factor = 0.1` row takes the same
 steps.

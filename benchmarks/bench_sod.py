@@ -3,8 +3,8 @@
 Runs the bundled ``sod`` case (t = 0.15, equal masses, h = 1.2 dx, L1 over [-0.4, 0.4]) and
 prints, for each resolution, the L1 errors of density, velocity and pressure, the wall and CPU
 time, and the number of steps, next to the figures quoted for PySPH 1.0b2's own Sod example
-(ADKE scheme) in the project's issue: L1 density 3.7e-3 at 720 particles and 1.1e-3 at 7200,
-about 4.4 s and 25 s.
+(ADKE scheme) on this set-up, as reported (not measured here: PySPH is not a dependency):
+L1 density 3.7e-3 at 720 particles and 1.1e-3 at 7200, about 4.4 s and 25 s.
 
 Nothing external is timed. The in-process baseline is one bare neighbour search
 (:func:`sph1d.neighbours.find_pairs`) plus one kernel evaluation over its pairs for the same
@@ -28,7 +28,7 @@ import sph1d
 from sph1d.moving.analysis import l1_norms, totals
 from sph1d.neighbours import find_pairs
 
-PYSPH = {720: (3.7e-3, 4.4), 7200: (1.1e-3, 25.0)}  # L1 density, seconds (issue 5)
+PYSPH = {720: (3.7e-3, 4.4), 7200: (1.1e-3, 25.0)}  # L1 density, seconds (reported, not measured here)
 FIGURE = Path(__file__).resolve().parent.parent / "docs" / "figures" / "sod_profiles.png"
 
 

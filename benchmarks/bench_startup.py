@@ -28,13 +28,14 @@ TARGET = 1.6
 
 
 def sph1d_command() -> tuple[list[str], str]:
+    """The command that starts sph1d, and a description of it without this machine's paths."""
     beside = Path(sys.executable).parent / "sph1d"
     if beside.exists():
-        return [str(beside)], str(beside)
+        return [str(beside)], "the `sph1d` console script beside the interpreter"
     found = shutil.which("sph1d")
     if found:
-        return [found], found
-    return [sys.executable, "-m", "sph1d"], f"{Path(sys.executable).name} -m sph1d"
+        return [found], "the `sph1d` console script found on PATH"
+    return [sys.executable, "-m", "sph1d"], "`python -m sph1d` (no console script found)"
 
 
 def wall(cmd: list[str], cwd: str) -> float:
@@ -90,7 +91,7 @@ def main() -> None:
     heavy = ", ".join(loaded) if loaded else "none (no SymPy, matplotlib or scipy.integrate)"
     text = (
         "Each command as a fresh process, interleaved with the baseline, best of"
-        f" {repeats} (after one warm-up run of each). Launcher: `{cli_label}`. The run is the bundled"
+        f" {repeats} (after one warm-up run of each). Launcher: {cli_label}. The run is the bundled"
         " reference case (25 particles, rk4 at dt_factor = 0.1 as the case file sets, 7 output times to"
         " t = 7.9 s, a table on stdout).\n\n"
         + _common.table(["command", "wall time [s]", "ratio to baseline"], rows)

@@ -6,8 +6,9 @@ Every number on the page comes from this script: it runs the bundled cases
 (sph1d.run) and, for each case and each operator/boundary combination, a
 convergence study over four resolutions (sph1d.convergence.convergence),
 then writes the tables and figures. Nothing on the page is typed by hand
-except the prose around the tables, which says what to expect
-(NUMERICS_REFERENCE 2.4) and is checked by the tables beside it.
+except the prose around the tables, which says what to expect (the
+operators' lattice biases and the ghosts' orders, docs/components.md) and is
+checked by the tables beside it.
 
 Time integration is exact (``exponential``) wherever the source is constant;
 the oscillating bed of the Stokes film uses the case's own ``radau`` at rtol
@@ -78,7 +79,8 @@ CASES = [
     (
         "poiseuille",
         "Start-up Poiseuille flow",
-        "Two walls at rest and a body force (NUMERICS_REFERENCE 3c, sign erratum 6.1 corrected). "
+        "Two walls at rest and a body force (Morris, Fox & Zhu 1997; the commonly quoted series has the"
+        " wrong sign, see sph1d.fixed.exact.poiseuille). "
         "Symmetric about the centre line, it is two films of half the particles.",
     ),
     (
@@ -285,7 +287,10 @@ def main() -> int:
         " sparse solve (`steady`), so every error here is the spatial error of the discretisation."
     )
     w("")
-    w("What to expect (NUMERICS_REFERENCE 2.4), and what the tables measure:")
+    w(
+        "What to expect (the lattice biases and ghost orders of [components.md](components.md)),"
+        " and what the tables measure:"
+    )
     w("")
     w("* **Uncorrected Brookshaw** carries the lattice bias of the cubic at h = 1.2 dy, eps_B = 29/1296:")
     w("  it acts as if the diffusivity were 2.24 % larger, and its error stops falling at about")
@@ -434,7 +439,7 @@ def main() -> int:
 
 
 SOD_PARTICLES = (720, 7200)
-#: PySPH 1.0b2's own Sod example (ADKE scheme) on this set-up, as quoted in issue 5
+#: PySPH 1.0b2's own Sod example (ADKE scheme) on this set-up, as reported (not measured here)
 PYSPH_L1_DENSITY = {720: 3.7e-3, 7200: 1.1e-3}
 
 
@@ -452,7 +457,7 @@ def sod_section(w) -> None:
         " equations and the other gas cases are in [gas_dynamics.md](gas_dynamics.md)."
     )
     w("")
-    w("| particles | L1 density | L1 velocity | L1 pressure | PySPH 1.0b2 (ADKE) L1 density |")
+    w("| particles | L1 density | L1 velocity | L1 pressure | PySPH 1.0b2 (ADKE) L1 density, reported |")
     w("|---|---|---|---|---|")
     runs = {}
     for n in SOD_PARTICLES:

@@ -13,19 +13,19 @@ even extension ``W(|x|)``). From that form SymPy proves
   symmetry; integrated piece by piece on both halves all the same);
 * **Brookshaw moment**: ``-integral |x| W'(|x|) dx = 1``, the identity that
   normalises the Brookshaw and Morris Laplacians
-  (NUMERICS_REFERENCE 1.1 and 2.1: ``integral F(|x|) (f(x0+x) - f(x0)) dx = f''/2``);
+  (``integral F(|x|) (f(x0+x) - f(x0)) dx = f''/2`` with ``F = -W'/r``; docs/kernels.md);
 * **continuity**: at every breakpoint, including q = 0 (where the odd
   derivatives of the even extension must vanish) and q = R (against the zero
   beyond), the first derivative order that jumps; the class is that order
   minus one, and the smallest class must equal the declared ``continuity``
-  (NUMERICS_REFERENCE 1.1, "Class");
+  (the "class" column of docs/kernels.md);
 * **numeric W, dW/dr, d2W/dr2**: the kernel's own float functions agree with
   the symbolic ones evaluated at 40 digits, to ``REL_TOL`` (1e-13) of the
   largest magnitude of that function, at many r (around every breakpoint too)
   and several h.
 
 It also reports the second moment ``M2 = integral x^2 W dx`` (units h^2) and
-compares it with NUMERICS_REFERENCE table 1.1 for the built-in kernels.
+compares it with the closed forms tabulated in docs/kernels.md for the built-in kernels.
 
 Exact zeros: a difference is zero when ``sympy.simplify`` gives 0; a
 transcendental difference it cannot reduce (as for the Gaussian) is
@@ -68,7 +68,7 @@ ZERO_DIGITS = 60
 ZERO_TOL = 1e-45
 #: Multiples of the base h at which the numeric functions are compared.
 H_FACTORS = (1.0, 0.37, 0.0123, 3.7)
-#: M2 = integral q^2 W dq of the built-ins, NUMERICS_REFERENCE table 1.1.
+#: M2 = integral q^2 W dq of the built-ins, in closed form (the M2 column of docs/kernels.md).
 REFERENCE_M2 = {
     "cubic": Fraction(1, 3),
     "quartic": Fraction(5, 12),
@@ -456,9 +456,9 @@ def _check_m2(f: _Form, name: str, reference: bool) -> CheckResult:
     if reference and name in REFERENCE_M2:
         ref = REFERENCE_M2[name]
         zero, _ = _is_zero(sp, m2 - sp.Rational(ref.numerator, ref.denominator))
-        return CheckResult(
-            "second moment", zero, f"M2 = {shown} ({'=' if zero else '!='} {ref}, NUMERICS_REFERENCE 1.1)", m2
-        )
+        relation = "=" if zero else "!="
+        detail = f"M2 = {shown} ({relation} {ref}, the table in docs/kernels.md)"
+        return CheckResult("second moment", zero, detail, m2)
     return CheckResult("second moment", True, f"M2 = {shown} (informational)", m2)
 
 

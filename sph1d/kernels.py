@@ -7,8 +7,8 @@ A kernel is ``W(r, h) = sigma / h * w(q)`` with ``q = r / h``, zero for
 Piecewise-polynomial kernels are written once, as exact :class:`Poly` pieces;
 the numeric functions and the symbolic form used by
 :mod:`sph1d.kernel_checks` are both derived from those pieces. Formulas and
-constants: NUMERICS_REFERENCE section 1 (B-splines: Monaghan & Lattanzio 1985;
-Wendland 1995 in their 1D form, support 2h; Gaussian cut at 3h).
+constants: docs/kernels.md (B-splines: Monaghan & Lattanzio 1985, A&A 149:135;
+Wendland 1995, Adv. Comput. Math. 4:389, in their 1D form, support 2h; Gaussian cut at 3h).
 
 >>> import sph1d
 >>> k = sph1d.kernels.create("cubic", h=0.1)
@@ -258,7 +258,8 @@ class Gaussian(Kernel):
 
     The shift makes W continuous at the cut, so the identity
     -integral |q| w'(q) dq = 1 that normalises the Brookshaw Laplacian holds
-    exactly (a plainly truncated Gaussian gives 0.99958; NUMERICS_REFERENCE 1.1).
+    exactly (a plainly truncated Gaussian gives 0.99958; docs/kernels.md, "Why the
+    Gaussian is shifted").
     sigma = 1 / (sqrt(pi) erf(3) - 6 exp(-9)).
     """
 

@@ -6,8 +6,8 @@ real and ghost points, ``L = [L_r | L_g]``, the semi-discrete equation
 
     A = kappa (L_r + L_g G),   b = kappa L_g (offset * value) + s,
 
-a constant sparse matrix and vector (ARCHITECTURE, "Fixed particles are a
-linear operator"). Every integrator sees this :class:`LinearSystem`.
+a constant sparse matrix and vector (docs/architecture.md, "Fixed particles
+are a linear operator"). Every integrator sees this :class:`LinearSystem`.
 """
 
 from __future__ import annotations

@@ -5,8 +5,8 @@ returns :class:`Ghosts`: positions and volumes of ghost particles, and their
 values as an affine map of the real values,
 ``v_ghost = G @ v + offset * value(t)``. The Laplacian then acts on the real
 and ghost values together, so a boundary condition is nothing but extra rows
-of a sparse extension map (ARCHITECTURE, "Fixed particles are a linear
-operator").
+of a sparse extension map (docs/architecture.md, "Fixed particles are a
+linear operator").
 
 Ghost layers are the mirror images, through the wall, of the real particles
 that lie within the kernel support of the wall (h = 1.2 dy with the cubic
@@ -161,8 +161,8 @@ def _layer(src: np.ndarray, coeff: np.ndarray, n_ghost: int, n_real: int) -> sp.
 class ShepardGhost(Boundary):
     """Equal-valued ghost layer making the Shepard interpolate at the wall equal ``value``.
 
-    The paper's eq. 8-9 with the sign the no-slip condition needs (NUMERICS,
-    erratum 2): ``sum_j V_j v_j W(y_w - y_j) = value * sum_j V_j W(y_w - y_j)``
+    The paper's eq. 8-9 with the sign the no-slip condition needs (erratum 2 in
+    docs/numerics.md): ``sum_j V_j v_j W(y_w - y_j) = value * sum_j V_j W(y_w - y_j)``
     over real and ghost neighbours of the wall point ``y_w``, all ghosts sharing
     one value ``v_p``. With value 0 and mirror volumes:
     ``v_p = -(sum_real V_j W_j v_j) / (sum_ghost V_g W_g)``. ``value`` may be
@@ -188,7 +188,7 @@ class ShepardGhost(Boundary):
 class GradientGhost(Boundary):
     """Equal-valued ghost layer making the SPH derivative at the wall equal ``gradient``.
 
-    The paper's eq. 10 (right as printed, NUMERICS erratum 3): with
+    The paper's eq. 10 (right as printed: erratum 3 in docs/numerics.md): with
     ``d_j = V_j dW/dy_w (y_w - y_j)`` summed over real and ghost neighbours of
     the wall point, ``sum_j d_j v_j = gradient * sum_j d_j (y_j - y_w)``. For a
     zero gradient at a free surface this is
@@ -267,7 +267,7 @@ class CurvatureGhost(Boundary):
     t > 0. For the film flow this is ``V_g = -V_m - (G / nu) y_m**2``, the
     exact continuation of the analytical solution, and with any
     renormalised Laplacian the steady state comes out exact to round-off
-    (NUMERICS_REFERENCE 2.4, "mirror+curv").
+    (measured in docs/components.md, "The film flow at steady state", and on docs/validation.md).
 
     A time-dependent ``value`` would need the curvature's own time dependence
     (``f'' = (du_w/dt - s) / kappa``) and a second ghost offset; it is

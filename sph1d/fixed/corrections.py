@@ -80,7 +80,7 @@ class Shepard(Correction):
     bias ``1 + 29/1296`` becomes ``(1 + 29/1296) / (1 + 7/3888)`` (the same as
     :class:`~sph1d.laplacians.EspanolRevenga` there) rather than 1: this
     corrects the kernel's zeroth moment, not the operator's second moment
-    (Source: Shepard 1968, Proc. 23rd ACM Nat. Conf.; NUMERICS_REFERENCE 2.1).
+    (Source: Shepard 1968, Proc. 23rd ACM Nat. Conf.; the lattice values are in docs/components.md).
     """
 
     def factors(self, stencil: Stencil) -> np.ndarray:

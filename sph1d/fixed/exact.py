@@ -1,7 +1,7 @@
 """Exact solutions of the bundled cases, to machine precision.
 
-The film-flow start-up (NUMERICS_REFERENCE 3a; the paper's eq. 2 with the
-source term restored) solves ``V_t = nu V_yy + G`` on ``0 < y < H`` with
+The film-flow start-up (the paper's eq. 2 with the source term restored,
+erratum 1 in docs/numerics.md) solves ``V_t = nu V_yy + G`` on ``0 < y < H`` with
 ``V(0) = 0``, ``V_y(H) = 0``, ``V(y, 0) = 0``:
 
     V = G/(2 nu) y (2H - y) - sum_n 16 G H^2 / ((2n-1)^3 pi^3 nu) sin(l_n y) exp(-nu l_n^2 t),
@@ -120,7 +120,7 @@ def _terms(tau: float, first: float) -> tuple[int, int]:
 def slab_step(y: np.ndarray, t: float, length: float, kappa: float, *, form: str = "auto") -> np.ndarray:
     """Unit step at one face of a slab: ``u_t = kappa u_yy``, ``u(0) = 0``, ``u(L) = 1``, ``u(y, 0) = 0``.
 
-    Series (separation of variables; NUMERICS_REFERENCE 3b with V0 = 1):
+    Series (separation of variables; with V0 = 1 the start-up Couette flow of Morris et al. 1997):
     ``u = y/L + sum_n 2 (-1)**n / (n pi) sin(n pi y / L) exp(-kappa (n pi / L)**2 t)``.
     Images (Carslaw & Jaeger 1959, 3.3): with ``s = 2 sqrt(kappa t)``,
     ``u = sum_m erfc(((2m+1) L - y) / s) - erfc(((2m+1) L + y) / s)``.
@@ -156,7 +156,7 @@ def slab_step_insulated(
 ) -> np.ndarray:
     """Unit step at y = 0 of a slab insulated at y = L: ``u(0) = 1``, ``u_y(L) = 0``, ``u(y, 0) = 0``.
 
-    Series (NUMERICS_REFERENCE 3e, Dirichlet-Neumann, with T0 = 1, Ti = 0):
+    Series (separation of variables, Dirichlet-Neumann; Carslaw & Jaeger 1959, with T0 = 1, Ti = 0):
     ``u = 1 - sum_n 4 / ((2n-1) pi) sin(l_n y) exp(-kappa l_n**2 t)``, ``l_n = (2n-1) pi / (2L)``.
     Images (odd about y = 0, even about y = L):
     ``u = sum_m (-1)**m [erfc((2mL + y) / s) + erfc((2(m+1)L - y) / s)]``.
@@ -184,7 +184,7 @@ def couette(y: np.ndarray, t: float, depth: float, nu: float, plate_velocity: fl
     """Start-up Couette flow: plate y = 0 at rest, plate y = L moving at V0 from t = 0, fluid at rest.
 
     ``v = V0 y/L + sum_n 2 V0 (-1)**n / (n pi) sin(n pi y/L) exp(-nu n**2 pi**2 t / L**2)``
-    (Morris, Fox & Zhu 1997; NUMERICS_REFERENCE 3b), i.e. ``V0`` times :func:`slab_step`.
+    (Morris, Fox & Zhu 1997, J. Comput. Phys. 136:214), i.e. ``V0`` times :func:`slab_step`.
     """
     return plate_velocity * slab_step(y, t, depth, nu)
 
@@ -193,11 +193,11 @@ def poiseuille(y: np.ndarray, t: float, depth: float, nu: float, force: float) -
     """Start-up Poiseuille flow between plates y = 0 and y = L driven by a body force F from rest.
 
     ``v = F/(2 nu) y (L - y) - sum_{n>=0} 4 F L**2 / (nu pi**3 (2n+1)**3) sin((2n+1) pi y/L)
-    exp(-(2n+1)**2 pi**2 nu t / L**2)`` (NUMERICS_REFERENCE 3c; the commonly quoted form
-    ``F/(2 nu) y (y - L) + sum ...`` of Morris et al. 1997 is minus this and solves
-    ``v_t = nu v_yy - F``, NUMERICS_REFERENCE 6.1). The channel is two mirrored films of
-    depth L/2 (the same modes and coefficients), so this is :func:`film_flow` with H = L/2,
-    which holds on the whole of 0 <= y <= L.
+    exp(-(2n+1)**2 pi**2 nu t / L**2)`` (separation of variables; the commonly quoted form
+    ``F/(2 nu) y (y - L) + sum ...`` of Morris, Fox & Zhu 1997 is minus this and solves
+    ``v_t = nu v_yy - F``, as substituting it shows; tests/test_exact.py checks both). The
+    channel is two mirrored films of depth L/2 (the same modes and coefficients), so this is
+    :func:`film_flow` with H = L/2, which holds on the whole of 0 <= y <= L.
     """
     return film_flow(y, t, 0.5 * depth, nu, force)
 
@@ -214,7 +214,8 @@ def stokes_film_periodic(
     """Periodic state of a film on a bed oscillating as ``U0 cos(omega t)``, free surface at y = H.
 
     ``u = Re[U0 exp(i omega t) cosh(k (H - y)) / cosh(k H)]``, ``k = (1 + i)/delta = sqrt(i omega / nu)``,
-    ``delta = sqrt(2 nu / omega)`` (NUMERICS_REFERENCE 3d).
+    ``delta = sqrt(2 nu / omega)``: Stokes' second problem (Stokes 1851, Trans. Camb. Phil. Soc. 9:8)
+    on a film of finite depth, whose free surface ``u_y(H) = 0`` the cosh satisfies.
     """
     y = np.asarray(y, dtype=float)
     kappa_c = complex(np.sqrt(1j * omega / nu))
@@ -310,8 +311,9 @@ def heat_dirichlet(
     """Heat conduction in a slab with fixed face temperatures: T(0) = T0, T(L) = T1, T(y, 0) = Ti.
 
     ``T = T0 + (T1 - T0) y/L + sum_n 2/(n pi) [(Ti - T0) - (Ti - T1)(-1)**n] sin(n pi y/L)
-    exp(-alpha n**2 pi**2 t/L**2)`` (NUMERICS_REFERENCE 3e), evaluated by superposition as
-    ``Ti + (T0 - Ti) u(L - y) + (T1 - Ti) u(y)`` with ``u`` the unit step of :func:`slab_step`.
+    exp(-alpha n**2 pi**2 t/L**2)`` (separation of variables; Carslaw & Jaeger 1959), evaluated
+    by superposition as ``Ti + (T0 - Ti) u(L - y) + (T1 - Ti) u(y)`` with ``u`` the unit step of
+    :func:`slab_step`.
     """
     y = np.asarray(y, dtype=float)
     _check_time(t)
@@ -330,8 +332,8 @@ def heat_neumann(
     """Heat conduction in a slab held at T0 at y = 0 and insulated at y = L, from T(y, 0) = Ti.
 
     ``T = T0 + (Ti - T0) sum_n 4/((2n-1) pi) sin(l_n y) exp(-alpha l_n**2 t)``,
-    ``l_n = (2n-1) pi / (2L)`` (NUMERICS_REFERENCE 3e), i.e. ``Ti + (T0 - Ti) u`` with ``u`` the
-    unit step of :func:`slab_step_insulated`.
+    ``l_n = (2n-1) pi / (2L)`` (separation of variables; Carslaw & Jaeger 1959), i.e.
+    ``Ti + (T0 - Ti) u`` with ``u`` the unit step of :func:`slab_step_insulated`.
     """
     y = np.asarray(y, dtype=float)
     _check_time(t)

@@ -1,8 +1,8 @@
 """Second-derivative (Laplacian) operators as sparse matrices over a stencil.
 
 An operator returns ``L`` of shape ``(n_real, n_points)`` with
-``f''_i ~ sum_j L_ij f_j`` over real and ghost values. Formulas and their
-consistency: NUMERICS_REFERENCE section 2.
+``f''_i ~ sum_j L_ij f_j`` over real and ghost values. Formulas, sources, what
+each operator reproduces and its lattice bias: docs/components.md.
 
 Notation (1D): ``x_ij = y_i - y_j``, ``r_ij = |x_ij|``, ``V_j = m_j / rho_j``,
 ``W'_ij = dW/dr(r_ij) <= 0``, ``F_ij = -W'_ij / r_ij >= 0`` and the
@@ -82,14 +82,14 @@ def _brookshaw_weights(stencil: Stencil, volume: np.ndarray | None = None) -> np
 class Brookshaw(Laplacian):
     """Brookshaw (1985): ``f''_i = 2 sum_j V_j (f_i - f_j) W'(r_ij) / r_ij``.
 
-    The paper's eq. 7 in its correct form (NUMERICS, erratum 4), with
+    The paper's eq. 7 in its correct form (erratum 4 in docs/numerics.md), with
     ``W' = dW/dr <= 0`` so that the weights ``-2 V_j W'/r`` are positive.
     Exact for constants and, on a symmetric stencil, for linear fields; on a
     uniform lattice ``f''`` of a quadratic comes out multiplied by the moment
     ``M_i`` (``1 + 29/1296`` for the cubic at h = 1.2 dy), a bias that does
     not shrink with dy at fixed h/dy. The ``kernel_gradient`` correction
-    divides it out (Source: Brookshaw 1985, Proc. ASA 6:207;
-    NUMERICS_REFERENCE 2.1).
+    divides it out (Source: Brookshaw 1985, Proc. ASA 6:207; the lattice
+    values are tabulated in docs/components.md).
     """
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
@@ -114,8 +114,8 @@ class Morris(Laplacian):
     weight finite when two particles meet, which fixed particles never do;
     it removes about ``eta**2 / r**2`` of every pair weight, a bias of roughly
     -1 %, so ``eta2_factor = 0`` gives back Brookshaw. Lattice value for
-    ``y**2`` with the cubic at h = 1.2 dy: ``2 x 1.0095004`` (NUMERICS_REFERENCE
-    2.3 and pitfall 3).
+    ``y**2`` with the cubic at h = 1.2 dy: ``2 x 1.0095004`` (docs/components.md, "What each
+    one reproduces, and its bias").
     """
 
     eta2_factor: float = attrs.field(default=0.01, converter=float, validator=_nonnegative_finite)
@@ -136,11 +136,12 @@ class EspanolRevenga(Laplacian):
     its number density ``d_j = sum_k W_jk`` (self term included), summed over
     real *and* ghost neighbours of j, for ghosts too; the particles' own
     volumes are not used. In 1D the tensor part of their viscous force
-    vanishes for a transverse velocity (NUMERICS_REFERENCE pitfall 7), which
+    vanishes for a transverse velocity (the pair separation is along y, the velocity along x, so
+    ``e_ij . v_ij = 0``), which
     leaves this Brookshaw operator with volumes ``1/d_j``. On a uniform
     lattice its ``y**2`` value is ``2 M_i / (dy d)``:
     ``2 (1 + 29/1296) / (1 + 7/3888)`` for the cubic at h = 1.2 dy
-    (Source: Espanol & Revenga 2003, Phys. Rev. E 67:026705; NUMERICS_REFERENCE 2.1).
+    (Source: Espanol & Revenga 2003, Phys. Rev. E 67:026705, its scalar 1D part).
     """
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
@@ -178,7 +179,7 @@ class Schwaiger(Laplacian):
     exact for linear fields on any particle set; it is exact for quadratics
     only where the corrected gradient of a quadratic is exact (a symmetric
     stencil), and off by O(1) at a ghost-free free surface (Source: Schwaiger
-    2008, IJNME 75:647, reduced to 1D in NUMERICS_REFERENCE 2.1 and pitfall 9).
+    2008, IJNME 75:647, reduced to 1D, where its trace normalisation is the moment ``M_i``).
     Use it with the correction ``none``: it is normalised already.
     """
 
@@ -201,7 +202,7 @@ class FatehiManzari(Laplacian):
     the operator is exact for quadratics on every 1D particle set, truncated
     supports at a ghost-free wall included. (Source: Fatehi & Manzari 2011,
     Comput. Math. Appl. 61:482, whose modified renormalisation tensor is a
-    scalar in 1D; the 1D reduction is NUMERICS_REFERENCE 2.1's.) Use it with
+    scalar in 1D; this 1D reduction is sph1d's.) Use it with
     the correction ``none``.
     """
 
@@ -227,7 +228,8 @@ class DirectSecondDerivative(Laplacian):
 
     Not invariant under ``f -> f + const`` (on a lattice ``sum_j V_j W''`` is
     not zero), so its error grows like ``|f| / dy**2``: kept as the textbook
-    reference it is (NUMERICS_REFERENCE 2.1 and pitfall 8).
+    reference it is (the lattice sum ``sum_j V_j W''_ij`` is ``-125/648 / dy**2`` for the cubic at
+    h = 1.2 dy; docs/components.md).
     """
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
@@ -244,8 +246,7 @@ class DirectDifference(Laplacian):
     Subtracting ``f_i sum_j V_j W''_ij`` makes :class:`DirectSecondDerivative`
     exact for constants (and, on a symmetric stencil, for linear fields), but
     the lattice bias stays: ``y**2`` gives ``2 (1 + 79/1296)`` for the cubic at
-    h = 1.2 dy and ``2 (1 - 561/28561)`` at 1.3 dy (NUMERICS_REFERENCE 2.1,
-    2.3 and pitfall 8).
+    h = 1.2 dy and ``2 (1 - 561/28561)`` at 1.3 dy (docs/components.md).
     """
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:

@@ -333,7 +333,8 @@ class Couette(_PlateFlow):
     """Start-up Couette flow: plate y = 0 at rest, plate y = depth moving at ``plate_velocity`` from t = 0.
 
     ``dv/dt = nu d2v/dy2``; ``v(0) = 0``, ``v(L) = V0``, fluid at rest at t = 0
-    (Morris, Fox & Zhu 1997; NUMERICS_REFERENCE 3b). The case file must give
+    (Morris, Fox & Zhu 1997, J. Comput. Phys. 136:214; the series is in
+    :func:`sph1d.fixed.exact.couette`). The case file must give
     ``[boundary.bottom] value = 0`` and ``[boundary.top] value = V0``. Time in
     units of ``L**2 / nu``, velocity in units of ``V0``.
     """
@@ -364,8 +365,8 @@ class Poiseuille(_PlateFlow):
     """Start-up Poiseuille flow between plates at rest (y = 0 and y = depth), driven by a body force.
 
     ``dv/dt = nu d2v/dy2 + F``; ``v(0) = v(L) = 0``, fluid at rest at t = 0
-    (NUMERICS_REFERENCE 3c, with the sign of the commonly quoted series
-    corrected, 6.1). ``force`` F is per unit mass [m s-2]. Both walls take
+    (Morris, Fox & Zhu 1997, with the sign of the commonly quoted series
+    corrected: :func:`sph1d.fixed.exact.poiseuille`). ``force`` F is per unit mass [m s-2]. Both walls take
     ``value = 0``. Velocity in units of ``v_max = F L**2 / (8 nu)``, time in
     units of ``L**2 / nu``.
     """
@@ -403,8 +404,9 @@ class StokesFilm(Physics):
     """Stokes' second problem in a film: bed oscillating as ``U0 cos(2 pi t / period)``, free surface.
 
     ``du/dt = nu d2u/dy2``; ``u(0, t) = U0 cos(omega t)``, ``du/dy(H) = 0``,
-    fluid at rest at t = 0 (NUMERICS_REFERENCE 3d gives the periodic state;
-    the start-up transient is derived in :func:`sph1d.fixed.exact.stokes_film_transient`).
+    fluid at rest at t = 0 (the periodic state is Stokes' 1851 solution on a film of
+    depth H, :func:`sph1d.fixed.exact.stokes_film`; the start-up transient is derived in
+    :func:`sph1d.fixed.exact.stokes_film_transient`).
     The bed ghosts need ``value = "U0*cos(2*pi*t/period)"`` (an expression of t,
     any equivalent form), the surface ``gradient = 0``. Time in periods,
     velocity in units of ``U0``; ``delta = sqrt(2 nu / omega)`` is the
@@ -501,8 +503,9 @@ class HeatDirichlet(_HeatConduction):
 
     ``dT/dt = alpha d2T/dy2``; ``T(0) = T0`` (``bottom_temperature``),
     ``T(L) = T1`` (``top_temperature``), ``T(y, 0) = Ti`` (``initial_temperature``)
-    (NUMERICS_REFERENCE 3e). The case file gives ``[boundary.bottom] value = T0``
-    and ``[boundary.top] value = T1``. Time in units of ``L**2 / alpha``.
+    (Carslaw & Jaeger 1959; :func:`sph1d.fixed.exact.heat_dirichlet`). The case
+    file gives ``[boundary.bottom] value = T0`` and ``[boundary.top] value = T1``. Time in
+    units of ``L**2 / alpha``.
     """
 
     top_temperature: float = attrs.field(converter=float, validator=_finite)
@@ -528,7 +531,8 @@ class HeatNeumann(_HeatConduction):
 
     ``dT/dt = alpha d2T/dy2``; ``T(0) = T0`` (``bottom_temperature``),
     ``dT/dy(L) = 0``, ``T(y, 0) = Ti`` (``initial_temperature``)
-    (NUMERICS_REFERENCE 3e; the eigenbasis of the film flow). The case file
+    (Carslaw & Jaeger 1959; :func:`sph1d.fixed.exact.heat_neumann`, the eigenbasis of the film
+    flow). The case file
     gives ``[boundary.bottom] value = T0`` and ``[boundary.top] gradient = 0``.
     """
 

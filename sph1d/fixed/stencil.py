@@ -58,7 +58,7 @@ class Stencil:
         """``sum_j V_j (y_j - y_i) dW_ij/dy_i = -sum_j V_j r_ij W'_ij`` per real particle.
 
         The Bonet-Lok normaliser (its reciprocal) and, in 1D, exactly the
-        discrete Brookshaw moment (NUMERICS_REFERENCE 2.1).
+        discrete Brookshaw moment (docs/components.md, "Corrections").
         """
         p = self.others
         return np.bincount(p.i, -self.volume[p.j] * p.r * self.dW_others, minlength=self.n_real)
@@ -100,7 +100,7 @@ class Stencil:
 
         ``dW_ij/dy_i = W'(r_ij) sign(y_i - y_j)`` and ``M_i`` is
         :attr:`grad_moment`, so the gradient is exact for linear fields on any
-        particle set (Bonet & Lok 1999; NUMERICS_REFERENCE 2.1).
+        particle set (Bonet & Lok 1999, Comput. Methods Appl. Mech. Eng. 180:97).
         """
         p = self.others
         w = self.volume[p.j] * self.dW_others * np.sign(p.x) / self.grad_moment[p.i]

@@ -207,8 +207,8 @@ def lattice_ratio(table: KernelTable, eta: float) -> float:
     with ``S(xi) = sigma sum_k w(|k| / xi)``, so ``h = eta m / rho_sum`` means
     ``S(xi) = eta``; solved by the fixed point ``xi <- xi eta / S(xi)``. The
     summation density of the lattice then exceeds ``m / dx`` by the factor
-    ``eta / xi`` (1 + 7/3888 for the cubic spline near h = 1.2 dx;
-    NUMERICS_REFERENCE section 5). Scaling the masses by ``xi / eta`` makes the
+    ``eta / xi`` (near 1 + 7/3888 for the cubic spline at h = 1.2 dx, the lattice sum
+    ``S`` of docs/components.md, "Corrections"). Scaling the masses by ``xi / eta`` makes the
     summation density of a uniform state equal its nominal density without
     changing the wave speeds (pressure and density scale together).
     """

@@ -2,7 +2,7 @@
 
 The oldest way to stop SPH particles "seeing" past a wall is to put fixed
 particles there and give them the wall's value, whatever the fluid does
-(the "dummy" particles of many SPH codes; NUMERICS_REFERENCE 2.4, "dummy0").
+(the "dummy" particles of many SPH codes).
 It is simpler and less accurate than the mirrored ghosts of sph1d's
 ``antisymmetric_ghost``; it is here as a worked example of a boundary plugin.
 """
@@ -41,8 +41,9 @@ class DummyWall(Boundary):
     ``antisymmetric_ghost``); holding the particle at ``f(y_w)`` instead is
     wrong by ``f'(y_w) d + O(d^2)`` with ``d = O(dy)``. The wall particles
     therefore impose the wall value only to O(dy), and the solution converges
-    at first order where the wall has a gradient (NUMERICS_REFERENCE 2.4:
-    dummy0 steady film flow, order 1), against second order for the mirror.
+    at first order where the wall has a gradient (the steady film flow: order 1.01
+    from N = 20 to 80, measured in sph1d's docs/plugins.md), against second order
+    for the mirror.
     """
 
     condition = "value"

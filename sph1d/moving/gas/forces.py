@@ -17,8 +17,10 @@ with ``Wbar`` and ``Fbar`` the averages of the kernel at ``h_a`` and ``h_b``,
 
 **Artificial viscosity** (``[viscosity] name = "signal_velocity"``): Monaghan's
 (1997, J. Comput. Phys. 136:298) signal-velocity form, for approaching pairs
-only (``w_ab = (v_a - v_b) s_ab < 0``), in the convention of ndspmhd
-(Price; NUMERICS_REFERENCE section 3(f) and 6 item 12):
+only (``w_ab = (v_a - v_b) s_ab < 0``), in the convention of Price's ndspmhd
+code (the factor 1/2 in ``vsig`` and the constants differ between Monaghan 1997,
+Price 2008 and codes; this one is checked against the exact Riemann solution in
+docs/gas_dynamics.md):
 
     Pi_ab = - alpha vsig_ab w_ab / rhobar_ab,    vsig_ab = (c_a + c_b - beta w_ab) / 2,
 
