@@ -82,6 +82,7 @@ class System:
     scale: float = 1.0
     h: float = 1.0
     diffusivity: float = 0.0
+    describe: str = ""  # what the system is (operator, kernel, ratio, boundaries), for messages
 
     @property
     def capabilities(self) -> frozenset[str]:
@@ -129,11 +130,11 @@ class LinearSystem(System):
 
     A: sp.csr_matrix
     b: np.ndarray
-    h: float  # type: ignore[misc]
-    diffusivity: float  # type: ignore[misc]
+    h: float
+    diffusivity: float
     forcing: tuple[tuple[np.ndarray, Callable[[float], float]], ...] = ()
-    fields: tuple[str, ...] = ("value",)  # type: ignore[misc]
-    scale: float = 1.0  # type: ignore[misc]
+    fields: tuple[str, ...] = ("value",)
+    scale: float = 1.0
     real_spectrum: bool = True
     advective: float = 0.0
     diffusive: float | None = None
@@ -193,11 +194,11 @@ class NonlinearSystem(System):
     rhs_fn: Callable[[float, np.ndarray], np.ndarray]
     jacobian_fn: Callable[[float, np.ndarray], sp.csr_matrix] | None
     rates_fn: Callable[[float, np.ndarray], Rates] | None
-    n: int  # type: ignore[misc]
-    h: float  # type: ignore[misc]
-    diffusivity: float  # type: ignore[misc]
-    fields: tuple[str, ...] = ("value",)  # type: ignore[misc]
-    scale: float = 1.0  # type: ignore[misc]
+    n: int
+    h: float
+    diffusivity: float
+    fields: tuple[str, ...] = ("value",)
+    scale: float = 1.0
     describe: str = ""
 
     @property
@@ -228,6 +229,10 @@ _RADIUS: weakref.WeakKeyDictionary[LinearSystem, float] = weakref.WeakKeyDiction
 
 
 def missing(system: Any, needs: frozenset[str]) -> list[str]:
-    """The capabilities in ``needs`` that ``system`` does not declare."""
-    have = system.capabilities if isinstance(system, System) else frozenset()
-    return sorted(needs - have)
+    """The capabilities in ``needs`` that ``system`` does not declare.
+
+    Any object may declare them with a ``capabilities`` attribute (a moving-particle
+    system need not derive from :class:`System`); one without declares none.
+    """
+    have: Any = getattr(system, "capabilities", frozenset())
+    return sorted(needs - frozenset(have))
