@@ -56,7 +56,6 @@ from ..validators import positive as _positive_or_none
 from .state import MovingState
 from .system import Evaluation, MovingSystem, describe_particles
 
-
 #: Most particle-steps (steps times particles) a moving-particle run may take: about 3 hours at
 #: 1 microsecond per particle and step; Sod at 7200 particles takes 3e7.
 MAX_PARTICLE_STEPS = 1e10
