@@ -259,10 +259,12 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(f"  source: {_safe(a.get('source', '?'))}, status: {_safe(a.get('sph1d_status', '?'))}")
     print(f"  case: {_safe(a.get('sph1d_case_source', '?'))}")
     print(f"  history: {_safe(a.get('history', ''))}")
-    print(
-        f"  {ds.sizes.get('time', 0)} times x {ds.sizes.get('particle', 0)} particles;"
-        f" variables: {', '.join(map(str, ds.data_vars))}"
-    )
+    if is_study(ds):
+        counts = ", ".join(str(int(n)) for n in ds["particles"].values) if "particles" in ds.coords else "?"
+        size = f"a convergence study: {ds.sizes.get('particles', 0)} resolutions (N = {counts})"
+    else:
+        size = f"{ds.sizes.get('particle', 0)} particles"
+    print(f"  {ds.sizes.get('time', 0)} times x {size}; variables: {', '.join(map(str, ds.data_vars))}")
     roles = sorted({k[: -len("_name")] for k in a if k.endswith("_name") and not k.startswith("sph1d")})
     for role in roles:
         own = {f"{role}_name", f"{role}_origin"}

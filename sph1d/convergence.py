@@ -122,7 +122,8 @@ def convergence(
             if progress is not None:
                 progress(n, ds)
     except (Exception, KeyboardInterrupt) as exc:
-        raise _stopped_study(exc, base, runs, len(ns), output) from exc
+        stopped = _stopped_study(exc, base, runs, len(ns), output)
+        raise stopped from stopped.__cause__  # the interruption itself, for the exit status
     study = type(base).study(runs)
     if output is not None:
         results.write(study, output)

@@ -31,15 +31,7 @@ def check_writable(path: str | Path, *, inputs: tuple[str | Path, ...] = ()) -> 
         raise ResultError(f"output must be a file name (a string or path), got {path!r}")
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise ResultError(
-            f"output {str(p)!r} is a directory; give a file name such as {str(p / 'result.nc')!r}"
-        )
-    if p.exists() and not p.is_file():
-        raise ResultError(
-            f"output {str(p)!r} exists and is not a regular file (a device, FIFO or socket);"
-            " sph1d writes only regular files: give another name"
-        )
+    # the name's length first: a stat of an over-long name raises instead of answering
     try:
         name_max = os.pathconf(parent if parent.is_dir() else ".", "PC_NAME_MAX")
     except (OSError, ValueError):
@@ -48,6 +40,19 @@ def check_writable(path: str | Path, *, inputs: tuple[str | Path, ...] = ()) -> 
         raise ResultError(
             f"output file name {p.name[:40]!r}... is {len(os.fsencode(p.name))} bytes long; this file system"
             f" allows {name_max} (less 16 for the temporary file sph1d writes first)"
+        )
+    try:
+        is_dir, exists, is_file = p.is_dir(), p.exists(), p.is_file()
+    except OSError as exc:
+        raise ResultError(f"cannot write {str(p)!r}: {exc.strerror or exc}") from None
+    if is_dir:
+        raise ResultError(
+            f"output {str(p)!r} is a directory; give a file name such as {str(p / 'result.nc')!r}"
+        )
+    if exists and not is_file:
+        raise ResultError(
+            f"output {str(p)!r} exists and is not a regular file (a device, FIFO or socket);"
+            " sph1d writes only regular files: give another name"
         )
     if not parent.is_dir():
         raise ResultError(f"cannot write {str(p)!r}: directory {str(parent)!r} does not exist")

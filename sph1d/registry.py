@@ -178,7 +178,7 @@ class Registry(Generic[T]):
                     )
                     continue
                 self._add(ep.name, cls, replace=True, origin=origin)
-            except Exception as exc:
+            except (Exception, SystemExit) as exc:  # a plugin that calls sys.exit at import too
                 warnings.warn(
                     f"plugin {dist} failed to load {self.kind} {ep.name!r} from {ep.value}:"
                     f" {type(exc).__name__}: {exc}",
@@ -298,7 +298,7 @@ def load_bundles() -> None:
             continue
         try:
             importlib.import_module(ep.value)
-        except Exception as exc:
+        except (Exception, SystemExit) as exc:  # a plugin that calls sys.exit at import too
             warnings.warn(
                 f"plugin {dist} failed to load its bundle {ep.name!r} ({ep.value}):"
                 f" {type(exc).__name__}: {exc}",
