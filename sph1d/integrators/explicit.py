@@ -370,7 +370,7 @@ class _FastSteps(loop.FixedSteps):
         self.u = y
 
 
-class _RKSteps(loop.FixedSteps):
+class _RKSteps(loop.VectorState, loop.FixedSteps):
     """The general path: ``integrator.step(f, t, v, h)`` with ``f = system.rhs``, equal steps.
 
     ``verify``: measure the stability limit at every step and stop the run if
@@ -404,15 +404,6 @@ class _RKSteps(loop.FixedSteps):
                 f" {step} (from t = {t:.6g} s): the system's rates have grown with its state; leave dt and"
                 f" dt_factor unset for {self.integrator.safety:g} x the current limit at every step"
             )
-
-    def state(self) -> np.ndarray:
-        return self.v
-
-    def get(self) -> np.ndarray:
-        return self.v
-
-    def put(self, y: np.ndarray) -> None:
-        self.v = y
 
 
 class _AdaptiveRKSteps(loop.Stepper):

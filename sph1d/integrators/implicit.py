@@ -129,7 +129,7 @@ class ImplicitIntegrator(Integrator):
         return loop.run(self, system, v, times, stepper, progress, chunk=self.check_every)
 
 
-class _ThetaLinear(loop.FixedSteps):
+class _ThetaLinear(loop.VectorState, loop.FixedSteps):
     """``(I - theta h A) v' = (I + (1 - theta) h A) v + h [theta b(t + h) + (1 - theta) b(t)]``."""
 
     hint = "the operator or the source may make the solution grow"
@@ -161,17 +161,8 @@ class _ThetaLinear(loop.FixedSteps):
             v = lu.solve(rhs)
         self.v = v
 
-    def state(self) -> np.ndarray:
-        return self.v
 
-    def get(self) -> np.ndarray:
-        return self.v
-
-    def put(self, y: np.ndarray) -> None:
-        self.v = y
-
-
-class _ThetaNewton(loop.FixedSteps):
+class _ThetaNewton(loop.VectorState, loop.FixedSteps):
     """The theta-method on a nonlinear system, each step by Newton's method (module notes)."""
 
     hint = "the solution of these equations may blow up"
@@ -218,15 +209,6 @@ class _ThetaNewton(loop.FixedSteps):
             f" (t = {t + h:.6g} s): after {iterations} iterations the last correction is {err:.3g}, above"
             f" the tolerance {tol:.3g} ({NEWTON_RTOL:g} of the state's scale {scale:.4g}); give a smaller dt"
         )
-
-    def state(self) -> np.ndarray:
-        return self.v
-
-    def get(self) -> np.ndarray:
-        return self.v
-
-    def put(self, y: np.ndarray) -> None:
-        self.v = y
 
 
 @register("backward_euler")

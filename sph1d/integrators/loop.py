@@ -93,6 +93,21 @@ class Stepper:
         raise NotImplementedError
 
 
+class VectorState:
+    """The state accessors of a stepper whose state is the vector ``self.v`` (mixed in first)."""
+
+    v: np.ndarray
+
+    def state(self) -> np.ndarray:
+        return self.v
+
+    def get(self) -> np.ndarray:
+        return self.v
+
+    def put(self, y: np.ndarray) -> None:
+        self.v = y
+
+
 class FixedSteps(Stepper):
     """Equal steps no longer than ``dt_max`` across each output interval, so each output is hit exactly.
 
