@@ -366,9 +366,9 @@ def _add_case_options(s: argparse.ArgumentParser, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="sph1d", description="One-dimensional SPH, checked against exact solutions."
-    )
+    from .arguments import ArgumentParser
+
+    p = ArgumentParser(prog="sph1d", description="One-dimensional SPH, checked against exact solutions.")
     p.add_argument("--version", action="version", version=f"sph1d {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True

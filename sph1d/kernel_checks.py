@@ -41,7 +41,6 @@ main; main(['cubic'])"``.
 
 from __future__ import annotations
 
-import argparse
 import functools
 import math
 import sys
@@ -546,7 +545,9 @@ def check_all(names: Sequence[str] | None = None) -> list[KernelReport]:
 
 def main(argv: list[str] | None = None) -> int:
     """``sph1d check-kernel NAME ... | --all``: print the reports; 0 if all pass, 1 if not, 2 on bad input."""
-    parser = argparse.ArgumentParser(
+    from .arguments import ArgumentParser
+
+    parser = ArgumentParser(
         prog="sph1d check-kernel",
         description="Check kernel identities with SymPy (normalisation, moments, support, continuity class,"
         " numeric W/dW/d2W against the symbolic forms).",
@@ -558,7 +559,10 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # --help, or a usage error argparse has already printed
         return int(exc.code or 0)
     if bool(args.names) == bool(args.all):
-        print("sph1d check-kernel: error: give kernel names or --all (not both)", file=sys.stderr)
+        print(
+            "sph1d: error: give kernel names or --all (not both); see 'sph1d check-kernel --help'",
+            file=sys.stderr,
+        )
         return 2
     try:
         names = kernels.names() if args.all else list(args.names)
@@ -570,7 +574,7 @@ def main(argv: list[str] | None = None) -> int:
             print(report.format(), end="\n\n", flush=True)
             reports.append(report)
     except SPH1DError as exc:
-        print(f"sph1d check-kernel: error: {exc}", file=sys.stderr)
+        print(f"sph1d: error: {exc}", file=sys.stderr)
         return 2
     bad = [r.kernel for r in reports if not r.ok]
     print(

@@ -141,3 +141,24 @@ def test_output_cannot_overwrite_the_case_file(tmp_path):
 def test_convergence_particle_list_with_an_empty_item_is_refused():
     r = sph1d_cli("convergence", "channel_flow", "--particles", "25,,50")
     assert r.returncode == 2 and "comma-separated whole numbers" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["frobnicate"],
+        ["convergence", "channel_flow", "--particles="],
+        ["run"],
+        ["run", "channel_flow", "--set"],
+        ["info", "a.nc", "b.nc"],
+        ["check-kernel", "--bogus"],
+    ],
+)
+def test_usage_errors_are_one_sph1d_line(argv, capsys):
+    # argparse printed its usage block and then 'sph1d convergence: error: ...' (four lines)
+    with pytest.raises(SystemExit) as exc:
+        raise SystemExit(main(argv))
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("sph1d: error: "), err
+    assert "--help'" in err

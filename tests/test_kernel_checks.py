@@ -337,7 +337,7 @@ def test_main_unknown_name(capsys: pytest.CaptureFixture[str]) -> None:
     assert captured.out == ""
     err = captured.err.strip()
     assert len(err.splitlines()) == 1 and "Traceback" not in err
-    assert err.startswith("sph1d check-kernel: error: unknown kernel 'nope'; registered: ")
+    assert err.startswith("sph1d: error: unknown kernel 'nope'; registered: ")
 
 
 def test_main_unknown_name_checks_nothing(cached: None, capsys: pytest.CaptureFixture[str]) -> None:
