@@ -32,11 +32,17 @@ def _registries() -> dict[str, Any]:
 
 def _kind(text: str) -> str:
     """A registry key from ``sph1d list`` 's argument: a key (``kernel``) or its plural (``kernels``)."""
+    import difflib
+
+    from .errors import UnknownComponentError
+
     regs = _registries()
     for key, reg in regs.items():
         if text in (key, reg.plural.split(" (")[0], key + "s"):
             return key
-    raise argparse.ArgumentTypeError(f"unknown kind {text!r}; choose from {', '.join(regs)}")
+    msg = f"list {text!r}: unknown kind; choose from {', '.join(regs)}, cases"
+    close = difflib.get_close_matches(text, [*regs, "cases"], n=1)
+    raise UnknownComponentError(msg + (f"; did you mean {close[0]!r}?" if close else ""))
 
 
 def _safe(text: object) -> str:
@@ -209,7 +215,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         ds = run(case, output=args.output, progress=progress, command=_command_line(args), history=history)
     except RunStoppedError as exc:
         progress.done()
-        print(f"sph1d: {exc}", file=sys.stderr)
+        print(f"sph1d: {_line(exc)}", file=sys.stderr)
         return 130 if isinstance(exc.__cause__, KeyboardInterrupt) else 1
     progress.done()
     elapsed = time.perf_counter() - start
@@ -313,7 +319,7 @@ def cmd_convergence(args: argparse.Namespace) -> int:
     try:
         study = convergence(args.case, args.particles, args.set, output=args.output, progress=progress)
     except RunStoppedError as exc:
-        print(f"sph1d: {exc}", file=sys.stderr)
+        print(f"sph1d: {_line(exc)}", file=sys.stderr)
         return 130 if isinstance(exc.__cause__, KeyboardInterrupt) else 1
     print(f"{study.attrs['title']}  [{study.attrs['sph1d_case_source']}]")
     print(model_of(study).study_table(study))
@@ -419,16 +425,24 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sph1d`` console script."""
     args = build_parser().parse_args(argv)
+    format_warning = warnings.formatwarning  # catch_warnings() does not restore it
     with warnings.catch_warnings():
         warnings.simplefilter("default")
-        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {msg}\n"
+        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {_line(msg)}\n"
         try:
             return int(args.func(args))
         except SPH1DError as exc:
-            print(f"sph1d: error: {exc}", file=sys.stderr)
+            print(f"sph1d: error: {_line(exc)}", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
             print("sph1d: interrupted", file=sys.stderr)
             return 130
         except BrokenPipeError:
             return 0
+        finally:
+            warnings.formatwarning = format_warning
+
+
+def _line(message: object) -> str:
+    """A message as one line of text: its lines joined, control characters escaped (:func:`_safe`)."""
+    return _safe(" ".join(str(message).splitlines())).replace("\t", " ")

@@ -162,3 +162,38 @@ def test_usage_errors_are_one_sph1d_line(argv, capsys):
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and err.startswith("sph1d: error: "), err
     assert "--help'" in err
+
+
+@pytest.mark.parametrize(("kind", "hint"), [("", None), ("kernal", "kernel"), ("\x1b[2J", None)])
+def test_list_of_an_unknown_kind_is_one_error_line(kind, hint, capsys):
+    # it raised argparse.ArgumentTypeError outside argparse: a traceback
+    assert main(["list", kind]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("sph1d: error: list ") and "unknown kind" in err
+    assert "\x1b" not in err
+    if hint:
+        assert f"did you mean {hint!r}" in err
+
+
+def test_main_leaves_the_warning_format_as_it_found_it(capsys):
+    # main() replaced warnings.formatwarning for good: a warning from any code that ran after it, in
+    # the same process, was printed as 'sph1d: warning: ...'
+    import warnings
+
+    before = warnings.formatwarning
+    assert main(["list", "kernel"]) == 0
+    assert warnings.formatwarning is before
+
+
+def test_error_messages_are_one_line_without_control_characters(monkeypatch, capsys):
+    # a message quoting text from a file was printed as it came: a newline split it, an escape
+    # sequence reached the terminal
+    from sph1d import cli
+    from sph1d.errors import CaseError
+
+    def fail(args):
+        raise CaseError("case.toml: title = 'two\nlines \x1b[31mred'")
+
+    monkeypatch.setattr(cli, "cmd_list", fail)
+    assert cli.main(["list"]) == 2
+    assert capsys.readouterr().err == "sph1d: error: case.toml: title = 'two lines \\x1b[31mred'\n"
