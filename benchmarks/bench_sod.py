@@ -51,7 +51,7 @@ def run(n: int, overrides: list[str]) -> dict:
     states, times, last = [], [], state
     for t, s in case.integrator.solve(system, state, case.times):
         times.append(t)
-        states.append(case._fields(s))
+        states.append(case.output(s))
         last = s
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     ds = case.to_dataset(np.array(times), states)
@@ -96,7 +96,7 @@ def figure(runs: list[dict], path: Path = FIGURE) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sph1d.moving.riemann import State, solve
+    from sph1d.moving.gas.riemann import State, solve
 
     exact = solve(State(1.0, 0.0, 1.0), State(0.125, 0.0, 0.1), 1.4)
     xe = np.linspace(-0.5, 0.5, 4001)

@@ -1,18 +1,18 @@
-"""Initial conditions with exact solutions for the gas model, and their registry.
+"""Initial conditions with exact solutions for the gas physics, and their registry.
 
 A problem places the particles in ``[left, right]`` (masses and positions),
 gives their initial velocity and internal energy, and the exact density,
 velocity, pressure and internal energy at any ``(x, t)``.
 
 * ``riemann``: two uniform states meeting at ``interface`` (Sod's shock tube
-  by default); exact solution from :mod:`sph1d.moving.riemann`.
+  by default); exact solution from :mod:`sph1d.moving.gas.riemann`.
   Particles of (nearly) equal mass: the ``n`` particles are shared between
   the two sides in proportion to their masses, each side a uniform lattice
   with its first particle half a spacing from the end (so mirror ghosts
   continue it exactly). Sod with 720 particles gives 640 on the left and 80
   on the right, all of mass 1/1280.
 * ``acoustic_wave``: a small-amplitude right-running sound wave on a
-  periodic tube; exact solution :func:`sph1d.moving.exact.acoustic_wave`.
+  periodic tube; exact solution :func:`sph1d.moving.gas.exact.acoustic_wave`.
   Particles sit where the cumulative mass of the perturbed density reaches
   ``(k + 1/2) m`` (equal masses), with the linear wave's velocity and energy.
 """
@@ -25,11 +25,12 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from ..errors import CaseError
-from ..registry import Registry
-from ..validators import finite as _finite
-from ..validators import optional_float as _optional_float
-from ..validators import positive as _positive
+from ...errors import CaseError
+from ...registry import Registry
+from ...validators import finite as _finite
+from ...validators import optional_float as _optional_float
+from ...validators import positive as _positive
+from ..physics import Placement
 from .eos import Eos, IdealGas
 from .exact import acoustic_wave
 from .riemann import RiemannSolution, State, solve
@@ -39,14 +40,6 @@ register = registry.register
 create = registry.create
 names = registry.names
 get = registry.get
-
-
-@attrs.frozen
-class Placement:
-    """Initial particles: positions ``x`` and masses ``m`` (nominal, before any lattice calibration)."""
-
-    x: np.ndarray
-    m: np.ndarray
 
 
 @attrs.frozen
@@ -112,6 +105,8 @@ class RiemannProblem(Problem):
         return State(self.right_density, self.right_velocity, self.right_pressure)
 
     def solution(self, eos: Eos) -> RiemannSolution:
+        if not isinstance(eos, IdealGas):  # check() refuses any other for the case files
+            raise CaseError(f"the riemann problem's exact solution is for an ideal gas, not {eos!r}")
         return solve(self.left_state, self.right_state, eos.gamma)
 
     def check(self, eos, left, right, where):
@@ -205,6 +200,8 @@ class AcousticWave(Problem):
         """``(rho0, p0, u0, c0)`` of the background state."""
         rho0 = self.density
         if eos.uses_energy:
+            if self.pressure is None:  # check() refuses it for the case files
+                raise CaseError("acoustic_wave: a gas needs the background 'pressure'")
             p0 = float(self.pressure)
             u0 = float(eos.internal_energy(rho0, p0))
         else:
