@@ -247,3 +247,55 @@ def test_a_periodic_column_shorter_than_the_support_is_refused_at_load():
     with pytest.raises(CaseError, match=r"a periodic column must be longer than the kernel's support radius"):
         load_case("heat_neumann", [*both, "domain.particles=2", "domain.smoothing_ratio=1.5"])
     load_case("heat_neumann", [*both, "domain.particles=20"])  # long enough: accepted
+
+
+@pytest.mark.parametrize(
+    ("case", "override", "message"),
+    [
+        # passed validation, then crashed: nu = inf once the run started (LinAlgError), nu = 0 ...
+        ("channel_flow", "physics.reynolds=5e-324", "a diffusivity of inf"),
+        ("channel_flow", "physics.gravity=5e-324", "a time scale of inf"),
+        ("couette", "physics.viscosity=1e-320", "a time scale of inf"),
+        # ... and a value scale whose squares overflow an integrator's error norm (radau's first step)
+        ("stokes_film", "physics.amplitude=1e150", "a value scale of 1e+150"),
+        ("heat_dirichlet", "physics.initial_temperature=1e200", "a value scale of 1e+200"),
+        ("couette", "physics.plate_velocity=1e-200", "a value scale of 1e-200"),
+    ],
+)
+def test_parameters_that_combine_to_an_unusable_scale_are_refused(case, override, message):
+    with pytest.raises(CaseError, match="must be") as exc:
+        load_case(case, [override])
+    text = str(exc.value)
+    assert message in text and override.split("=")[0].split(".")[1] in text and "[physics]" in text
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["output.t_star=[1e306]"], "not finite"),  # x 1000 s overflows
+        (["physics.thermal_diffusivity=1e12", "output.t_star=[1e-310, 2e-310]"], "strictly increasing"),
+    ],
+)
+def test_t_star_that_is_no_time_in_seconds_is_refused(overrides, message):
+    with pytest.raises(CaseError, match=r"\[output\] t_star = .*" + message):
+        load_case("heat_dirichlet", overrides)
+
+
+def test_output_times_where_the_exact_solution_cannot_be_evaluated_are_refused_before_the_run():
+    # sin(q (x - c t)) at t = 1e308 s is NaN: the result compared the run with NaN
+    import sph1d
+
+    with pytest.raises(CaseError, match=r"\[output\] time = 1e\+308 s: the exact solution .* cannot be eval"):
+        sph1d.run("advection_diffusion", ["domain.particles=8", "output.time=[1e308]"])
+
+
+@pytest.mark.parametrize(("case", "key"), [("channel_flow", "t_star"), ("heat_dirichlet", "t_star")])
+def test_a_vanishing_output_time_runs(case, key):
+    # --set 'output.t_star=[1e-310]' passed validation, then the exact solution raised OverflowError
+    import sph1d
+
+    ds = sph1d.run(case, ["domain.particles=8", f"output.{key}=[1e-310]"])
+    variable = ds.attrs["sph1d_variable"]
+    np.testing.assert_allclose(
+        ds[f"{variable}_exact"], ds[variable], atol=1e-9 * ds.attrs["sph1d_value_scale"]
+    )

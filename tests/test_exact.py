@@ -308,3 +308,58 @@ def test_expected_boundaries_and_mismatch_messages():
         )
         == []
     )
+
+
+def _all_exact():
+    """Every physics with an exact solution, the transport ones included."""
+    return [
+        *CASES,
+        ("advection_diffusion", physics.create("advection_diffusion", depth=1.0, velocity=1.0, nu=0.01)),
+        ("burgers", physics.create("burgers", depth=1.0, nu=0.05)),
+    ]
+
+
+@pytest.mark.parametrize("t", [5e-324, 1e-320, 1e-310, 1e-300, 1e-200])
+@pytest.mark.parametrize(("name", "ph"), _all_exact(), ids=[c[0] for c in _all_exact()])
+def test_exact_solutions_at_vanishing_times_are_the_initial_state(name, ph, t):
+    # the dimensionless time underflowed: ceil(inf) raised OverflowError, 40 / 0 ZeroDivisionError
+    # (sph1d run channel_flow --set 'output.t_star=[1e-310]' failed once the run had computed)
+    y = np.linspace(0.0, ph.depth, 9)[1:-1]  # inside: at a wall the value jumps at once
+    with np.errstate(invalid="raise", divide="raise"):  # no NaN made on the way, no division by zero
+        u = ph.exact(y, t)
+    np.testing.assert_allclose(u, ph.initial(y), rtol=1e-12, atol=1e-12 * ph.value_scale)
+
+
+STEADY = [c for c in CASES if not c[0].startswith("stokes")]  # periodic: no phase at 1.7e308 s
+
+
+@pytest.mark.parametrize(("name", "ph"), STEADY, ids=[c[0] for c in STEADY])
+def test_exact_solutions_at_huge_times_are_the_steady_state(name, ph):
+    # the image count sqrt(40 tau) overflowed: ceil(inf) raised OverflowError (couette at 1.7e308 s)
+    y = np.linspace(0.0, ph.depth, 9)[1:-1]
+    late = ph.exact(y, 1e6 * ph.depth**2 / ph.diffusivity())
+    with np.errstate(over="ignore", under="ignore"):
+        u = ph.exact(y, 1.7e308)
+    np.testing.assert_allclose(u, late, rtol=1e-12, atol=1e-12 * ph.value_scale)
+
+
+def test_second_repeated_erfc_is_zero_far_out():
+    # (1 + 2 x**2) erfc(x) is inf * 0 beyond x = 1e154: NaN in the film solution at tiny times
+    with np.errstate(invalid="raise", under="ignore"):
+        assert exact._i2erfc(np.array([30.0, 1e160, np.inf])).tolist() == [0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    ("length", "nu", "amplitude"), [(1.0, 0.05, 1.0), (1.0, 1e-3, 1.0), (2.0, 0.05, -3.0)]
+)
+def test_burgers_short_time_series_meets_the_heat_kernel_integral(length, nu, amplitude):
+    # below t ~ 1e-28 s the integral's mean of (x - s)/t was round-off times sqrt(nu / t): at
+    # t = 1e-300 s it gave 3e137 for a 1 m/s wave; short times take the Taylor series instead
+    x = np.linspace(0.0, length, 41)[1:-1]
+    rate = nu * (math.pi / length) ** 2 + abs(amplitude) * math.pi / length
+    t = 5 * exact._BURGERS_TAYLOR / rate  # past the switch: the integral is exact here
+    k = amplitude * length / (2.0 * math.pi * nu)
+    integral = exact._burgers_integral(x, t, length, nu, k, amplitude)
+    np.testing.assert_allclose(
+        exact._burgers_short(x, t, length, nu, amplitude), integral, atol=1e-12 * abs(amplitude)
+    )

@@ -44,6 +44,21 @@ _MAX_IMAGES = 100_000  # a safety bound; the image sums stop once their terms fa
 
 
 _CHUNK = 1 << 22  # entries of the (points x terms) block summed at once: 32 MiB
+_NEVER = 1 << 62  # the term count of a form that would need more terms than any sum can take
+
+
+def _count(x: float) -> int:
+    """``ceil(x)`` as a term count; ``_NEVER`` for an infinite or NaN estimate (that form is not used).
+
+    At extreme times (or parameters) the dimensionless time underflows or overflows, and so do the
+    estimates of the terms each form needs: ``ceil(inf)`` raised OverflowError.
+    """
+    return math.ceil(x) if x < _NEVER else _NEVER
+
+
+def _ratio(a: float, b: float) -> float:
+    """``a / b`` for positive ``a``, infinite where ``b`` underflowed to 0."""
+    return a / b if b > 0 else math.inf
 
 
 def _sine_series(y: np.ndarray, wavenumbers: np.ndarray, amp: np.ndarray) -> np.ndarray:
@@ -59,7 +74,12 @@ def _sine_series(y: np.ndarray, wavenumbers: np.ndarray, amp: np.ndarray) -> np.
 
 
 def _i2erfc(x: np.ndarray) -> np.ndarray:
-    """Second repeated integral of erfc: ``((1 + 2x^2) erfc x - 2x exp(-x^2)/sqrt(pi)) / 4``."""
+    """Second repeated integral of erfc: ``((1 + 2x^2) erfc x - 2x exp(-x^2)/sqrt(pi)) / 4``.
+
+    Zero to round-off beyond x = 27 (``exp(-x^2)`` underflows); the argument is capped there, where
+    ``x^2`` would overflow and ``inf * 0`` give NaN.
+    """
+    x = np.minimum(x, 40.0)
     return ((1.0 + 2.0 * x * x) * erfc(x) - 2.0 * x * np.exp(-x * x) / math.sqrt(math.pi)) / 4.0
 
 
@@ -76,7 +96,7 @@ def film_flow(y: np.ndarray, t: float, depth: float, nu: float, G: float) -> np.
         return np.zeros_like(y)
     H = depth
     rate = nu * (math.pi / (2.0 * H)) ** 2 * t  # decay exponent of the first mode
-    n_terms = math.ceil((math.sqrt(_TAIL / rate) + 1.0) / 2.0)
+    n_terms = _count((math.sqrt(_ratio(_TAIL, rate)) + 1.0) / 2.0)
     if n_terms <= _MAX_TERMS:
         k = 2.0 * np.arange(1, n_terms + 1) - 1.0
         amp = 16.0 * G * H * H / (k**3 * math.pi**3 * nu) * np.exp(-rate * k * k)
@@ -84,7 +104,9 @@ def film_flow(y: np.ndarray, t: float, depth: float, nu: float, G: float) -> np.
         return G / (2.0 * nu) * y * (2.0 * H - y) - series
     L = 2.0 * H
     scale = 2.0 * math.sqrt(nu * t)
-    n_images = math.ceil(math.sqrt(_TAIL) * scale / L) + 1
+    if scale == 0:  # nu t underflowed: inside the film the state is still the initial one to round-off
+        return np.zeros_like(y)
+    n_images = _count(math.sqrt(_TAIL) * scale / L) + 1
     w = np.zeros_like(y)
     for m in range(n_images + 1):
         w += (-1) ** m * (_i2erfc((m * L + y) / scale) + _i2erfc(((m + 1) * L - y) / scale))
@@ -112,8 +134,8 @@ def _terms(tau: float, first: float) -> tuple[int, int]:
     The series' n-th term decays like ``exp(-(first * n)**2 tau)``; the m-th image
     sits ``~2 m L`` away and weighs ``exp(-(m L)**2 / (kappa t))``.
     """
-    n_series = math.ceil(math.sqrt(_TAIL / tau) / first) + 1
-    n_images = math.ceil(math.sqrt(_TAIL * tau)) + 1
+    n_series = _count(math.sqrt(_ratio(_TAIL, tau)) / first) + 1
+    n_images = _count(math.sqrt(_TAIL * tau)) + 1
     return n_series, n_images
 
 
@@ -139,6 +161,8 @@ def slab_step(y: np.ndarray, t: float, length: float, kappa: float, *, form: str
         amp = 2.0 * (-1.0) ** n / (n * math.pi) * np.exp(-((n * math.pi) ** 2) * tau)
         return y / L + _sine_series(y, n * (math.pi / L), amp)
     s = 2.0 * math.sqrt(kappa * t)
+    if s == 0:  # kappa t underflowed: inside the slab the state is still the initial one to round-off
+        return np.zeros_like(y)
     u = np.zeros_like(y)
     for m in range(n_images + 1):
         u += erfc(((2 * m + 1) * L - y) / s) - erfc(((2 * m + 1) * L + y) / s)
@@ -174,6 +198,8 @@ def slab_step_insulated(
         amp = 4.0 / (k * math.pi) * np.exp(-((k * math.pi / 2.0) ** 2) * tau)
         return 1.0 - _sine_series(y, k * (math.pi / (2.0 * L)), amp)
     s = 2.0 * math.sqrt(kappa * t)
+    if s == 0:  # kappa t underflowed: the initial state to round-off
+        return np.zeros_like(y)
     u = np.zeros_like(y)
     for m in range(n_images + 1):
         u += (-1) ** m * (erfc((2 * m * L + y) / s) + erfc((2 * (m + 1) * L - y) / s))
@@ -239,7 +265,8 @@ def _stokes_half_space(x: np.ndarray, t: float, nu: float, omega: float) -> np.n
     """
     a = x / (2.0 * math.sqrt(nu * t))
     b = complex(np.sqrt(1j * omega * t))
-    return 0.5 * np.real(np.exp(-a * a) * (erfcx(a - b) + erfcx(a + b)))
+    with np.errstate(over="ignore", under="ignore"):  # far out (tiny t) exp(-a**2) is 0, as it should be
+        return 0.5 * np.real(np.exp(-a * a) * (erfcx(a - b) + erfcx(a + b)))
 
 
 def stokes_film_transient(
@@ -285,11 +312,13 @@ def stokes_film(
         return np.zeros_like(y)
     H = depth
     tau = nu * t / H**2
-    n_series = math.ceil((math.sqrt(_TAIL / (tau * (math.pi / 2.0) ** 2)) + 1.0) / 2.0)
+    n_series = _count((math.sqrt(_ratio(_TAIL, tau * (math.pi / 2.0) ** 2)) + 1.0) / 2.0)
     if _use_series(form, n_series, _STOKES_SERIES):
         return stokes_film_periodic(y, t, H, nu, amplitude, omega) + stokes_film_transient(
             y, t, H, nu, amplitude, omega
         )
+    if nu * t == 0:  # underflowed: the fluid is still at rest to round-off
+        return np.zeros_like(y)
     u = np.zeros_like(y)
     lead = None
     for m in range(_MAX_IMAGES):
@@ -379,6 +408,10 @@ def burgers_sine(x: np.ndarray, t: float, length: float, nu: float, amplitude: f
 
     The series is used once ``k_t < 1/2`` (at most half a digit lost), the
     integral before; both are exact to round-off (the tests compare them).
+    At times so short that ``t (nu (pi/L)**2 + |U| pi / L)`` is below 2e-6 the
+    integral's mean of ``(x - s)/t`` loses digits as ``sqrt(nu / t)``, and the
+    Taylor series in t to second order, whose first neglected term is below
+    round-off there, is used instead (:func:`_burgers_short`).
     At ``t = 0`` the initial state itself is returned.
     """
     _check_time(t)
@@ -387,10 +420,36 @@ def burgers_sine(x: np.ndarray, t: float, length: float, nu: float, amplitude: f
     xa = np.asarray(x, dtype=float)
     if t == 0.0 or amplitude == 0.0:
         return amplitude * np.sin(np.pi * xa / length)
+    rate = nu * (math.pi / length) ** 2 + abs(amplitude) * math.pi / length
+    if t * rate <= _BURGERS_TAYLOR:
+        return _burgers_short(xa, t, length, nu, amplitude)
     k = amplitude * length / (2.0 * math.pi * nu)
     if abs(k) * math.exp(-nu * (math.pi / length) ** 2 * t) < 0.5:
         return _burgers_series(xa, t, length, nu, k)
     return _burgers_integral(xa, t, length, nu, k, amplitude)
+
+
+#: ``t`` times the initial state's rate below which :func:`burgers_sine` takes its Taylor series
+#: in t: its first neglected term, ``(t rate)**3``, is then below round-off, while the
+#: heat-kernel integral loses digits as ``sqrt(nu / t)`` (it gave 1e137 for 1 m/s at t = 1e-300 s)
+_BURGERS_TAYLOR = 2e-6
+
+
+def _burgers_short(x: np.ndarray, t: float, length: float, nu: float, amplitude: float) -> np.ndarray:
+    """Taylor series ``u0 + t u_t + t**2 / 2 u_tt`` about t = 0, the derivatives from the PDE.
+
+    With ``u0 = U sin(a x)``, ``a = pi / L``: ``u_t = -nu a**2 U sin(a x) - U**2 a sin(2 a x) / 2``
+    and ``u_tt = nu (u_t)_xx - (u0 u_t)_x``.
+    """
+    a, U = math.pi / length, amplitude
+    s, c = np.sin(a * x), np.cos(a * x)
+    s2, c2 = np.sin(2.0 * a * x), np.cos(2.0 * a * x)
+    u0, u0x = U * s, U * a * c
+    ut = -nu * a * a * U * s - 0.5 * U * U * a * s2
+    utx = -nu * a**3 * U * c - U * U * a * a * c2
+    utxx = nu * a**4 * U * s + 2.0 * U * U * a**3 * s2
+    utt = nu * utxx - (u0x * ut + u0 * utx)
+    return u0 + t * ut + 0.5 * t * t * utt
 
 
 def _burgers_series(x: np.ndarray, t: float, length: float, nu: float, k: float) -> np.ndarray:
@@ -414,6 +473,8 @@ def _burgers_integral(
     x: np.ndarray, t: float, length: float, nu: float, k: float, amplitude: float
 ) -> np.ndarray:
     width = math.sqrt(4.0 * nu * t)  # of the heat kernel
+    if width == 0:  # nu t underflowed: the initial state to round-off
+        return amplitude * np.sin(np.pi * x / length)
     z_max = math.sqrt(2.0 * abs(k) + 46.0)  # weights below exp(-46) of the largest beyond it
     # resolve the Gaussian, the curvature k cos adds, and the oscillation of cos over the range
     dz = min(0.1, 0.25 / math.sqrt(1.0 + 2.0 * math.pi * abs(amplitude) * t / length))

@@ -22,6 +22,7 @@ Sections: ``[domain]`` (the extent the physics names, ``depth`` or
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from typing import Any, ClassVar
 
@@ -32,7 +33,7 @@ from .. import integrators, kernels
 from ..case import Reader, component_table, for_engine
 from ..errors import CaseError, SPH1DError
 from ..model import Model, register
-from ..registry import Registry
+from ..registry import Registry, parameters
 from . import analysis as _analysis
 from . import boundaries, corrections, laplacians, operators, physics
 from . import physics as _physics  # the module, where a class body's ``physics`` is the field
@@ -44,6 +45,10 @@ MAX_PARTICLES = 10**8
 #: Smallest and largest smoothing length in metres: W'' divides by h**3, which must stay a
 #: normal float (h**3 between about 1e-308 and 1e308).
 H_RANGE = (1e-100, 1e100)
+#: Smallest and largest value scale (and largest value reference) of a physics, in its field's
+#: units: the squares and sums of the field's values, which integrators' error norms take, must
+#: stay far from overflow (a wall moving at 1e150 m/s overflowed radau's first step).
+VALUE_RANGE = (1e-100, 1e100)
 
 
 @register("fixed")
@@ -118,6 +123,7 @@ class FixedModel(Model):
             )
 
         phys = rd.component("[physics]", ptab, physics.registry, depth=depth)
+        _check_scales(rd, phys, extent)
         kern = rd.component("[kernel]", rd.table(doc, "kernel"), kernels.registry, h=ratio * dy)
         if kern.support * ratio <= 1.0:
             raise rd.fail(
@@ -150,7 +156,16 @@ class FixedModel(Model):
         if ("t_star" in out) == ("time" in out):
             raise rd.fail("[output]", "give exactly one of t_star (dimensionless) and time (s)")
         if "t_star" in out:
-            times = rd.times("[output]", out, "t_star") * phys.time_scale
+            t_star = rd.times("[output]", out, "t_star")
+            with np.errstate(all="ignore"):
+                times = t_star * phys.time_scale
+            if not (np.isfinite(times).all() and np.all(np.diff(times) > 0)):
+                raise rd.fail(
+                    f"[output] t_star = {t_star.tolist()!r}",
+                    f"in seconds (t_star x the time scale {phys.time_scale:g} s) these are"
+                    f" {times.tolist()!r}, which are not finite, strictly increasing times; give"
+                    " times a float can hold in seconds",
+                )
         else:
             times = rd.times("[output]", out, "time")
         return cls(
@@ -284,10 +299,37 @@ class FixedModel(Model):
         """Assemble, and let the integrator refuse what it cannot advance (before anything runs)."""
         disc = self.discretise()
         v0 = self.initial_state(disc.y)
+        self._check_exact(disc.y)
         check = getattr(self.integrator, "check", None)
         if check is not None:
             check(disc.system, v0, self.times)
         return disc, v0
+
+    def _check_exact(self, y: np.ndarray) -> None:
+        """Refuse output times at which the exact solution the run is compared with cannot be evaluated.
+
+        Evaluated at the first, middle and last particle: a failure or a non-finite value depends
+        on the time and the parameters (a phase ``omega t`` beyond any float), not on the point.
+        The result would otherwise carry NaN as the exact solution and report NaN errors.
+        """
+        ph = self.physics
+        if not ph.has_exact:
+            return
+        points = y[[0, y.size // 2, -1]]
+        for t, t_star in zip(self.times.tolist(), self.t_star.tolist(), strict=True):
+            try:
+                values = _exact(ph, points, t)
+                ok = all(np.isfinite(np.asarray(v, dtype=float)).all() for v in values.values())
+                why = "" if ok else "it is not finite there"
+            except (ArithmeticError, ValueError) as exc:
+                why = f"{type(exc).__name__}: {exc}"
+            if why:
+                when = f"t_star = {t_star!r} (t = {t!r} s)" if self.dimensionless_times else f"time = {t!r} s"
+                raise CaseError(
+                    f"{self.source}: [output] {when}: the exact solution of"
+                    f" {type(ph).registered_name!r} cannot be evaluated at this time ({why});"
+                    " give earlier output times"
+                )
 
     def simulate(
         self, progress: Any = None, prepared: Any = None
@@ -309,15 +351,13 @@ class FixedModel(Model):
         names = ph.field_names()
         times = np.asarray(times, dtype=float)
         data: dict[str, Any] = {}
-        exact = [ph.exact(y, float(t)) for t in times] if ph.has_exact else None
+        exact = [_exact(ph, y, float(t)) for t in times] if ph.has_exact else None
         for k, name in enumerate(names):
             units, long = _field_meta(ph, name, k)
             values = np.array([s[name] for s in states]).reshape(times.size, y.size)
             data[name] = (("time", "particle"), values, {"units": units, "long_name": f"{long} (SPH)"})
             if exact is not None:
-                ex = np.array([e[name] if isinstance(e, dict) else e for e in exact]).reshape(
-                    times.size, y.size
-                )
+                ex = np.array([e[name] for e in exact]).reshape(times.size, y.size)
                 data[f"{name}_exact"] = (
                     ("time", "particle"), ex, {"units": units, "long_name": f"{long} (exact solution)"},
                 )  # fmt: skip
@@ -405,6 +445,58 @@ class FixedModel(Model):
         from .plotting import convergence_figure
 
         return convergence_figure(study, **kwargs)
+
+
+def _exact(ph: physics.Physics, y: np.ndarray, t: float) -> dict[str, np.ndarray]:
+    """The exact solution at ``t``, field by field, without floating-point warnings.
+
+    Its decaying terms overflow to zero at late times, silently; a non-finite value is refused
+    before the run (:meth:`FixedModel._check_exact`).
+    """
+    with np.errstate(all="ignore"):
+        value = ph.exact(y, t)
+    return value if isinstance(value, dict) else {ph.field_names()[0]: value}
+
+
+def _check_scales(rd: Reader, ph: physics.Physics, extent: str) -> None:
+    """Refuse a physics whose parameters, each valid, combine to a scale no float can hold.
+
+    Every parameter may be a positive finite number and their combination still overflow or
+    underflow: ``film_flow`` with ``reynolds = 5e-324`` has an infinite viscosity, with
+    ``gravity = 5e-324`` a zero one; a value scale beyond :data:`VALUE_RANGE` overflows the
+    integrators' error norms. The run would fail (or print NaN errors) only after assembly;
+    here the case is refused, naming the parameters and the scale.
+    """
+    lo, hi = VALUE_RANGE
+    checks: list[tuple[str, Any, Any, str]] = [
+        ("diffusivity", ph.diffusivity, lambda v: v >= 0, "a non-negative finite number"),
+        ("time scale", lambda: ph.time_scale, lambda v: v > 0, "a positive finite number"),
+        ("value scale", lambda: ph.value_scale, lambda v: lo <= v <= hi, f"between {lo:g} and {hi:g}"),
+        ("value reference", lambda: ph.value_reference, lambda v: abs(v) <= hi, f"within +-{hi:g}"),
+        ("advective speed", ph.advective_speed, lambda v: v >= 0, "a non-negative finite number"),
+    ]
+    for label, get, good, rule in checks:
+        try:
+            with np.errstate(all="raise"):
+                value = float(get())
+        except NotImplementedError:  # a physics that does not define this scale
+            continue
+        except (ArithmeticError, ValueError) as exc:  # FloatingPointError is an ArithmeticError
+            shown = f"no value ({type(exc).__name__}: {exc})"
+        else:
+            if math.isfinite(value) and good(value):
+                continue
+            shown = repr(value)
+        given = ", ".join(
+            f"{k} = {v!r}"
+            for k, v in parameters(ph).items()
+            if k != "depth" and v is not None and not callable(v)
+        )
+        raise rd.fail(
+            f"[physics] {type(ph).registered_name}({given}) with [domain] {extent} = {ph.depth!r}",
+            f"these give a {label} of {shown}; it must be {rule} (a parameter is too large or too"
+            " small for the others, or for floating point)",
+        )
 
 
 def _field_meta(ph: physics.Physics, name: str, k: int) -> tuple[str, str]:
