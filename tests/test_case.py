@@ -299,3 +299,22 @@ def test_a_vanishing_output_time_runs(case, key):
     np.testing.assert_allclose(
         ds[f"{variable}_exact"], ds[variable], atol=1e-9 * ds.attrs["sph1d_value_scale"]
     )
+
+
+@pytest.mark.parametrize(
+    ("case", "override", "message"),
+    [
+        # kappa / h**2 = inf: the first step made the whole state non-finite
+        ("heat_dirichlet", "physics.thermal_diffusivity=1.7e308", "a diffusion rate kappa / h**2 of inf"),
+        (
+            "heat_dirichlet",
+            "physics.thermal_diffusivity=1e300",
+            "a diffusion rate kappa / h**2 of 4.34028e+304",
+        ),
+        ("advection_diffusion", "physics.velocity=1e250", "an advection rate c / h of 8.33333e+251"),
+    ],
+)
+def test_rates_beyond_any_step_are_refused(case, override, message):
+    with pytest.raises(CaseError, match="at most 1e\\+200 s-1") as exc:
+        load_case(case, [override])
+    assert message in str(exc.value) and "(h = " in str(exc.value)

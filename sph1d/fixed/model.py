@@ -49,6 +49,9 @@ H_RANGE = (1e-100, 1e100)
 #: units: the squares and sums of the field's values, which integrators' error norms take, must
 #: stay far from overflow (a wall moving at 1e150 m/s overflowed radau's first step).
 VALUE_RANGE = (1e-100, 1e100)
+#: Largest rate of the operator (``kappa / h**2``, ``c / h``) in s-1: beyond it the matrix entries
+#: times the values overflow, and no step could be taken (it would be below 1e-200 s).
+RATE_MAX = 1e200
 
 
 @register("fixed")
@@ -123,7 +126,7 @@ class FixedModel(Model):
             )
 
         phys = rd.component("[physics]", ptab, physics.registry, depth=depth)
-        _check_scales(rd, phys, extent)
+        _check_scales(rd, phys, extent, ratio * dy)
         kern = rd.component("[kernel]", rd.table(doc, "kernel"), kernels.registry, h=ratio * dy)
         if kern.support * ratio <= 1.0:
             raise rd.fail(
@@ -458,13 +461,14 @@ def _exact(ph: physics.Physics, y: np.ndarray, t: float) -> dict[str, np.ndarray
     return value if isinstance(value, dict) else {ph.field_names()[0]: value}
 
 
-def _check_scales(rd: Reader, ph: physics.Physics, extent: str) -> None:
+def _check_scales(rd: Reader, ph: physics.Physics, extent: str, h: float) -> None:
     """Refuse a physics whose parameters, each valid, combine to a scale no float can hold.
 
     Every parameter may be a positive finite number and their combination still overflow or
     underflow: ``film_flow`` with ``reynolds = 5e-324`` has an infinite viscosity, with
     ``gravity = 5e-324`` a zero one; a value scale beyond :data:`VALUE_RANGE` overflows the
-    integrators' error norms. The run would fail (or print NaN errors) only after assembly;
+    integrators' error norms, and a rate ``kappa / h**2`` or ``c / h`` beyond :data:`RATE_MAX`
+    overflows the operator. The run would fail (or print NaN errors) only after assembly;
     here the case is refused, naming the parameters and the scale.
     """
     lo, hi = VALUE_RANGE
@@ -474,6 +478,18 @@ def _check_scales(rd: Reader, ph: physics.Physics, extent: str) -> None:
         ("value scale", lambda: ph.value_scale, lambda v: lo <= v <= hi, f"between {lo:g} and {hi:g}"),
         ("value reference", lambda: ph.value_reference, lambda v: abs(v) <= hi, f"within +-{hi:g}"),
         ("advective speed", ph.advective_speed, lambda v: v >= 0, "a non-negative finite number"),
+        (
+            "diffusion rate kappa / h**2",
+            lambda: ph.diffusivity() / h**2,
+            lambda v: v <= RATE_MAX,
+            f"at most {RATE_MAX:g} s-1",
+        ),
+        (
+            "advection rate c / h",
+            lambda: ph.advective_speed() / h,
+            lambda v: v <= RATE_MAX,
+            f"at most {RATE_MAX:g} s-1",
+        ),
     ]
     for label, get, good, rule in checks:
         try:
@@ -486,16 +502,18 @@ def _check_scales(rd: Reader, ph: physics.Physics, extent: str) -> None:
         else:
             if math.isfinite(value) and good(value):
                 continue
-            shown = repr(value)
+            shown = f"{value:.6g}"
         given = ", ".join(
             f"{k} = {v!r}"
             for k, v in parameters(ph).items()
             if k != "depth" and v is not None and not callable(v)
         )
+        article = "an" if label[0] in "aeiou" else "a"
         raise rd.fail(
-            f"[physics] {type(ph).registered_name}({given}) with [domain] {extent} = {ph.depth!r}",
-            f"these give a {label} of {shown}; it must be {rule} (a parameter is too large or too"
-            " small for the others, or for floating point)",
+            f"[physics] {type(ph).registered_name}({given}) with [domain] {extent} = {ph.depth!r}"
+            + (f" (h = {h:g} m)" if "h**2" in label or "/ h" in label else ""),
+            f"these give {article} {label} of {shown}; it must be {rule} (a parameter is too large or"
+            " too small for the others, or for floating point)",
         )
 
 
