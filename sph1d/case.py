@@ -59,7 +59,14 @@ def load_case(
     except SPH1DError as exc:
         raise CaseError(f"{source}: [model] name = {name!r}: {exc}") from None
     dropped = _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
-    case = cls.from_document(document, source)
+    try:
+        case = cls.from_document(document, source)
+    except (SPH1DError, KeyboardInterrupt):
+        raise
+    except Exception as exc:  # a model's reader that let a value through to Python: one line, exit 2
+        raise CaseError(
+            f"{source}: the {name!r} model cannot read this case: {type(exc).__name__}: {exc}"
+        ) from exc
     if dropped:  # said once the case is valid, so that an error is the only line a bad case prints
         import warnings
 

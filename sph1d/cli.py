@@ -9,11 +9,12 @@ kept. Nothing here is imported by the library.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -282,10 +283,31 @@ def cmd_info(args: argparse.Namespace) -> int:
             + (f" [{_safe(origin)}]" if origin != "sph1d" else "")
         )
     model = model_of(ds)
-    table = model.study_table(ds) if is_study(ds) else model.error_table(ds)
+    what = "its convergence table" if is_study(ds) else "its error table"
+    with _reading(args.result, model, what):
+        table = model.study_table(ds) if is_study(ds) else model.error_table(ds)
     if table:
         print(table)
     return 0
+
+
+@contextlib.contextmanager
+def _reading(result: str | Path, model: Any, what: str) -> Iterator[None]:
+    """A model's failure to read a result it accepted, as one :class:`ResultError` line (exit 2).
+
+    :func:`~sph1d.results.open_result` has checked the layout (the model's ``check_result``);
+    anything a model's table or figure still raises on the file (a KeyError on a damaged
+    attribute, matplotlib's refusal of a label) is reported as that file's error, not a traceback.
+    """
+    try:
+        yield
+    except (SPH1DError, KeyboardInterrupt, BrokenPipeError):
+        raise
+    except Exception as exc:
+        name = getattr(model, "registered_name", "?")
+        raise ResultError(
+            f"{result}: the {name!r} model cannot read this result ({what}): {type(exc).__name__}: {exc}"
+        ) from exc
 
 
 def cmd_check_kernel(args: argparse.Namespace) -> int:
@@ -345,7 +367,10 @@ def plot_file(result: str | Path, output: str | Path | None = None) -> Path:
     if out.suffix.lower() != ".png":
         raise ResultError(f"figure {str(out)!r}: sph1d writes PNG figures; give a name ending in .png")
     check_writable(out, inputs=(result,))
-    plot(ds, out)
+    from .model import model_of
+
+    with _reading(result, model_of(ds), "its figure"):
+        plot(ds, out)
     return out
 
 

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sph1d.cli import main
@@ -197,3 +198,71 @@ def test_error_messages_are_one_line_without_control_characters(monkeypatch, cap
     monkeypatch.setattr(cli, "cmd_list", fail)
     assert cli.main(["list"]) == 2
     assert capsys.readouterr().err == "sph1d: error: case.toml: title = 'two lines \\x1b[31mred'\n"
+
+
+@pytest.fixture
+def small_result(tmp_path):
+    path = tmp_path / "r.nc"
+    assert (
+        main(
+            [
+                "run",
+                "channel_flow",
+                "--set=domain.particles=8",
+                "--set=output.t_star=[0.05]",
+                "-q",
+                "-o",
+                str(path),
+            ]
+        )
+        == 0
+    )
+    return path
+
+
+@pytest.mark.parametrize(("command", "method"), [("info", "error_table"), ("plot", "figure")])
+def test_a_model_that_fails_on_a_result_it_accepted_is_one_error_line(
+    small_result, command, method, monkeypatch, capsys
+):
+    # a gas result with a one-number sph1d_window passed the layout check, then its error table raised
+    # IndexError: a traceback from 'sph1d info'
+    from sph1d.fixed.model import FixedModel
+
+    def broken(cls, ds, **kwargs):
+        raise IndexError("list index out of range")
+
+    monkeypatch.setattr(FixedModel, method, classmethod(broken))
+    capsys.readouterr()
+    figure = small_result.with_suffix(".png")
+    argv = [command, str(small_result)] + (["-o", str(figure)] if command == "plot" else [])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"sph1d: error: {small_result}: the 'fixed' model cannot read this result (its ")
+    assert "IndexError: list index out of range" in err and len(err.splitlines()) == 1
+    assert not figure.exists()
+
+
+def test_a_model_reader_that_lets_a_value_through_is_one_error_line(monkeypatch, capsys):
+    from sph1d.fixed.model import FixedModel
+
+    def broken(cls, doc, source):
+        raise TypeError("'<' not supported between instances of 'str' and 'int'")
+
+    monkeypatch.setattr(FixedModel, "from_document", classmethod(broken))
+    assert main(["run", "channel_flow", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        "sph1d: error: bundled:channel_flow: the 'fixed' model cannot read this case: TypeError: '<' not"
+        " supported between instances of 'str' and 'int'\n"
+    )
+
+
+def test_a_numpy_attribute_is_shown_as_a_number(small_result, capsys):
+    import xarray as xr
+
+    with xr.open_dataset(small_result) as ds:
+        ds = ds.load()
+    ds.attrs["sph1d_depth"] = np.int64(0)
+    ds.to_netcdf(small_result)
+    assert main(["info", str(small_result)]) == 2
+    assert "its sph1d_depth attribute is 0; expected a positive number" in capsys.readouterr().err

@@ -96,7 +96,8 @@ def check_result(ds: Any) -> None:
             or not isinstance(v, int | float | np.integer | np.floating)
             or not (np.isfinite(v) and v > 0)
         ):
-            raise ResultError(f"its {key} attribute is {v!r}; expected a positive number")
+            shown = v.item() if isinstance(v, np.generic) else v  # 0, not np.int64(0)
+            raise ResultError(f"its {key} attribute is {shown!r}; expected a positive number")
 
     for key in ("sph1d_depth", "sph1d_value_scale", "sph1d_time_scale"):
         positive(key)
