@@ -10,6 +10,7 @@ what is allowed.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -129,6 +130,15 @@ def _lookup(doc: Mapping[str, Any], dotted: str) -> Any:
 # -- validation helpers ------------------------------------------------------
 
 
+#: The smallest positive time a case may ask for: below it floats are subnormal, too imprecise
+#: for a step or a ratio of times (radau's first step at t = 5e-324 s was a singular matrix).
+TINY = sys.float_info.min
+TINY_MESSAGE = (
+    f"a positive time must be at least {TINY:.4g} (the smallest normal float; smaller ones are too"
+    " imprecise for any time step); give 0 or a later time"
+)
+
+
 @attrs.frozen
 class Reader:
     """Checks the keys of a case document and names the file in every error."""
@@ -209,6 +219,8 @@ class Reader:
         bad = [v for v in value if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0]
         if bad or not all(math.isfinite(v) for v in value):
             raise self.fail(f"{where} {key} = {value!r}", "times must be finite non-negative numbers")
+        if any(0 < v < TINY for v in value):
+            raise self.fail(f"{where} {key} = {value!r}", TINY_MESSAGE)
         arr = np.asarray(value, dtype=float)
         if np.any(np.diff(arr) <= 0):
             raise self.fail(f"{where} {key} = {value!r}", "times must be strictly increasing")

@@ -273,7 +273,8 @@ def test_parameters_that_combine_to_an_unusable_scale_are_refused(case, override
     ("overrides", "message"),
     [
         (["output.t_star=[1e306]"], "not finite"),  # x 1000 s overflows
-        (["physics.thermal_diffusivity=1e12", "output.t_star=[1e-310, 2e-310]"], "strictly increasing"),
+        (["physics.thermal_diffusivity=1e12", "output.t_star=[1e-300, 2e-300]"], "strictly increasing"),
+        (["physics.thermal_diffusivity=1e12", "output.t_star=[1e-300]"], "at least 2.225e-308 s"),
     ],
 )
 def test_t_star_that_is_no_time_in_seconds_is_refused(overrides, message):
@@ -289,12 +290,24 @@ def test_output_times_where_the_exact_solution_cannot_be_evaluated_are_refused_b
         sph1d.run("advection_diffusion", ["domain.particles=8", "output.time=[1e308]"])
 
 
+@pytest.mark.parametrize("case", ["channel_flow", "heat_dirichlet", "stokes_film", "sod"])
+@pytest.mark.parametrize("t", ["1e-310", "5e-324"])
+def test_a_subnormal_output_time_is_refused(case, t):
+    # --set 'output.t_star=[1e-310]' passed validation, then the exact solution raised OverflowError
+    # (channel_flow) or radau's first step a singular matrix (stokes_film)
+    key = "time" if case == "sod" else "t_star"
+    with pytest.raises(
+        CaseError, match=rf"\[output\] {key} = \[{t}\]: a positive time must be at least 2.225e-308"
+    ):
+        load_case(case, [f"output.{key}=[{t}]"])
+
+
 @pytest.mark.parametrize(("case", "key"), [("channel_flow", "t_star"), ("heat_dirichlet", "t_star")])
 def test_a_vanishing_output_time_runs(case, key):
-    # --set 'output.t_star=[1e-310]' passed validation, then the exact solution raised OverflowError
+    # the smallest normal time: the exact solution is the initial state (it raised OverflowError)
     import sph1d
 
-    ds = sph1d.run(case, ["domain.particles=8", f"output.{key}=[1e-310]"])
+    ds = sph1d.run(case, ["domain.particles=8", f"output.{key}=[1e-307]"])
     variable = ds.attrs["sph1d_variable"]
     np.testing.assert_allclose(
         ds[f"{variable}_exact"], ds[variable], atol=1e-9 * ds.attrs["sph1d_value_scale"]

@@ -30,7 +30,7 @@ import attrs
 import numpy as np
 
 from .. import integrators, kernels
-from ..case import Reader, component_table, for_engine
+from ..case import TINY, Reader, component_table, for_engine
 from ..errors import CaseError, SPH1DError
 from ..model import Model, register
 from ..registry import Registry, parameters
@@ -162,12 +162,14 @@ class FixedModel(Model):
             t_star = rd.times("[output]", out, "t_star")
             with np.errstate(all="ignore"):
                 times = t_star * phys.time_scale
-            if not (np.isfinite(times).all() and np.all(np.diff(times) > 0)):
+            if not (np.isfinite(times).all() and np.all(np.diff(times) > 0)) or any(
+                0 < t < TINY for t in times.tolist()
+            ):
                 raise rd.fail(
                     f"[output] t_star = {t_star.tolist()!r}",
                     f"in seconds (t_star x the time scale {phys.time_scale:g} s) these are"
-                    f" {times.tolist()!r}, which are not finite, strictly increasing times; give"
-                    " times a float can hold in seconds",
+                    f" {times.tolist()!r}, which are not finite, strictly increasing times of at least"
+                    f" {TINY:.4g} s (or 0); give times a float can hold in seconds",
                 )
         else:
             times = rd.times("[output]", out, "time")
