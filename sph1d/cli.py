@@ -19,6 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from .arguments import one_line as _line
+from .arguments import printable as _safe
 from .errors import ResultError, SPH1DError
 
 
@@ -44,22 +46,6 @@ def _kind(text: str) -> str:
     msg = f"list {text!r}: unknown kind; choose from {', '.join(regs)}, cases"
     close = difflib.get_close_matches(text, [*regs, "cases"], n=1)
     raise UnknownComponentError(msg + (f"; did you mean {close[0]!r}?" if close else ""))
-
-
-def _safe(text: object) -> str:
-    """Text from a file (a title, a history, an attribute) with control characters escaped.
-
-    A result or case file can hold anything; printed raw, an escape sequence
-    in its title would reach the terminal. Tabs and newlines stay.
-    """
-    out = []
-    for ch in str(text):
-        code = ord(ch)
-        if ch in "\n\t" or (code >= 0x20 and code != 0x7F and not 0x80 <= code < 0xA0):
-            out.append(ch)
-        else:
-            out.append(ch.encode("unicode_escape").decode("ascii"))
-    return "".join(out)
 
 
 def _value(v: object) -> str:
@@ -466,8 +452,3 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         finally:
             warnings.formatwarning = format_warning
-
-
-def _line(message: object) -> str:
-    """A message as one line of text: its lines joined, control characters escaped (:func:`_safe`)."""
-    return _safe(" ".join(str(message).splitlines())).replace("\t", " ")

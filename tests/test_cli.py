@@ -266,3 +266,14 @@ def test_a_numpy_attribute_is_shown_as_a_number(small_result, capsys):
     ds.to_netcdf(small_result)
     assert main(["info", str(small_result)]) == 2
     assert "its sph1d_depth attribute is 0; expected a positive number" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("word", ["\x08", "\x1b[2J", "a\u2028b", "a\x1cb"])
+def test_usage_errors_escape_what_was_typed(word, capsys):
+    # argparse quotes unrecognized arguments raw: a backspace or an escape sequence reached the
+    # terminal, and a Unicode line separator split the one-line message
+    with pytest.raises(SystemExit):
+        main(["list", "kernel", word])
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and len(err.splitlines()) == 1 and err.startswith("sph1d: error: ")
+    assert word not in err and word.encode("unicode_escape").decode() in err
