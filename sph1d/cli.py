@@ -436,10 +436,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sph1d`` console script."""
     args = build_parser().parse_args(argv)
-    format_warning = warnings.formatwarning  # catch_warnings() does not restore it
-    with warnings.catch_warnings():
+    with warnings.catch_warnings():  # restores the filters and showwarning when the command ends
         warnings.simplefilter("default")
-        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {_line(msg)}\n"
+        warnings.showwarning = _show_warning
         try:
             return int(args.func(args))
         except SPH1DError as exc:
@@ -450,5 +449,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 130
         except BrokenPipeError:
             return 0
-        finally:
-            warnings.formatwarning = format_warning
+
+
+def _show_warning(
+    message: Any, category: Any, filename: str, lineno: int, file: Any = None, line: Any = None
+) -> None:
+    """A warning during a command, as one ``sph1d: warning:`` line on the command's stderr.
+
+    Set as :func:`warnings.showwarning` (not ``formatwarning``, which ``catch_warnings`` does not
+    restore), so that the command prints its warnings itself wherever it runs: a test runner or
+    a notebook that records warnings would otherwise swallow them.
+    """
+    sys.stderr.write(f"sph1d: warning: {_line(message)}\n")

@@ -176,14 +176,27 @@ def test_list_of_an_unknown_kind_is_one_error_line(kind, hint, capsys):
         assert f"did you mean {hint!r}" in err
 
 
-def test_main_leaves_the_warning_format_as_it_found_it(capsys):
+def test_main_leaves_the_warning_machinery_as_it_found_it(capsys):
     # main() replaced warnings.formatwarning for good: a warning from any code that ran after it, in
     # the same process, was printed as 'sph1d: warning: ...'
     import warnings
 
-    before = warnings.formatwarning
+    before = warnings.formatwarning, warnings.showwarning
     assert main(["list", "kernel"]) == 0
-    assert warnings.formatwarning is before
+    assert (warnings.formatwarning, warnings.showwarning) == before
+
+
+def test_warnings_are_printed_by_the_command_wherever_it_runs(capsys):
+    # under a caller that records warnings (pytest, a notebook) the command's warnings went to the
+    # recorder instead of its stderr
+    import warnings
+
+    with warnings.catch_warnings(record=True) as recorded:
+        warnings.simplefilter("always")
+        assert main(["run", "channel_flow", *SHORT, "--set=integrator.name=steady", "-q"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("sph1d: warning: dropped the case file's integrator.dt_factor = 0.1")
+    assert len(err.splitlines()) == 1 and not recorded
 
 
 def test_error_messages_are_one_line_without_control_characters(monkeypatch, capsys):
