@@ -82,15 +82,15 @@ def cmd_list(args: argparse.Namespace) -> int:
     for kind in kinds:
         print(f"{regs[kind].plural}:")
         for entry in regs[kind].entries():
-            print(f"  {entry.name:<22} {_plain(entry.cls.__doc__ or '')}  [{entry.origin}]")
+            print(_safe(f"  {entry.name:<22} {_plain(entry.cls.__doc__ or '')}  [{entry.origin}]"))
             if args.kind is not None:  # one kind: each component's parameters and defaults
                 params = _parameters(entry.cls)
                 if params:
-                    print(f"  {'':<22}   parameters: {params}")
+                    print(_safe(f"  {'':<22}   parameters: {params}"))
     if args.kind is None:
         print("cases (bundled):")
         for name in sorted(bundled_cases()):
-            print(f"  {name}")
+            print(f"  {_safe(name)}")
     return 0
 
 
@@ -210,9 +210,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(_component_line(case))
     table = type(case).error_table(ds)
     if table:
-        print(table)
+        print(_safe(table))
     print(f"{len(case.times)} output times in {elapsed:.2f} s", end="")
-    print(f"; written to {args.output}" if args.output else " (use -o FILE.nc to save the result)")
+    print(f"; written to {_safe(args.output)}" if args.output else " (use -o FILE.nc to save the result)")
     return 0
 
 
@@ -254,7 +254,7 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(f"  history: {_safe(a.get('history', ''))}")
     print(
         f"  {ds.sizes.get('time', 0)} times x {ds.sizes.get('particle', 0)} particles;"
-        f" variables: {', '.join(map(str, ds.data_vars))}"
+        f" variables: {_safe(', '.join(map(str, ds.data_vars)))}"
     )
     roles = sorted({k[: -len("_name")] for k in a if k.endswith("_name") and not k.startswith("sph1d")})
     for role in roles:
@@ -263,17 +263,14 @@ def cmd_info(args: argparse.Namespace) -> int:
             f"{k[len(role) + 1 :]}={_value(a[k])}" for k in a if k.startswith(role + "_") and k not in own
         )
         origin = a.get(f"{role}_origin", "sph1d")
-        print(
-            f"  {role}: {_safe(a[role + '_name'])}"
-            + (f" ({params})" if params else "")
-            + (f" [{_safe(origin)}]" if origin != "sph1d" else "")
-        )
+        line = f"  {role}: {a[role + '_name']}" + (f" ({params})" if params else "")
+        print(_safe(line + (f" [{origin}]" if origin != "sph1d" else "")))
     model = model_of(ds)
     what = "its convergence table" if is_study(ds) else "its error table"
     with _reading(args.result, model, what):
         table = model.study_table(ds) if is_study(ds) else model.error_table(ds)
     if table:
-        print(table)
+        print(_safe(table))
     return 0
 
 
@@ -329,10 +326,10 @@ def cmd_convergence(args: argparse.Namespace) -> int:
     except RunStoppedError as exc:
         print(f"sph1d: {_line(exc)}", file=sys.stderr)
         return 130 if isinstance(exc.__cause__, KeyboardInterrupt) else 1
-    print(f"{study.attrs['title']}  [{study.attrs['sph1d_case_source']}]")
-    print(model_of(study).study_table(study))
+    print(f"{_safe(study.attrs['title'])}  [{_safe(study.attrs['sph1d_case_source'])}]")
+    print(_safe(model_of(study).study_table(study)))
     print(f"{study.sizes['particles']} resolutions in {time.perf_counter() - start:.2f} s", end="")
-    print(f"; written to {args.output}" if args.output else " (use -o FILE.nc to save the study)")
+    print(f"; written to {_safe(args.output)}" if args.output else " (use -o FILE.nc to save the study)")
     return 0
 
 
@@ -362,7 +359,7 @@ def plot_file(result: str | Path, output: str | Path | None = None) -> Path:
 
 def cmd_plot(args: argparse.Namespace) -> int:
     out = plot_file(args.result, args.output)
-    print(f"figure written to {out}")
+    print(f"figure written to {_safe(out)}")
     return 0
 
 

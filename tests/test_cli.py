@@ -290,3 +290,18 @@ def test_usage_errors_escape_what_was_typed(word, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and len(err.splitlines()) == 1 and err.startswith("sph1d: error: ")
     assert word not in err and word.encode("unicode_escape").decode() in err
+
+
+def test_convergence_and_output_names_are_printed_escaped(tmp_path, capsys):
+    # 'sph1d convergence' printed the case's title raw (an escape sequence reached the terminal),
+    # and every command printed the -o name as typed
+    case = tmp_path / "c.toml"
+    text = (ROOT / "cases" / "heat_dirichlet.toml").read_text().replace('title = "', 'title = "\\u001b[2J')
+    case.write_text(text)
+    out = tmp_path / "study\x1b[1m.nc"
+    argv = ["convergence", str(case), "--particles=6,12", "--set=output.t_star=[0.01]", "-q", "-o", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "\x1b" not in printed and "\\x1b[2J" in printed and "study\\x1b[1m.nc" in printed
+    assert main(["plot", str(out), "-o", str(tmp_path / "f\x1b.png")]) == 0
+    assert "\x1b" not in capsys.readouterr().out
