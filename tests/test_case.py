@@ -331,3 +331,12 @@ def test_rates_beyond_any_step_are_refused(case, override, message):
     with pytest.raises(CaseError, match="at most 1e\\+200 s-1") as exc:
         load_case(case, [override])
     assert message in str(exc.value) and "(h = " in str(exc.value)
+
+
+def test_a_burgers_case_whose_exact_solution_needs_too_many_points_is_refused_before_the_run():
+    import sph1d
+
+    with pytest.raises(
+        CaseError, match=r"\[output\] time = 0.05 s: the exact solution of 'burgers' cannot be"
+    ):
+        sph1d.run("burgers", ["domain.particles=8", "physics.amplitude=1e10"])

@@ -363,3 +363,23 @@ def test_burgers_short_time_series_meets_the_heat_kernel_integral(length, nu, am
     np.testing.assert_allclose(
         exact._burgers_short(x, t, length, nu, amplitude), integral, atol=1e-12 * abs(amplitude)
     )
+
+
+@pytest.mark.parametrize(
+    ("nu", "amplitude", "t"), [(0.05, 1e10, 0.05), (1e-12, 1.0, 0.05), (0.05, 1e90, 1e3)]
+)
+def test_burgers_beyond_any_quadrature_is_refused_not_a_memory_error(nu, amplitude, t):
+    # U = 1e10 m/s asked numpy for a 1e11-node grid per point: MemoryError
+    with pytest.raises(
+        ValueError, match=r"the Cole-Hopf (integral|series) at U L / \(2 pi nu\) = .* more than 2e\+06"
+    ):
+        exact.burgers_sine(np.linspace(0.1, 0.9, 5), t, 1.0, nu, amplitude)
+
+
+def test_burgers_integral_in_blocks_is_the_same_as_at_once(monkeypatch):
+    x = np.linspace(0.0, 1.0, 41)
+    whole = exact._burgers_integral(x, 0.05, 1.0, 0.05, 1.0 / (2 * math.pi * 0.05), 1.0)
+    monkeypatch.setattr(exact, "_CHUNK", 1000)  # a few rows per block
+    np.testing.assert_allclose(
+        exact._burgers_integral(x, 0.05, 1.0, 0.05, 1.0 / (2 * math.pi * 0.05), 1.0), whole, rtol=1e-14
+    )

@@ -433,6 +433,9 @@ def burgers_sine(x: np.ndarray, t: float, length: float, nu: float, amplitude: f
 #: in t: its first neglected term, ``(t rate)**3``, is then below round-off, while the
 #: heat-kernel integral loses digits as ``sqrt(nu / t)`` (it gave 1e137 for 1 m/s at t = 1e-300 s)
 _BURGERS_TAYLOR = 2e-6
+#: most terms of the Cole-Hopf series, or nodes of its integral, one evaluation may take: beyond,
+#: the Reynolds number is too high for the exact solution (1e10 m/s asked numpy for 400 GB)
+_BURGERS_MAX_POINTS = 2_000_000
 
 
 def _burgers_short(x: np.ndarray, t: float, length: float, nu: float, amplitude: float) -> np.ndarray:
@@ -456,7 +459,13 @@ def _burgers_series(x: np.ndarray, t: float, length: float, nu: float, k: float)
     from scipy.special import ive
 
     ka = abs(k)
-    n = np.arange(1, int(60 + 12 * math.sqrt(ka)) + 1, dtype=float)
+    terms = 60 + 12 * math.sqrt(ka)
+    if not terms <= _BURGERS_MAX_POINTS:
+        raise ValueError(
+            f"the Cole-Hopf series at U L / (2 pi nu) = {k:.3g} needs {terms:.3g} terms, more than"
+            f" {_BURGERS_MAX_POINTS:.0e}: the Reynolds number is too high for the exact solution"
+        )
+    n = np.arange(1, int(terms) + 1, dtype=float)
     decay = np.exp(-nu * (n * math.pi / length) ** 2 * t)
     In = ive(n, ka) / ive(0, ka) * decay
     if k < 0:  # I_n(-k) = (-1)^n I_n(k)
@@ -479,9 +488,20 @@ def _burgers_integral(
     # resolve the Gaussian, the curvature k cos adds, and the oscillation of cos over the range
     dz = min(0.1, 0.25 / math.sqrt(1.0 + 2.0 * math.pi * abs(amplitude) * t / length))
     dz = min(dz, length / (10.0 * math.pi * width))
+    points = 2.0 * z_max / dz
+    if not points <= _BURGERS_MAX_POINTS:
+        raise ValueError(
+            f"the Cole-Hopf integral at U L / (2 pi nu) = {k:.3g}, t = {t:.3g} s needs {points:.3g}"
+            f" quadrature points, more than {_BURGERS_MAX_POINTS:.0e}: the Reynolds number is too high"
+            " for the exact solution"
+        )
     z = np.arange(-z_max, z_max + dz / 2, dz)
-    s = x.ravel()[:, None] - width * z[None, :]
-    phi = k * np.cos(np.pi * s / length) - z[None, :] ** 2
-    w = np.exp(phi - phi.max(axis=1, keepdims=True))
-    u = (w @ z) / w.sum(axis=1) * (width / t)
+    flat = x.ravel()
+    u = np.empty(flat.size)
+    rows = max(1, _CHUNK // z.size)  # the (points x nodes) block in bounded memory
+    for start in range(0, flat.size, rows):
+        s = flat[start : start + rows, None] - width * z[None, :]
+        phi = k * np.cos(np.pi * s / length) - z[None, :] ** 2
+        w = np.exp(phi - phi.max(axis=1, keepdims=True))
+        u[start : start + rows] = (w @ z) / w.sum(axis=1) * (width / t)
     return u.reshape(x.shape)
