@@ -10,6 +10,7 @@ what is allowed.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -61,11 +62,11 @@ def load_case(
     dropped = _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
     try:
         case = cls.from_document(document, source)
-    except SPH1DError:
+    except (SPH1DError, KeyboardInterrupt):
         raise
-    except Exception as exc:  # a model (a plugin's) failing in its own way while reading
+    except Exception as exc:  # a model's reader that let a value through to Python: one line, exit 2
         raise CaseError(
-            f"{source}: model {name!r} could not read the case: {type(exc).__name__}: {exc}"
+            f"{source}: the {name!r} model cannot read this case: {type(exc).__name__}: {exc}"
         ) from exc
     if dropped:  # said once the case is valid, so that an error is the only line a bad case prints
         import warnings
@@ -127,6 +128,15 @@ def _lookup(doc: Mapping[str, Any], dotted: str) -> Any:
 
 
 # -- validation helpers ------------------------------------------------------
+
+
+#: The smallest positive time a case may ask for: below it floats are subnormal, too imprecise
+#: for a step or a ratio of times (radau's first step at t = 5e-324 s was a singular matrix).
+TINY = sys.float_info.min
+TINY_MESSAGE = (
+    f"a positive time must be at least {TINY:.4g} (the smallest normal float; smaller ones are too"
+    " imprecise for any time step); give 0 or a later time"
+)
 
 
 @attrs.frozen
@@ -209,6 +219,8 @@ class Reader:
         bad = [v for v in value if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0]
         if bad or not all(math.isfinite(v) for v in value):
             raise self.fail(f"{where} {key} = {value!r}", "times must be finite non-negative numbers")
+        if any(0 < v < TINY for v in value):
+            raise self.fail(f"{where} {key} = {value!r}", TINY_MESSAGE)
         arr = np.asarray(value, dtype=float)
         if np.any(np.diff(arr) <= 0):
             raise self.fail(f"{where} {key} = {value!r}", "times must be strictly increasing")

@@ -9,15 +9,18 @@ kept. Nothing here is imported by the library.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 from . import __version__
+from .arguments import one_line as _line
+from .arguments import printable as _safe
 from .errors import ResultError, SPH1DError
 
 
@@ -32,27 +35,17 @@ def _registries() -> dict[str, Any]:
 
 def _kind(text: str) -> str:
     """A registry key from ``sph1d list`` 's argument: a key (``kernel``) or its plural (``kernels``)."""
+    import difflib
+
+    from .errors import UnknownComponentError
+
     regs = _registries()
     for key, reg in regs.items():
         if text in (key, reg.plural.split(" (")[0], key + "s"):
             return key
-    raise argparse.ArgumentTypeError(f"unknown kind {text!r}; choose from {', '.join(regs)}")
-
-
-def _safe(text: object) -> str:
-    """Text from a file (a title, a history, an attribute) with control characters escaped.
-
-    A result or case file can hold anything; printed raw, an escape sequence
-    in its title would reach the terminal. Tabs and newlines stay.
-    """
-    out = []
-    for ch in str(text):
-        code = ord(ch)
-        if ch in "\n\t" or (code >= 0x20 and code != 0x7F and not 0x80 <= code < 0xA0):
-            out.append(ch)
-        else:
-            out.append(ch.encode("unicode_escape").decode("ascii"))
-    return "".join(out)
+    msg = f"list {text!r}: unknown kind; choose from {', '.join(regs)}, cases"
+    close = difflib.get_close_matches(text, [*regs, "cases"], n=1)
+    raise UnknownComponentError(msg + (f"; did you mean {close[0]!r}?" if close else ""))
 
 
 def _value(v: object) -> str:
@@ -89,15 +82,15 @@ def cmd_list(args: argparse.Namespace) -> int:
     for kind in kinds:
         print(f"{regs[kind].plural}:")
         for entry in regs[kind].entries():
-            print(f"  {entry.name:<22} {_plain(entry.cls.__doc__ or '')}  [{entry.origin}]")
+            print(_safe(f"  {entry.name:<22} {_plain(entry.cls.__doc__ or '')}  [{entry.origin}]"))
             if args.kind is not None:  # one kind: each component's parameters and defaults
                 params = _parameters(entry.cls)
                 if params:
-                    print(f"  {'':<22}   parameters: {params}")
+                    print(_safe(f"  {'':<22}   parameters: {params}"))
     if args.kind is None:
         print("cases (bundled):")
         for name in sorted(bundled_cases()):
-            print(f"  {name}")
+            print(f"  {_safe(name)}")
     return 0
 
 
@@ -209,7 +202,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         ds = run(case, output=args.output, progress=progress, command=_command_line(args), history=history)
     except RunStoppedError as exc:
         progress.done()
-        print(f"sph1d: {exc}", file=sys.stderr)
+        print(f"sph1d: {_line(exc)}", file=sys.stderr)
         return 130 if isinstance(exc.__cause__, KeyboardInterrupt) else 1
     progress.done()
     elapsed = time.perf_counter() - start
@@ -217,9 +210,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(_component_line(case))
     table = type(case).error_table(ds)
     if table:
-        print(table)
+        print(_safe(table))
     print(f"{len(case.times)} output times in {elapsed:.2f} s", end="")
-    print(f"; written to {args.output}" if args.output else " (use -o FILE.nc to save the result)")
+    print(f"; written to {_safe(args.output)}" if args.output else " (use -o FILE.nc to save the result)")
     return 0
 
 
@@ -264,7 +257,9 @@ def cmd_info(args: argparse.Namespace) -> int:
         size = f"a convergence study: {ds.sizes.get('particles', 0)} resolutions (N = {counts})"
     else:
         size = f"{ds.sizes.get('particle', 0)} particles"
-    print(f"  {ds.sizes.get('time', 0)} times x {size}; variables: {', '.join(map(str, ds.data_vars))}")
+    print(
+        f"  {ds.sizes.get('time', 0)} times x {size}; variables: {_safe(', '.join(map(str, ds.data_vars)))}"
+    )
     roles = sorted({k[: -len("_name")] for k in a if k.endswith("_name") and not k.startswith("sph1d")})
     for role in roles:
         own = {f"{role}_name", f"{role}_origin"}
@@ -272,16 +267,34 @@ def cmd_info(args: argparse.Namespace) -> int:
             f"{k[len(role) + 1 :]}={_value(a[k])}" for k in a if k.startswith(role + "_") and k not in own
         )
         origin = a.get(f"{role}_origin", "sph1d")
-        print(
-            f"  {role}: {_safe(a[role + '_name'])}"
-            + (f" ({params})" if params else "")
-            + (f" [{_safe(origin)}]" if origin != "sph1d" else "")
-        )
+        line = f"  {role}: {a[role + '_name']}" + (f" ({params})" if params else "")
+        print(_safe(line + (f" [{origin}]" if origin != "sph1d" else "")))
     model = model_of(ds)
-    table = model.study_table(ds) if is_study(ds) else model.error_table(ds)
+    what = "its convergence table" if is_study(ds) else "its error table"
+    with _reading(args.result, model, what):
+        table = model.study_table(ds) if is_study(ds) else model.error_table(ds)
     if table:
-        print(table)
+        print(_safe(table))
     return 0
+
+
+@contextlib.contextmanager
+def _reading(result: str | Path, model: Any, what: str) -> Iterator[None]:
+    """A model's failure to read a result it accepted, as one :class:`ResultError` line (exit 2).
+
+    :func:`~sph1d.results.open_result` has checked the layout (the model's ``check_result``);
+    anything a model's table or figure still raises on the file (a KeyError on a damaged
+    attribute, matplotlib's refusal of a label) is reported as that file's error, not a traceback.
+    """
+    try:
+        yield
+    except (SPH1DError, KeyboardInterrupt, BrokenPipeError):
+        raise
+    except Exception as exc:
+        name = getattr(model, "registered_name", "?")
+        raise ResultError(
+            f"{result}: the {name!r} model cannot read this result ({what}): {type(exc).__name__}: {exc}"
+        ) from exc
 
 
 def cmd_check_kernel(args: argparse.Namespace) -> int:
@@ -315,12 +328,12 @@ def cmd_convergence(args: argparse.Namespace) -> int:
     try:
         study = convergence(args.case, args.particles, args.set, output=args.output, progress=progress)
     except RunStoppedError as exc:
-        print(f"sph1d: {exc}", file=sys.stderr)
+        print(f"sph1d: {_line(exc)}", file=sys.stderr)
         return 130 if isinstance(exc.__cause__, KeyboardInterrupt) else 1
-    print(f"{study.attrs['title']}  [{study.attrs['sph1d_case_source']}]")
-    print(model_of(study).study_table(study))
+    print(f"{_safe(study.attrs['title'])}  [{_safe(study.attrs['sph1d_case_source'])}]")
+    print(_safe(model_of(study).study_table(study)))
     print(f"{study.sizes['particles']} resolutions in {time.perf_counter() - start:.2f} s", end="")
-    print(f"; written to {args.output}" if args.output else " (use -o FILE.nc to save the study)")
+    print(f"; written to {_safe(args.output)}" if args.output else " (use -o FILE.nc to save the study)")
     return 0
 
 
@@ -341,13 +354,16 @@ def plot_file(result: str | Path, output: str | Path | None = None) -> Path:
     if out.suffix.lower() != ".png":
         raise ResultError(f"figure {str(out)!r}: sph1d writes PNG figures; give a name ending in .png")
     check_writable(out, inputs=(result,))
-    plot(ds, out)
+    from .model import model_of
+
+    with _reading(result, model_of(ds), "its figure"):
+        plot(ds, out)
     return out
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     out = plot_file(args.result, args.output)
-    print(f"figure written to {out}")
+    print(f"figure written to {_safe(out)}")
     return 0
 
 
@@ -368,9 +384,9 @@ def _add_case_options(s: argparse.ArgumentParser, what: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="sph1d", description="One-dimensional SPH, checked against exact solutions."
-    )
+    from .arguments import ArgumentParser
+
+    p = ArgumentParser(prog="sph1d", description="One-dimensional SPH, checked against exact solutions.")
     p.add_argument("--version", action="version", version=f"sph1d {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -421,16 +437,28 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sph1d`` console script."""
     args = build_parser().parse_args(argv)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings():  # restores the filters and showwarning when the command ends
         warnings.simplefilter("default")
-        warnings.formatwarning = lambda msg, cat, *a, **k: f"sph1d: warning: {msg}\n"
+        warnings.showwarning = _show_warning
         try:
             return int(args.func(args))
         except SPH1DError as exc:
-            print(f"sph1d: error: {exc}", file=sys.stderr)
+            print(f"sph1d: error: {_line(exc)}", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
             print("sph1d: interrupted", file=sys.stderr)
             return 130
         except BrokenPipeError:
             return 0
+
+
+def _show_warning(
+    message: Any, category: Any, filename: str, lineno: int, file: Any = None, line: Any = None
+) -> None:
+    """A warning during a command, as one ``sph1d: warning:`` line on the command's stderr.
+
+    Set as :func:`warnings.showwarning` (not ``formatwarning``, which ``catch_warnings`` does not
+    restore), so that the command prints its warnings itself wherever it runs: a test runner or
+    a notebook that records warnings would otherwise swallow them.
+    """
+    sys.stderr.write(f"sph1d: warning: {_line(message)}\n")

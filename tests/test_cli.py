@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sph1d.cli import main
@@ -141,3 +142,166 @@ def test_output_cannot_overwrite_the_case_file(tmp_path):
 def test_convergence_particle_list_with_an_empty_item_is_refused():
     r = sph1d_cli("convergence", "channel_flow", "--particles", "25,,50")
     assert r.returncode == 2 and "comma-separated whole numbers" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["frobnicate"],
+        ["convergence", "channel_flow", "--particles="],
+        ["run"],
+        ["run", "channel_flow", "--set"],
+        ["info", "a.nc", "b.nc"],
+        ["check-kernel", "--bogus"],
+    ],
+)
+def test_usage_errors_are_one_sph1d_line(argv, capsys):
+    # argparse printed its usage block and then 'sph1d convergence: error: ...' (four lines)
+    with pytest.raises(SystemExit) as exc:
+        raise SystemExit(main(argv))
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("sph1d: error: "), err
+    assert "--help'" in err
+
+
+@pytest.mark.parametrize(("kind", "hint"), [("", None), ("kernal", "kernel"), ("\x1b[2J", None)])
+def test_list_of_an_unknown_kind_is_one_error_line(kind, hint, capsys):
+    # it raised argparse.ArgumentTypeError outside argparse: a traceback
+    assert main(["list", kind]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("sph1d: error: list ") and "unknown kind" in err
+    assert "\x1b" not in err
+    if hint:
+        assert f"did you mean {hint!r}" in err
+
+
+def test_main_leaves_the_warning_machinery_as_it_found_it(capsys):
+    # main() replaced warnings.formatwarning for good: a warning from any code that ran after it, in
+    # the same process, was printed as 'sph1d: warning: ...'
+    import warnings
+
+    before = warnings.formatwarning, warnings.showwarning
+    assert main(["list", "kernel"]) == 0
+    assert (warnings.formatwarning, warnings.showwarning) == before
+
+
+def test_warnings_are_printed_by_the_command_wherever_it_runs(capsys):
+    # under a caller that records warnings (pytest, a notebook) the command's warnings went to the
+    # recorder instead of its stderr
+    import warnings
+
+    with warnings.catch_warnings(record=True) as recorded:
+        warnings.simplefilter("always")
+        assert main(["run", "channel_flow", *SHORT, "--set=integrator.name=steady", "-q"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("sph1d: warning: dropped the case file's integrator.dt_factor = 0.1")
+    assert len(err.splitlines()) == 1 and not recorded
+
+
+def test_error_messages_are_one_line_without_control_characters(monkeypatch, capsys):
+    # a message quoting text from a file was printed as it came: a newline split it, an escape
+    # sequence reached the terminal
+    from sph1d import cli
+    from sph1d.errors import CaseError
+
+    def fail(args):
+        raise CaseError("case.toml: title = 'two\nlines \x1b[31mred'")
+
+    monkeypatch.setattr(cli, "cmd_list", fail)
+    assert cli.main(["list"]) == 2
+    assert capsys.readouterr().err == "sph1d: error: case.toml: title = 'two lines \\x1b[31mred'\n"
+
+
+@pytest.fixture
+def small_result(tmp_path):
+    path = tmp_path / "r.nc"
+    assert (
+        main(
+            [
+                "run",
+                "channel_flow",
+                "--set=domain.particles=8",
+                "--set=output.t_star=[0.05]",
+                "-q",
+                "-o",
+                str(path),
+            ]
+        )
+        == 0
+    )
+    return path
+
+
+@pytest.mark.parametrize(("command", "method"), [("info", "error_table"), ("plot", "figure")])
+def test_a_model_that_fails_on_a_result_it_accepted_is_one_error_line(
+    small_result, command, method, monkeypatch, capsys
+):
+    # a gas result with a one-number sph1d_window passed the layout check, then its error table raised
+    # IndexError: a traceback from 'sph1d info'
+    from sph1d.fixed.model import FixedModel
+
+    def broken(cls, ds, **kwargs):
+        raise IndexError("list index out of range")
+
+    monkeypatch.setattr(FixedModel, method, classmethod(broken))
+    capsys.readouterr()
+    figure = small_result.with_suffix(".png")
+    argv = [command, str(small_result)] + (["-o", str(figure)] if command == "plot" else [])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"sph1d: error: {small_result}: the 'fixed' model cannot read this result (its ")
+    assert "IndexError: list index out of range" in err and len(err.splitlines()) == 1
+    assert not figure.exists()
+
+
+def test_a_model_reader_that_lets_a_value_through_is_one_error_line(monkeypatch, capsys):
+    from sph1d.fixed.model import FixedModel
+
+    def broken(cls, doc, source):
+        raise TypeError("'<' not supported between instances of 'str' and 'int'")
+
+    monkeypatch.setattr(FixedModel, "from_document", classmethod(broken))
+    assert main(["run", "channel_flow", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        "sph1d: error: bundled:channel_flow: the 'fixed' model cannot read this case: TypeError: '<' not"
+        " supported between instances of 'str' and 'int'\n"
+    )
+
+
+def test_a_numpy_attribute_is_shown_as_a_number(small_result, capsys):
+    import xarray as xr
+
+    with xr.open_dataset(small_result) as ds:
+        ds = ds.load()
+    ds.attrs["sph1d_depth"] = np.int64(0)
+    ds.to_netcdf(small_result)
+    assert main(["info", str(small_result)]) == 2
+    assert "its sph1d_depth attribute is 0; expected a positive number" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("word", ["\x08", "\x1b[2J", "a\u2028b", "a\x1cb"])
+def test_usage_errors_escape_what_was_typed(word, capsys):
+    # argparse quotes unrecognized arguments raw: a backspace or an escape sequence reached the
+    # terminal, and a Unicode line separator split the one-line message
+    with pytest.raises(SystemExit):
+        main(["list", "kernel", word])
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and len(err.splitlines()) == 1 and err.startswith("sph1d: error: ")
+    assert word not in err and word.encode("unicode_escape").decode() in err
+
+
+def test_convergence_and_output_names_are_printed_escaped(tmp_path, capsys):
+    # 'sph1d convergence' printed the case's title raw (an escape sequence reached the terminal),
+    # and every command printed the -o name as typed
+    case = tmp_path / "c.toml"
+    text = (ROOT / "cases" / "heat_dirichlet.toml").read_text().replace('title = "', 'title = "\\u001b[2J')
+    case.write_text(text)
+    out = tmp_path / "study\x1b[1m.nc"
+    argv = ["convergence", str(case), "--particles=6,12", "--set=output.t_star=[0.01]", "-q", "-o", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "\x1b" not in printed and "\\x1b[2J" in printed and "study\\x1b[1m.nc" in printed
+    assert main(["plot", str(out), "-o", str(tmp_path / "f\x1b.png")]) == 0
+    assert "\x1b" not in capsys.readouterr().out

@@ -173,7 +173,7 @@ def test_a_model_whose_reading_fails_in_its_own_way_is_a_case_error():
 
     registry.register("broken_for_tests", Broken)
     try:
-        with pytest.raises(CaseError, match="model 'broken_for_tests' could not read the case: KeyError"):
+        with pytest.raises(CaseError, match="the 'broken_for_tests' model cannot read this case: KeyError"):
             sph1d.load_case({"model": {"name": "broken_for_tests"}})
     finally:
         registry._entries.pop("broken_for_tests")
