@@ -109,6 +109,9 @@ OPEN_DEFECTS: dict[tuple[str, str, str], str] = {
     # time_step() divides h**2 by the diffusivity first, even with dt given: advection_diffusion with
     # nu = 0 (a valid pure advection) fails with every explicit integrator
     ("ZeroDivisionError", "sph1d/integrators/explicit.py", "time_step"): "h**2 / diffusivity with nu = 0",
+    # radau with atol = 1e-312 (positive, so accepted): scipy's Radau factors a singular matrix
+    # ('Factor is exactly singular' out of scipy, under ivp.py's _run)
+    ("RuntimeError", "sph1d/integrators/ivp.py", "_run"): "subnormal atol for an ivp integrator",
     # a gamma of 1.8e308 or a tube 1e-310 m long gives non-finite smoothing lengths, and the pair
     # search a negative count (np.bincount: "'list' argument must have no negative elements")
     ("ValueError", "sph1d/moving/pairs.py", "gather_pairs"): "non-finite h in the pair search",
@@ -116,6 +119,16 @@ OPEN_DEFECTS: dict[tuple[str, str, str], str] = {
     # for more than it can address
     ("ValueError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
     ("MemoryError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
+    # the exact Riemann solution (computed when the case is read) overflows on a huge velocity:
+    # sod --set problem.right_velocity=-1e150 ('Numerical result out of range' in solve())
+    # and a gamma of 1.8e308 divides by zero in it
+    ("OverflowError", "sph1d/moving/gas/riemann.py", "solve"): "Riemann solver on extreme states",
+    ("ZeroDivisionError", "sph1d/moving/gas/riemann.py", "solve"): "Riemann solver on extreme states",
+    # a huge density.eta (1.2e30, a positive number, so accepted) makes the lattice of 'lattice'
+    # masses too large for numpy ('Maximum allowed size exceeded' in lattice_ratio())
+    # (OverflowError for eta = 1.8e308)
+    ("ValueError", "sph1d/moving/density.py", "lattice_ratio"): "lattice masses for a huge eta",
+    ("OverflowError", "sph1d/moving/density.py", "lattice_ratio"): "lattice masses for a huge eta",
     # check_result() does not check that sph1d_window is two numbers: a one-number window raises
     # IndexError in the L1 norm ('sph1d info' and 'sph1d plot' of such a result)
     ("IndexError", "sph1d/moving/analysis.py", "l1"): "sph1d_window not two numbers",
