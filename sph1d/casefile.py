@@ -37,13 +37,19 @@ def read_case(spec: str | Path) -> tuple[dict[str, Any], str]:
 
     ``spec`` is a bundled name (``"channel_flow"``) or a path to a TOML file.
     """
+    from .files import is_file, probe
+
     path = Path(spec)
-    if path.suffix == ".toml" or path.exists() or "/" in str(spec) or "\\" in str(spec):
-        if path.is_dir():
+    what, why = probe(path)
+    if what == "bad":  # a name too long to look up, a folder that cannot be searched
+        shown = str(path) if len(str(path)) <= 80 else str(path)[:77] + "..."
+        raise CaseError(f"case file {shown!r}: cannot be read: {why}")
+    if path.suffix == ".toml" or what != "missing" or "/" in str(spec) or "\\" in str(spec):
+        if what == "dir":
             raise CaseError(
                 f"case file {str(path)!r} is a directory; give a TOML file or a bundled case name"
             )
-        if not path.is_file():
+        if what != "file":
             msg = f"case file {str(path)!r} does not exist"
             if path.suffix == ".toml" and path.parent == Path() and path.stem in bundled_cases():
                 msg += f"; the bundled case is run by its name alone: {path.stem!r}"
@@ -54,7 +60,7 @@ def read_case(spec: str | Path) -> tuple[dict[str, Any], str]:
             raise CaseError(f"{path}: cannot be read: {exc}") from None
         return parse_case(text, str(path)), str(path)
     cases = bundled_cases()
-    if str(spec) not in cases and Path(f"{spec}.toml").is_file():
+    if str(spec) not in cases and is_file(f"{spec}.toml"):
         raise CaseError(
             f"unknown case {str(spec)!r}: no bundled case has that name; did you mean the file"
             f" {f'{spec}.toml'!r} here? (give the file name, with .toml)"

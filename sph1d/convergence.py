@@ -97,7 +97,7 @@ def convergence(
     (atomically) to that netCDF file. A case without an exact solution, or
     fewer than two resolutions, is a clear error before anything runs.
     """
-    from . import results
+    from . import files, results
     from .runner import run
 
     ns = _particles(particles)
@@ -112,7 +112,7 @@ def convergence(
     base.check_study()
     if output is not None:
         source = Path(base.source)
-        results.check_writable(output, inputs=(source,) if source.is_file() else ())
+        results.check_writable(output, inputs=(source,) if files.is_file(source) else ())
     cases = [base.at_resolution(n) for n in ns]  # every resolution validated before any runs
     runs: list[tuple[Model, Any]] = []
     try:

@@ -18,6 +18,33 @@ from pathlib import Path
 from .errors import ResultError
 
 
+def probe(path: str | Path) -> tuple[str, str]:
+    """What is at ``path``, without raising: ``("file" | "dir" | "other" | "missing" | "bad", why)``.
+
+    ``"other"`` is a device, FIFO or socket; ``"bad"`` a name the system refuses to look up at
+    all, with the reason (a name longer than the file system allows, a folder that cannot be
+    searched, a NUL character): :meth:`pathlib.Path.is_dir` and its kin raise OSError for those.
+    """
+    try:
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        return "missing", ""
+    except OSError as exc:
+        return "bad", exc.strerror or str(exc)
+    except ValueError as exc:  # an embedded NUL
+        return "bad", str(exc)
+    if stat.S_ISREG(mode):
+        return "file", ""
+    if stat.S_ISDIR(mode):
+        return "dir", ""
+    return "other", ""
+
+
+def is_file(path: str | Path) -> bool:
+    """``Path(path).is_file()``, False (not an OSError) for a name that cannot be looked up."""
+    return probe(path)[0] == "file"
+
+
 def check_writable(path: str | Path, *, inputs: tuple[str | Path, ...] = ()) -> Path:
     """Fail early, before a run, if ``path`` cannot be written as a regular file.
 
@@ -31,17 +58,8 @@ def check_writable(path: str | Path, *, inputs: tuple[str | Path, ...] = ()) -> 
         raise ResultError(f"output must be a file name (a string or path), got {path!r}")
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise ResultError(
-            f"output {str(p)!r} is a directory; give a file name such as {str(p / 'result.nc')!r}"
-        )
-    if p.exists() and not p.is_file():
-        raise ResultError(
-            f"output {str(p)!r} exists and is not a regular file (a device, FIFO or socket);"
-            " sph1d writes only regular files: give another name"
-        )
     try:
-        name_max = os.pathconf(parent if parent.is_dir() else ".", "PC_NAME_MAX")
+        name_max = os.pathconf(parent if probe(parent)[0] == "dir" else ".", "PC_NAME_MAX")
     except (OSError, ValueError):
         name_max = 255
     if len(os.fsencode(p.name)) > name_max - 16:  # room for the temporary file's prefix and suffix
@@ -49,9 +67,24 @@ def check_writable(path: str | Path, *, inputs: tuple[str | Path, ...] = ()) -> 
             f"output file name {p.name[:40]!r}... is {len(os.fsencode(p.name))} bytes long; this file system"
             f" allows {name_max} (less 16 for the temporary file sph1d writes first)"
         )
-    if not parent.is_dir():
+    what, why = probe(p)
+    if what == "bad":
+        raise ResultError(f"cannot write {str(p)!r}: {why}")
+    if what == "dir":
+        raise ResultError(
+            f"output {str(p)!r} is a directory; give a file name such as {str(p / 'result.nc')!r}"
+        )
+    if what == "other":
+        raise ResultError(
+            f"output {str(p)!r} exists and is not a regular file (a device, FIFO or socket);"
+            " sph1d writes only regular files: give another name"
+        )
+    folder, why = probe(parent)
+    if folder == "bad":
+        raise ResultError(f"cannot write {str(p)!r}: directory {str(parent)!r}: {why}")
+    if folder != "dir":
         raise ResultError(f"cannot write {str(p)!r}: directory {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+    if not os.access(parent, os.W_OK) or (what == "file" and not os.access(p, os.W_OK)):
         raise ResultError(f"cannot write {str(p)!r}: permission denied")
     for source in inputs:
         if _same_file(p, Path(source)):
@@ -64,8 +97,8 @@ def check_writable(path: str | Path, *, inputs: tuple[str | Path, ...] = ()) -> 
 
 def _same_file(a: Path, b: Path) -> bool:
     try:
-        return a.exists() and b.exists() and os.path.samefile(a, b)
-    except OSError:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):  # either missing, or a name that cannot be looked up
         return False
 
 
@@ -78,7 +111,7 @@ def atomic_path(path: str | Path, suffix: str = ".tmp") -> Iterator[str]:
     temporary file is removed and ``path`` is untouched.
     """
     p = check_writable(path)
-    mode = stat.S_IMODE(p.stat().st_mode) if p.is_file() else 0o666 & ~_umask()
+    mode = stat.S_IMODE(p.stat().st_mode) if is_file(p) else 0o666 & ~_umask()
     try:
         folder = p.parent if str(p.parent) else Path(".")
         fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=folder)

@@ -17,7 +17,7 @@ import numpy as np
 from . import __version__
 from .casefile import dumps
 from .errors import ResultError
-from .files import atomic_path, check_writable, partial_path
+from .files import atomic_path, check_writable, partial_path, probe
 from .registry import parameters
 
 if TYPE_CHECKING:
@@ -105,9 +105,13 @@ def open_result(path: str | Path) -> xr.Dataset:
     if not isinstance(path, str | Path) or not str(path):
         raise ResultError(f"a result is a file name (a string or path), got {path!r:.60}")
     p = Path(path)
-    if p.is_dir():
+    what, why = probe(p)
+    if what == "bad":  # a name too long to look up, a folder that cannot be searched
+        shown = str(p) if len(str(p)) <= 80 else str(p)[:77] + "..."
+        raise ResultError(f"result file {shown!r}: cannot be read: {why}")
+    if what == "dir":
         raise ResultError(f"result file {str(p)!r} is a directory; give a .nc file written by 'sph1d run -o'")
-    if not p.is_file():
+    if what != "file":
         raise ResultError(f"result file {str(p)!r} does not exist")
     try:
         with xr.open_dataset(p, engine="netcdf4") as ds:

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import results
+from . import files, results
 from .case import load_case
 from .errors import CaseError, ParameterError, SimulationError, SPH1DError
 from .model import Model
@@ -70,7 +70,7 @@ def run(
     _check_registered(case)
     if output is not None:
         source = Path(case.source)
-        results.check_writable(output, inputs=(source,) if source.is_file() else ())
+        results.check_writable(output, inputs=(source,) if files.is_file(source) else ())
     # assembly and the integrator's checks (needs, stability, step count): a refusal here is an
     # input error, raised as it is, before anything has run
     try:

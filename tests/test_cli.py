@@ -305,3 +305,27 @@ def test_convergence_and_output_names_are_printed_escaped(tmp_path, capsys):
     assert "\x1b" not in printed and "\\x1b[2J" in printed and "study\\x1b[1m.nc" in printed
     assert main(["plot", str(out), "-o", str(tmp_path / "f\x1b.png")]) == 0
     assert "\x1b" not in capsys.readouterr().out
+
+
+LONG = "x" * 300
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["info", LONG + ".nc"], "cannot be read: File name too long"),
+        (["plot", LONG + ".nc"], "cannot be read: File name too long"),
+        (["run", LONG + ".nc"], "cannot be read: File name too long"),
+        (["run", LONG + ".toml"], "cannot be read: File name too long"),
+        (["run", LONG], "cannot be read: File name too long"),
+        (["convergence", LONG + ".toml"], "cannot be read: File name too long"),
+        (["run", "channel_flow", "-o", LONG + ".nc"], "is 303 bytes long"),
+        (["run", "channel_flow", "-o", LONG + "/r.nc"], "File name too long"),
+    ],
+)
+def test_names_too_long_to_look_up_are_one_error_line(argv, message, capsys):
+    # Path.is_dir() raises OSError (ENAMETOOLONG) instead of answering False: a traceback from
+    # every command given a file name longer than the file system allows
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sph1d: error: ") and message in err and len(err.splitlines()) == 1
