@@ -696,6 +696,52 @@ def test_any_list_arguments(words: list[str]) -> None:
     check(o)
 
 
+@examples(15)
+@given(
+    names=st.lists(
+        st.one_of(garbage, st.sampled_from(["--all", "-x", "cubic_splin", "CUBIC", ""])), max_size=2
+    )
+)
+def test_any_check_kernel_arguments(names: list[str]) -> None:
+    o = invoke(
+        ["check-kernel", *[n for n in names if n.lower() not in KINDS]]
+    )  # no real kernel: no sympy run
+    check(o)
+
+
+OUTPUT_NAMES = [
+    "out.nc", "sub/out.nc", "missing/dir/out.nc", ".", "..", "/", "/dev/null", "case.toml", "out",
+    "out.png", " ", "x" * 300 + ".nc", "a\x1b[2Jb.nc", "out.nc/", "-", "~/out.nc", "é名.nc",
+]  # fmt: skip
+
+
+@examples(60)
+@given(name=st.sampled_from(OUTPUT_NAMES), command=st.sampled_from(["run", "convergence", "plot"]))
+def test_any_output_name(name: str, command: str) -> None:
+    """``-o`` names that are directories, devices, missing folders, the input itself or odd text."""
+    with workdir() as d:
+        (d / "sub").mkdir()
+        case = d / "case.toml"
+        case.write_text(document_text(capped("heat_dirichlet")), encoding="utf-8")
+        result = d / "result.nc"
+        if command == "plot":
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+                assert main(["run", str(case), "-q", "-o", str(result)]) == 0
+        before = {p.name: p.read_bytes() for p in d.iterdir() if p.is_file()}
+        target = name if name.startswith("/") else str(d / name)
+        argv = {
+            "run": ["run", str(case), "-q", "-o", target],
+            "convergence": ["convergence", str(case), "--particles=6,12", "-q", "-o", target],
+            "plot": ["plot", str(result), "-o", target],
+        }[command]
+        o = invoke(argv)
+        check(o)
+        for p, data in before.items():  # the inputs are untouched
+            assert (d / p).read_bytes() == data, f"{p} changed"
+        leftovers = [p.name for p in d.rglob(".*") if p.is_file()]
+        assert not leftovers, f"temporary files left: {leftovers}"
+
+
 # -- the properties: result files ---------------------------------------------------------------
 
 
