@@ -394,12 +394,13 @@ def test_ghost_maps_are_sparse() -> None:
 
 
 def test_a_wall_value_that_overflows_names_the_expression():
-    """On a physics without an exact solution any wall value is allowed; one that overflows stops the run."""
+    """On a physics without an exact solution any wall value is allowed; one that overflows at an output
+    time is refused before the run (it used to stop the run once started), naming the expression."""
     import attrs
 
     import sph1d
+    from sph1d.errors import CaseError
     from sph1d.fixed import physics
-    from sph1d.runner import RunStoppedError
 
     @attrs.frozen
     class FilmWithoutExact(physics.FilmFlow):
@@ -407,7 +408,9 @@ def test_a_wall_value_that_overflows_names_the_expression():
 
     physics.registry.register("film_without_exact", FilmWithoutExact)
     try:
-        with pytest.raises(RunStoppedError, match=r"the expression '\(t\+1\)\*\*\(10\*\*10\)' is not finite"):
+        with pytest.raises(
+            CaseError, match=r"the expression '\(t\+1\)\*\*\(10\*\*10\)' is not finite at t = 0.247"
+        ):
             sph1d.run(
                 "channel_flow",
                 [

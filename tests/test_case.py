@@ -340,3 +340,28 @@ def test_a_burgers_case_whose_exact_solution_needs_too_many_points_is_refused_be
         CaseError, match=r"\[output\] time = 0.05 s: the exact solution of 'burgers' cannot be"
     ):
         sph1d.run("burgers", ["domain.particles=8", "physics.amplitude=1e10"])
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        # a treatment of another kind than the exact solution's is not compared with it: radau's first
+        # step overflowed ('Factor is exactly singular') once the run had started
+        (
+            ["boundary.bottom.name=symmetric_ghost", "boundary.bottom.gradient=1e150"],
+            "gradient = 1e+150: it is 1e+150 at t = 0 s",
+        ),
+        (
+            ["boundary.top.name=antisymmetric_ghost", "boundary.top.value=1e150"],
+            "value = 1e+150: it is 1e+150 at t = 0 s",
+        ),
+        (
+            ["boundary.top.name=antisymmetric_ghost", "boundary.top.value='1e150*t'"],
+            "value = '1e150*t': it is 5e+148 at t = 0.05 s",
+        ),
+    ],
+)
+def test_wall_values_beyond_any_float_field_are_refused(overrides, message):
+    with pytest.raises(CaseError, match=r"must stay within \+-1e\+100") as exc:
+        load_case("stokes_film", ["domain.particles=8", "output.t_star=[0.05]", *overrides])
+    assert message in str(exc.value)

@@ -173,6 +173,7 @@ class FixedModel(Model):
                 )
         else:
             times = rd.times("[output]", out, "time")
+        _check_wall_values(rd, phys, field_boundaries, times)
         return cls(
             source, title, depth, n, ratio, phys, kern, laplacian, correction,
             first[0], first[1], integ, times, description, "t_star" in out, grad, field_boundaries,
@@ -517,6 +518,47 @@ def _check_scales(rd: Reader, ph: physics.Physics, extent: str, h: float) -> Non
             f"these give {article} {label} of {shown}; it must be {rule} (a parameter is too large or"
             " too small for the others, or for floating point)",
         )
+
+
+def _check_wall_values(
+    rd: Reader,
+    ph: physics.Physics,
+    field_boundaries: dict[str, tuple[boundaries.Boundary, boundaries.Boundary]],
+    times: np.ndarray,
+) -> None:
+    """Refuse a wall value, gradient or curvature beyond :data:`VALUE_RANGE` at t = 0 or an output time.
+
+    The physics' scales are checked (:func:`_check_scales`), but a treatment of another kind than
+    the exact solution assumes is not compared with it: a wall gradient of 1e150 overflowed radau's
+    error norm ('Factor is exactly singular' after the run started). A gradient counts over the
+    column (times its extent), a curvature over its square; an expression of t is evaluated at
+    t = 0 and at each output time.
+    """
+    from .. import expressions
+
+    hi = VALUE_RANGE[1]
+    several = len(ph.field_names()) > 1
+    for f, ends in field_boundaries.items():
+        for side, bc in zip(ph.sides, ends, strict=True):
+            where = f"[boundary.{f}.{side}]" if several else f"[boundary.{side}]"
+            for key, reach, unit in (("value", 1.0, ""), ("gradient", ph.depth, " x the extent"),
+                                     ("curvature", ph.depth**2, " x the extent squared")):  # fmt: skip
+                given = getattr(bc, key, None)
+                if given is None:
+                    continue
+                fn = expressions.evaluate(given) if isinstance(given, str) else given
+                for t in (0.0, *times.tolist()):
+                    try:
+                        v = float(fn(t)) if callable(fn) else float(fn)
+                        bad = "" if math.isfinite(v) and abs(v) * reach <= hi else f"is {v:.6g}"
+                    except (SPH1DError, ArithmeticError, ValueError, TypeError) as exc:
+                        bad = f"cannot be evaluated ({exc})"
+                    if bad:
+                        raise rd.fail(
+                            f"{where} {key} = {given!r}",
+                            f"it {bad} at t = {t:.6g} s; a wall {key}{unit} must stay within +-{hi:g}"
+                            " (in the field's units), or the values overflow",
+                        )
 
 
 def _field_meta(ph: physics.Physics, name: str, k: int) -> tuple[str, str]:
