@@ -109,6 +109,9 @@ OPEN_DEFECTS: dict[tuple[str, str, str], str] = {
     # time_step() divides h**2 by the diffusivity first, even with dt given: advection_diffusion with
     # nu = 0 (a valid pure advection) fails with every explicit integrator
     ("ZeroDivisionError", "sph1d/integrators/explicit.py", "time_step"): "h**2 / diffusivity with nu = 0",
+    # radau with atol = 1e-312 (positive, so accepted): scipy's Radau factors a singular matrix
+    # ('Factor is exactly singular' out of scipy, under ivp.py's _run)
+    ("RuntimeError", "sph1d/integrators/ivp.py", "_run"): "subnormal atol for an ivp integrator",
     # a gamma of 1.8e308 or a tube 1e-310 m long gives non-finite smoothing lengths, and the pair
     # search a negative count (np.bincount: "'list' argument must have no negative elements")
     ("ValueError", "sph1d/moving/pairs.py", "gather_pairs"): "non-finite h in the pair search",
@@ -116,6 +119,16 @@ OPEN_DEFECTS: dict[tuple[str, str, str], str] = {
     # for more than it can address
     ("ValueError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
     ("MemoryError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
+    # the exact Riemann solution (computed when the case is read) overflows on a huge velocity:
+    # sod --set problem.right_velocity=-1e150 ('Numerical result out of range' in solve())
+    # and a gamma of 1.8e308 divides by zero in it
+    ("OverflowError", "sph1d/moving/gas/riemann.py", "solve"): "Riemann solver on extreme states",
+    ("ZeroDivisionError", "sph1d/moving/gas/riemann.py", "solve"): "Riemann solver on extreme states",
+    # a huge density.eta (1.2e30, a positive number, so accepted) makes the lattice of 'lattice'
+    # masses too large for numpy ('Maximum allowed size exceeded' in lattice_ratio())
+    # (OverflowError for eta = 1.8e308)
+    ("ValueError", "sph1d/moving/density.py", "lattice_ratio"): "lattice masses for a huge eta",
+    ("OverflowError", "sph1d/moving/density.py", "lattice_ratio"): "lattice masses for a huge eta",
     # check_result() does not check that sph1d_window is two numbers: a one-number window raises
     # IndexError in the L1 norm ('sph1d info' and 'sph1d plot' of such a result)
     ("IndexError", "sph1d/moving/analysis.py", "l1"): "sph1d_window not two numbers",
@@ -681,6 +694,52 @@ def test_any_convergence_arguments(name: str, particles: str, data: Any) -> None
 def test_any_list_arguments(words: list[str]) -> None:
     o = invoke(["list", *words])
     check(o)
+
+
+@examples(15)
+@given(
+    names=st.lists(
+        st.one_of(garbage, st.sampled_from(["--all", "-x", "cubic_splin", "CUBIC", ""])), max_size=2
+    )
+)
+def test_any_check_kernel_arguments(names: list[str]) -> None:
+    o = invoke(
+        ["check-kernel", *[n for n in names if n.lower() not in KINDS]]
+    )  # no real kernel: no sympy run
+    check(o)
+
+
+OUTPUT_NAMES = [
+    "out.nc", "sub/out.nc", "missing/dir/out.nc", ".", "..", "/", "/dev/null", "case.toml", "out",
+    "out.png", " ", "x" * 300 + ".nc", "a\x1b[2Jb.nc", "out.nc/", "-", "~/out.nc", "é名.nc",
+]  # fmt: skip
+
+
+@examples(60)
+@given(name=st.sampled_from(OUTPUT_NAMES), command=st.sampled_from(["run", "convergence", "plot"]))
+def test_any_output_name(name: str, command: str) -> None:
+    """``-o`` names that are directories, devices, missing folders, the input itself or odd text."""
+    with workdir() as d:
+        (d / "sub").mkdir()
+        case = d / "case.toml"
+        case.write_text(document_text(capped("heat_dirichlet")), encoding="utf-8")
+        result = d / "result.nc"
+        if command == "plot":
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+                assert main(["run", str(case), "-q", "-o", str(result)]) == 0
+        before = {p.name: p.read_bytes() for p in d.iterdir() if p.is_file()}
+        target = name if name.startswith("/") else str(d / name)
+        argv = {
+            "run": ["run", str(case), "-q", "-o", target],
+            "convergence": ["convergence", str(case), "--particles=6,12", "-q", "-o", target],
+            "plot": ["plot", str(result), "-o", target],
+        }[command]
+        o = invoke(argv)
+        check(o)
+        for p, data in before.items():  # the inputs are untouched
+            assert (d / p).read_bytes() == data, f"{p} changed"
+        leftovers = [p.name for p in d.rglob(".*") if p.is_file()]
+        assert not leftovers, f"temporary files left: {leftovers}"
 
 
 # -- the properties: result files ---------------------------------------------------------------
