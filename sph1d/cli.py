@@ -263,8 +263,9 @@ def cmd_info(args: argparse.Namespace) -> int:
             f"{k[len(role) + 1 :]}={_value(a[k])}" for k in a if k.startswith(role + "_") and k not in own
         )
         origin = a.get(f"{role}_origin", "sph1d")
-        line = f"  {role}: {a[role + '_name']}" + (f" ({params})" if params else "")
-        print(_safe(line + (f" [{origin}]" if origin != "sph1d" else "")))
+        builtin = isinstance(origin, str) and origin == "sph1d"  # an attribute may be an array
+        line = f"  {role}: {_value(a[role + '_name'])}" + (f" ({params})" if params else "")
+        print(_safe(line + ("" if builtin else f" [{_value(origin)}]")))
     model = model_of(ds)
     what = "its convergence table" if is_study(ds) else "its error table"
     with _reading(args.result, model, what):

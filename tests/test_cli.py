@@ -329,3 +329,64 @@ def test_names_too_long_to_look_up_are_one_error_line(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("sph1d: error: ") and message in err and len(err.splitlines()) == 1
+
+
+def _mutated(path, tmp_path, change):
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    ds = change(ds)
+    out = tmp_path / "mutated.nc"
+    ds.to_netcdf(out)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        # strings where numbers are read: numpy's UFuncTypeError from the error table or the figure
+        (lambda ds: ds.assign(velocity=ds["velocity"].astype(str)), "its variable 'velocity' is <U"),
+        (lambda ds: ds.assign_coords(y=ds["y"].astype(str)), "its coordinate 'y' is <U"),
+        (lambda ds: ds.assign_coords(t_star=ds["t_star"].astype(str)), "its coordinate 't_star' is <U"),
+        # an attribute that is an array where text is read: 'truth value of an array is ambiguous'
+        (lambda ds: ds.assign_attrs(sph1d_kind=np.array([1.0, 2.0])), "its sph1d_kind attribute is array"),
+        (lambda ds: ds.assign_attrs(sph1d_value_scale_name=np.array([1.0])), "expected text"),
+    ],
+)
+@pytest.mark.parametrize("command", ["info", "plot"])
+def test_a_result_whose_layout_the_fixed_model_cannot_read_is_refused(
+    small_result, tmp_path, change, message, command, capsys
+):
+    path = _mutated(small_result, tmp_path, change)
+    assert main([command, str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.splitlines()) == 1 and "cannot read this result" not in err
+
+
+def test_a_study_whose_variables_are_not_numbers_is_refused(tmp_path, capsys):
+    study = tmp_path / "s.nc"
+    assert (
+        main(
+            [
+                "convergence",
+                "heat_dirichlet",
+                "--particles=6,12",
+                "--set=output.t_star=[0.01]",
+                "-q",
+                "-o",
+                str(study),
+            ]
+        )
+        == 0
+    )
+    path = _mutated(study, tmp_path, lambda ds: ds.assign(linf=ds["linf"].astype(str)))
+    assert main(["plot", str(path)]) == 2
+    assert "its variable 'linf' is <U" in capsys.readouterr().err
+
+
+def test_info_shows_a_component_origin_that_is_an_array(small_result, tmp_path, capsys):
+    # 'origin != "sph1d"' on an array attribute raised 'truth value of an array is ambiguous'
+    path = _mutated(small_result, tmp_path, lambda ds: ds.assign_attrs(kernel_origin=np.array([1.0, 2.0])))
+    assert main(["info", str(path)]) == 0
+    assert "kernel: cubic" in capsys.readouterr().out

@@ -136,6 +136,10 @@ OPEN_DEFECTS: dict[tuple[str, str, str], str] = {
     # frame before Python 3.12, inlined in l1_norms since)
     ("ValueError", "sph1d/moving/analysis.py", "<listcomp>"): "sph1d_window not two numbers",
     ("ValueError", "sph1d/moving/analysis.py", "l1_norms"): "sph1d_window not two numbers",
+    # nor that the fields are numbers: a gas result whose density (or mass) holds strings raises
+    # numpy's UFuncTypeError in the L1 norm or the totals of 'sph1d info'
+    ("UFuncTypeError", "sph1d/moving/analysis.py", "l1"): "gas fields that are not numbers",
+    ("UFuncTypeError", "sph1d/moving/analysis.py", "totals"): "gas fields that are not numbers",
 }
 
 
@@ -770,12 +774,16 @@ ATTRS = [
     "kernel_name", "kernel_h", "kernel_origin", "physics_name", "integrator_name", "eos_gamma",
     "sph1d_window", "fitted_order_linf", "new_attribute",
 ]  # fmt: skip
+ODD_ATTRS = [
+    "V_m", "$\\frac{", "$", "\x1b]0;title\x07", "[kernel]\nname = 1", "fixed", "gas", "diffusion",
+    "convergence", "run", "y", "x", "velocity", "density", "t_star",
+]  # fmt: skip
 attr_values = st.one_of(
     st.sampled_from(ODD_FLOATS),
     st.sampled_from([0, -1, 1, 2**62, -(2**62)]),
     st.sampled_from(ODD_STRINGS).filter(lambda s: "\x00" not in s),
     st.text(st.characters(blacklist_characters="\x00"), max_size=12),
-    st.sampled_from(["V_m", "$\\frac{", "$", "\x1b]0;title\x07", "[kernel]\nname = 1", "fixed", "gas"]),
+    st.sampled_from(ODD_ATTRS),
     st.lists(st.sampled_from([0.0, 1.0, NAN, INF, -1.0, 1e308]), min_size=1, max_size=3).map(np.array),
 )
 
@@ -786,7 +794,19 @@ def mutate_result(ds: Any, data: Any, count: int) -> tuple[Any, list[str]]:
     for _ in range(count):
         op = data.draw(
             st.sampled_from(
-                ["attr", "attr", "attr", "del_attr", "drop", "nan", "inf", "times", "case", "rename"]
+                [
+                    "attr",
+                    "attr",
+                    "attr",
+                    "del_attr",
+                    "drop",
+                    "nan",
+                    "inf",
+                    "times",
+                    "case",
+                    "rename",
+                    "retype",
+                ]
             )
         )
         if op == "attr":
@@ -818,6 +838,18 @@ def mutate_result(ds: Any, data: Any, count: int) -> tuple[Any, list[str]]:
             doc = tomllib.loads(ds.attrs["sph1d_case"])
             done += mutate(doc, data, 1)
             ds.attrs["sph1d_case"] = document_text(doc)
+        elif op == "retype" and ds.variables:
+            k = data.draw(st.sampled_from(sorted(map(str, ds.variables))))
+            kind = data.draw(st.sampled_from(["str", "int", "reverse", "nan"]))
+            if kind == "str":
+                ds[k] = ds[k].astype(str)
+            elif kind == "int" and ds[k].dtype.kind in "fiu":
+                ds[k] = ds[k].fillna(0).astype("int64")
+            elif kind == "nan" and ds[k].dtype.kind == "f":
+                ds[k] = ds[k].where(False)
+            elif kind == "reverse" and ds[k].ndim:
+                ds[k] = ds[k][::-1] if ds[k].ndim == 1 else ds[k]
+            done.append(f"{k} {kind}")
         elif op == "rename" and ds.data_vars:
             k = data.draw(st.sampled_from(sorted(map(str, ds.data_vars))))
             new = data.draw(st.sampled_from(["velocity", "density", "renamed", "time_exact", "linf"]))

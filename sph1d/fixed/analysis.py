@@ -69,7 +69,8 @@ def variable(ds: Any) -> str:
 
 def is_convergence(ds: Any) -> bool:
     """True for a convergence study's Dataset (:func:`sph1d.convergence.convergence`)."""
-    return ds.attrs.get("sph1d_kind") == CONVERGENCE
+    kind = ds.attrs.get("sph1d_kind")
+    return isinstance(kind, str) and kind == CONVERGENCE
 
 
 #: the symbol of the extent each coordinate is measured against
@@ -99,25 +100,56 @@ def check_result(ds: Any) -> None:
             shown = v.item() if isinstance(v, np.generic) else v  # 0, not np.int64(0)
             raise ResultError(f"its {key} attribute is {shown!r}; expected a positive number")
 
+    def numbers(name: str, dims: tuple[str, ...], what: str) -> None:
+        """``name`` holds numbers on ``dims`` (the layout the tables and figures index)."""
+        v = ds[name]
+        if v.dtype.kind not in "fiu" or tuple(v.dims) != dims:
+            raise ResultError(
+                f"its {what} {name!r} is {v.dtype} on {tuple(map(str, v.dims))}; expected numbers on {dims}"
+            )
+
+    for key in ("sph1d_kind", "sph1d_variable", "sph1d_coordinate", "sph1d_value_scale_name"):
+        if key in ds.attrs and not isinstance(ds.attrs[key], str):
+            v = ds.attrs[key]
+            shown = v.item() if isinstance(v, np.generic) else v
+            raise ResultError(f"its {key} attribute is {shown!r}; expected text")
     for key in ("sph1d_depth", "sph1d_value_scale", "sph1d_time_scale"):
         positive(key)
+    if "sph1d_value_reference" in ds.attrs:
+        v = ds.attrs["sph1d_value_reference"]
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, int | float | np.integer | np.floating)
+            or not np.isfinite(v)
+        ):
+            raise ResultError(f"its sph1d_value_reference attribute is {v!r}; expected a finite number")
     if "t_star" not in ds.coords:
         raise ResultError("it has no 't_star' coordinate (dimensionless time)")
+    numbers("t_star", ("time",), "coordinate")
     if is_convergence(ds):
         for name in ("particles", "dy"):
             if name not in ds.coords:
                 raise ResultError(f"this convergence study has no {name!r} coordinate")
-        for name in ("linf", "l2", "linf_final", "l2_final"):
+            numbers(name, ("particles",), "coordinate")
+            values = ds[name].values
+            if values.size == 0 or not (np.isfinite(values).all() and (values > 0).all()):
+                raise ResultError(f"its coordinate {name!r} is not a list of positive numbers")
+        for name, dims in (("linf", ("particles", "time")), ("l2", ("particles", "time")),
+                           ("linf_final", ("particles",)), ("l2_final", ("particles",))):  # fmt: skip
             if name not in ds:
                 raise ResultError(f"this convergence study has no {name!r} variable")
+            numbers(name, dims, "variable")
         return
-    coordinate(ds)
+    c = coordinate(ds)
+    numbers(c, ("particle",), "coordinate")
     name = ds.attrs.get("sph1d_variable")
     if not isinstance(name, str) or name not in ds.data_vars:
         raise ResultError(f"its sph1d_variable attribute {name!r} names none of its variables")
     for key in (name, f"{name}_exact"):
-        if key in ds and (ds[key].dtype.kind not in "fiu" or not np.isfinite(ds[key].values).any()):
-            raise ResultError(f"its variable {key!r} holds no finite numbers")
+        if key in ds:
+            numbers(key, ("time", "particle"), "variable")
+            if not np.isfinite(ds[key].values).any():
+                raise ResultError(f"its variable {key!r} holds no finite numbers")
 
 
 def _require_run(ds: Any, what: str) -> None:
