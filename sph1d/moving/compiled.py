@@ -200,6 +200,9 @@ def ghost_kernel(
 
 # -- density -------------------------------------------------------------------------
 
+#: targets per block of :func:`gather_summation`: their pairs stay in the first-level cache
+BLOCK = 128
+
 
 @jit
 def summation(
@@ -408,6 +411,199 @@ def summation_grouped(
                 omega[a] = 1.0 + h[a] / rho_sum[a] * drho_dh[a]
             return rho_sum, h, omega, w, dw, it, 0, stuck, change
     return rho_sum, h, np.ones(n), w, dw, max_iterations, 2, stuck, change
+
+
+@jit
+def gather_summation(
+    s: np.ndarray, order: np.ndarray, tx: np.ndarray, radius: np.ndarray, m_all: np.ndarray, equal: bool,
+    h_guess: np.ndarray, h_max: np.ndarray, ca: np.ndarray, cb: np.ndarray, cc: np.ndarray,
+    cd: np.ndarray, last: int, support: float, exact_end: bool, npu: float, sigma: float, eta: float,
+    tolerance: float, max_iterations: int, extra: int,
+) -> tuple[Any, ...]:  # fmt: skip
+    """:func:`gather` (``skip_self``) and :func:`summation_grouped` on its pairs, one target at a time.
+
+    The targets are the first ``h_guess.size`` sources (the real particles, at ``tx``), ``m_all`` the
+    sources' masses (``equal``: all the same). Each target's window of pairs is gathered and
+    its Newton iteration run on it at once, while the window is in the cache, instead of
+    writing all the pairs out and sweeping them again on every iteration. A particle's
+    iteration uses only its own pairs, so it is the same arithmetic in the same order as
+    :func:`summation_grouped`: the same densities and smoothing lengths, bitwise, and the
+    same iteration count (the largest any particle needed).
+
+    The pair arrays ``(i, j, x, dw)`` have room for ``extra`` more pairs after the ``count``
+    filled (:func:`ghost_pairs` appends the ghost targets' pairs there without a copy).
+    Returns ``(i, j, x, dw, count, rho, h, omega, iterations, status)``: status 0 converged;
+    1 or 2 when some particle is stuck at its cap or not converged: then the caller runs
+    :func:`summation_grouped` on these pairs, whose global sweeps decide what is reported.
+    """
+    ns = s.size
+    n = h_guess.size
+    lo = np.empty(n, dtype=np.intp)
+    hi = np.empty(n, dtype=np.intp)
+    p = 0
+    total = 0
+    for k in range(ns):  # the windows, as gather finds them
+        a = order[k]
+        if a >= n:
+            continue
+        xa = s[k]
+        while p < ns and s[p] < xa:
+            p += 1
+        mm = p - 1
+        v = xa - radius[a]
+        while mm >= 0 and s[mm] > v:
+            mm -= 1
+        lo[a] = mm + 1
+        mm = p
+        v = xa + radius[a]
+        while mm < ns and s[mm] < v:
+            mm += 1
+        hi[a] = mm
+        total += mm - lo[a]
+    cap = total + extra
+    i = np.empty(cap, dtype=np.intp)
+    j = np.empty(cap, dtype=np.intp)
+    x = np.empty(cap)
+    dw = np.empty(cap)
+    rho = np.empty(n)
+    h = np.empty(n)
+    omega = np.empty(n)
+    capped = h_max.size > 0
+    m0 = m_all[0]
+    w0 = _table(0.0, ca, cb, cc, cd, last, support, exact_end, npu)[0]
+    status = 0
+    iterations = 0
+    k = 0
+    ptr = np.empty(n + 1, dtype=np.intp)
+    h_cur = np.empty(n)
+    h_new = np.empty(n)
+    rho_it = np.empty(n)
+    d_it = np.empty(n)
+    active = np.empty(BLOCK, dtype=np.intp)
+    for a0 in range(0, n, BLOCK):
+        a1 = min(n, a0 + BLOCK)
+        for a in range(a0, a1):
+            xa = tx[a]
+            ra = radius[a]
+            ptr[a] = k
+            for mm in range(lo[a], hi[a]):
+                b = order[mm]
+                d = xa - s[mm]
+                if abs(d) < ra and b != a:
+                    i[k] = a
+                    j[k] = b
+                    x[k] = d
+                    k += 1
+            h_cur[a] = h_guess[a]
+        ptr[a1] = k
+        # the sweeps of summation_grouped over this block's particles (independent, so they overlap)
+        count = a1 - a0
+        for idx in range(count):
+            active[idx] = a0 + idx
+        for it in range(1, max_iterations + 1):
+            for idx in range(count):
+                a = active[idx]
+                ha = h_cur[a]
+                ia = 1.0 / ha
+                s0 = 0.0
+                s1 = 0.0
+                for kk in range(ptr[a], ptr[a + 1]):
+                    mk = m0 if equal else m_all[j[kk]]
+                    q = abs(x[kk]) * ia
+                    wk, dwk = _table(q, ca, cb, cc, cd, last, support, exact_end, npu)
+                    dw[kk] = dwk
+                    s0 += mk * wk
+                    s1 += mk * q * dwk
+                ma = m_all[a]
+                sa = s0 + ma * w0
+                rho_a = sigma * ia * sa
+                d_a = -sigma * ia * ia * (sa + s1)
+                rho_it[a] = rho_a
+                d_it[a] = d_a
+                target = eta * ma * ia
+                fprime = d_a + target * ia
+                hn = ha - (rho_a - target) / fprime if fprime > 0 else eta * ma / rho_a
+                if hn < 0.5 * ha:
+                    hn = 0.5 * ha
+                if hn > 2.0 * ha:
+                    hn = 2.0 * ha
+                if capped and hn > h_max[a]:
+                    if ha >= h_max[a] * (1.0 - 1e-12):
+                        status = 1
+                    hn = h_max[a]
+                h_new[a] = hn
+            kept = 0
+            for idx in range(count):
+                a = active[idx]
+                if abs(h_new[a] - h_cur[a]) / h_cur[a] >= tolerance:
+                    h_cur[a] = h_new[a]
+                    active[kept] = a
+                    kept += 1
+                else:
+                    rho[a] = rho_it[a]
+                    h[a] = h_cur[a]
+                    omega[a] = 1.0 + h_cur[a] / rho_it[a] * d_it[a]
+                    if it > iterations:
+                        iterations = it
+            count = kept
+            if count == 0 or status == 1:
+                break
+        if count > 0 and status == 0:
+            status = 2
+    return i, j, x, dw, k, rho, h, omega, iterations, status
+
+
+@jit
+def ghost_pairs(
+    i: np.ndarray, j: np.ndarray, x: np.ndarray, dw: np.ndarray, count: int, n: int,
+    s: np.ndarray, order: np.ndarray, tx: np.ndarray, radius: np.ndarray, h_t: np.ndarray,
+    ca: np.ndarray, cb: np.ndarray, cc: np.ndarray, cd: np.ndarray, last: int, support: float,
+    exact_end: bool, npu: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Append the ghost targets' pairs to :func:`gather_summation`'s arrays: ``(i, j, x, dw)`` in full.
+
+    Ghost target ``g`` (index ``n + g``, position ``tx[g]``, smoothing length ``h_t[g]``)
+    gathers the real sources (``order < n`` in the sorted sources ``s``) with
+    ``|x| < radius[g]``, in ascending position, and ``dw = w'(r / h_t[g])``: the pairs and
+    order of ``gather(tx, x, radius)`` and :func:`ghost_kernel`. If the room left is too
+    small the arrays are copied into larger ones.
+    """
+    nt = tx.size
+    lo = np.empty(nt, dtype=np.intp)
+    hi = np.empty(nt, dtype=np.intp)
+    need = count
+    for g in range(nt):
+        lo[g] = np.searchsorted(s, tx[g] - radius[g], side="right")
+        hi[g] = np.searchsorted(s, tx[g] + radius[g], side="left")
+        need += hi[g] - lo[g]
+    if need > i.size:
+        i2 = np.empty(need, dtype=np.intp)
+        j2 = np.empty(need, dtype=np.intp)
+        x2 = np.empty(need)
+        dw2 = np.empty(need)
+        i2[:count] = i[:count]
+        j2[:count] = j[:count]
+        x2[:count] = x[:count]
+        dw2[:count] = dw[:count]
+        i, j, x, dw = i2, j2, x2, dw2
+    k = count
+    for g in range(nt):
+        xg = tx[g]
+        rg = radius[g]
+        hg = h_t[g]
+        for mm in range(lo[g], hi[g]):
+            b = order[mm]
+            if b >= n:
+                continue
+            d = xg - s[mm]
+            ad = abs(d)
+            if ad < rg:
+                i[k] = n + g
+                j[k] = b
+                x[k] = d
+                dw[k] = _table(ad / hg, ca, cb, cc, cd, last, support, exact_end, npu)[1]
+                k += 1
+    return i[:k], j[:k], x[:k], dw[:k]
 
 
 @jit

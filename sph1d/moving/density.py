@@ -78,6 +78,24 @@ class Density:
     outgrown: np.ndarray | None = None
 
 
+@attrs.frozen(eq=False)
+class GatheredPairs:
+    """Pairs of the real targets from :meth:`DensityEstimate.gather_solve_compiled`, with room for more.
+
+    ``s``, ``order``: all sources sorted and their indices; ``i``, ``j``, ``x``, ``dw``: arrays
+    whose first ``count`` entries are the pairs (grouped by target) and the kernel's
+    q-derivative at them, with room after them for the ghost targets' pairs.
+    """
+
+    s: np.ndarray
+    order: np.ndarray
+    i: np.ndarray
+    j: np.ndarray
+    x: np.ndarray
+    dw: np.ndarray
+    count: int
+
+
 @attrs.frozen
 class DensityEstimate:
     """Base class: ``solve(i, r, m_j, m, h_guess, table, rho=None) -> Density``.
@@ -123,6 +141,24 @@ class DensityEstimate:
     ) -> Density:
         """:meth:`solve` in compiled loops (:mod:`sph1d.moving.compiled`); by default, :meth:`solve`."""
         return self.solve(i, r, m_j, m, h_guess, table, rho, h_max)
+
+    def gather_solve_compiled(
+        self,
+        x_all: np.ndarray,
+        n: int,
+        radius: np.ndarray,
+        m_all: np.ndarray,
+        equal: bool,
+        h_guess: np.ndarray,
+        table: KernelTable,
+        h_max: np.ndarray,
+        extra: int,
+    ) -> tuple[GatheredPairs, Density] | None:
+        """The real particles' gather pairs and density in one compiled pass, or None if not fused.
+
+        None (the default) makes the engine gather the pairs, then call :meth:`solve_compiled`.
+        """
+        return None
 
 
 registry.base = DensityEstimate
@@ -185,6 +221,29 @@ class SummationDensity(DensityEstimate):
             mj_w[sel] = mj_s * w_s
             mj_qdw[sel] = mj_s * q_s * dw_s
         raise self._unconverged(change)
+
+    def gather_solve_compiled(self, x_all, n, radius, m_all, equal, h_guess, table, h_max, extra):
+        """Gather and Newton iteration in one pass (:func:`sph1d.moving.compiled.gather_summation`).
+
+        The same pairs, densities and smoothing lengths, bitwise, as gathering the pairs and
+        calling :meth:`solve_compiled`; a particle stuck at its cap or not converging sends the
+        pairs to :meth:`solve_compiled`, whose sweeps over all particles decide what is reported.
+        """
+        from .compiled import gather_summation
+
+        order = np.argsort(x_all, kind="stable")
+        s = x_all[order]
+        i, j, x, dw, count, rho, h, omega, it, status = gather_summation(
+            s, order, x_all[:n], radius, m_all, equal, np.asarray(h_guess, dtype=float), h_max,
+            *table.compiled_args, table.sigma, self.eta, self.tolerance, self.max_iterations, extra,
+        )  # fmt: skip
+        pairs = GatheredPairs(s, order, i, j, x, dw, int(count))
+        if status == 0:
+            return pairs, Density(rho, h, omega, _EMPTY, dw[:count], int(it))
+        m_j = m_all[:1] if equal else m_all[j[:count]]
+        dens = self.solve_compiled(i[:count], np.abs(x[:count]), m_j, m_all[:n], h_guess, table, None, h_max)
+        dw[:count] = dens.dw
+        return pairs, dens
 
     def _unconverged(self, change: np.ndarray) -> SimulationError:
         worst = np.argsort(change)[::-1][:10]

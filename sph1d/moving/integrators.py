@@ -104,6 +104,12 @@ class MovingIntegrator(Integrator):
     def advance(
         self, system: MovingSystem, s: MovingState, ev: Evaluation, dt: float
     ) -> tuple[MovingState, Evaluation | None]:
+        """The state one step ``dt`` on, and the evaluation at it if the step made one (else None).
+
+        An evaluation returned must come from :meth:`evaluate` with ``dt`` (which checks the
+        state first), at the returned positions and fields: the loop then checks only the
+        velocities the step changed after it.
+        """
         raise NotImplementedError
 
     # -- shared machinery ------------------------------------------------------
@@ -222,7 +228,10 @@ class MovingIntegrator(Integrator):
                 s, ev_end = self.advance(system, s, ev, dt)
                 if system.drop_outside(s):  # open ends: particles that left are removed
                     ev_end = None
-                self._check(system, s, dt)
+                if ev_end is None:
+                    self._check(system, s, dt)
+                elif not np.isfinite(s.v).all():  # positions and fields were checked before ev_end
+                    self._check(system, s, dt)  # names the particles
                 ev = ev_end if ev_end is not None else self.evaluate(system, s)
                 if progress is not None and s.step % self.progress_every == 0:
                     progress(s.t)

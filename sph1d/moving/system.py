@@ -53,6 +53,8 @@ from .physics import Forces, Interactions, MovingPhysics, Particles
 MARGIN = 0.1
 #: how many times a particle's search radius may double within one evaluation
 WIDENINGS = 8
+#: room for pairs per ghost target in the fused pass's arrays (more are copied in, fewer waste a little)
+GHOST_ROOM = 16
 
 _EMPTY = np.empty(0)
 
@@ -119,6 +121,8 @@ class MovingSystem(System):
     ids: np.ndarray | None = attrs.field(default=None, init=False)
     #: the mass of the particles removed through open ends so far
     outflow: float = attrs.field(default=0.0, init=False)
+    #: (masses, buffers, whether all are equal): :meth:`_equal_masses` for these masses
+    equal_cache: tuple[Any, ...] | None = attrs.field(default=None, init=False, repr=False)
     #: the engine's loops, "compiled" or "numpy" (:func:`sph1d.moving.backend.resolve`)
     backend: str = attrs.field(factory=_backend.resolve, kw_only=True)
 
@@ -270,15 +274,23 @@ class MovingSystem(System):
             x_all = np.concatenate([x, *xs, fz.x if fz is not None else _EMPTY])
             m_all = np.concatenate([self.m, self.m[src], fz.m if fz is not None else _EMPTY])
             # real targets gather from everything; ghost targets only from real particles
-            pairs = gather(x, x_all, (1.0 + MARGIN) * support * H, skip_self=True)
-            equal = bool(m_all.min() == m_all.max())
-            m_j = m_all[0] if equal else m_all[pairs.j]
-            dens = solve(pairs.i, pairs.r, m_j, self.m, H, self.table, rho, (1.0 + MARGIN) * H)
+            equal = self._equal_masses()
+            fused = compiled and self.density.gather_solve_compiled(
+                x_all, n, (1.0 + MARGIN) * support * H, m_all, equal, H, self.table, (1.0 + MARGIN) * H,
+                GHOST_ROOM * (x_all.size - n),
+            )  # fmt: skip
+            if fused:
+                gathered, dens = fused
+            else:
+                gathered = None
+                pairs = gather(x, x_all, (1.0 + MARGIN) * support * H, skip_self=True)
+                m_j = m_all[0] if equal else m_all[pairs.j]
+                dens = solve(pairs.i, pairs.r, m_j, self.m, H, self.table, rho, (1.0 + MARGIN) * H)
             if dens.outgrown is not None and dens.outgrown.any():
                 outgrown = dens.outgrown
                 H = np.where(outgrown, 2.0 * H, np.maximum(H, dens.h))
                 continue
-            if np.all(dens.h <= H * (1.0 + MARGIN)):
+            if fused or np.all(dens.h <= H * (1.0 + MARGIN)):  # the fused pass caps h there itself
                 break
             outgrown = dens.h > H * (1.0 + MARGIN)
             H = np.maximum(H, dens.h)
@@ -316,8 +328,17 @@ class MovingSystem(System):
         v_all = np.concatenate([v, sign * v[src], f_v])
 
         # ghost targets: the kernel at their own h, for the terms their kernel brings to real particles
-        i, j, xij, dw = pairs.i, pairs.j, pairs.x, dens.dw
-        if x_all.size > n:
+        if gathered is not None:  # appended to the fused pass's arrays, in the order of the branch below
+            from .compiled import ghost_pairs
+
+            g = gathered
+            i, j, xij, dw = ghost_pairs(
+                g.i, g.j, g.x, g.dw, g.count, n, g.s, g.order, x_all[n:],
+                (1.0 + MARGIN) * support * h_all[n:], h_all[n:], *self.table.compiled_args,
+            )  # fmt: skip
+        else:
+            i, j, xij, dw = pairs.i, pairs.j, pairs.x, dens.dw
+        if gathered is None and x_all.size > n:
             gp = gather(x_all[n:], x, (1.0 + MARGIN) * support * h_all[n:])
             if len(gp):
                 i_g = gp.i + n
@@ -365,6 +386,15 @@ class MovingSystem(System):
             float(dt_cfl), float(np.sqrt(tf_min)), int(k_cfl) if k_cfl < n else -1, int(k_f),
             src, sign, f_v, dens.iterations, i.size,
         )  # fmt: skip
+
+    def _equal_masses(self) -> bool:
+        """Whether all particles, buffers included, have one mass (ghosts copy theirs), kept per masses."""
+        cached = self.equal_cache
+        if cached is None or cached[0] is not self.m or cached[1] is not self.frozen:
+            m = self.m if self.frozen is None else np.concatenate([self.m, self.frozen.m])
+            cached = (self.m, self.frozen, bool(m.min() == m.max()))
+            self.equal_cache = cached
+        return cached[2]
 
     def ghost_count(self, x: np.ndarray, h: np.ndarray) -> int:
         """Number of ghost and frozen particles at these positions (for reports)."""

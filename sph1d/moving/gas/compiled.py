@@ -161,13 +161,28 @@ def _rates(
     div = np.zeros(n)
     onto_i = np.zeros(n)
     onto_j = np.zeros(n)
+    # pairs come in runs of one target: its sums are kept in registers and added once, the same
+    # sums in the same order as adding each pair's term to the array
+    prev = -1
+    run_d = 0.0
+    run_o = 0.0
+    v_a = 0.0
+    m_a = 0.0
     for k in range(i.size):
         a = i[k]
+        if a != prev:
+            if 0 <= prev < n:
+                div[prev] += run_d
+                onto_i[prev] += run_o
+            prev = a
+            run_d = 0.0
+            run_o = 0.0
+            v_a = v_all[a]
+            m_a = m[a]
         b = j[k]
-        d = mg[k] * (v_all[a] - v_all[b])
-        if a < n:
-            div[a] += d
-        ratio = 1.0 if equal else m[a] / m[b]
+        d = mg[k] * (v_a - v_all[b])
+        run_d += d
+        ratio = 1.0 if equal else m_a / m[b]
         own = 0.0
         other = 0.0
         if viscous:
@@ -186,10 +201,12 @@ def _rates(
                 own = co
                 other = c_other
         if viscous or conductive:
-            if a < n:
-                onto_i[a] += own
+            run_o += own
             if b < n:
                 onto_j[b] += other
+    if 0 <= prev < n:
+        div[prev] += run_d
+        onto_i[prev] += run_o
     du = coef * div
     du += onto_i
     du += onto_j
