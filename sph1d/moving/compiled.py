@@ -164,10 +164,11 @@ def _table(
     if not exact_end and q >= support:
         cell = last
     t = sq - cell
-    a = ca[cell]
-    b = cb[cell]
-    c = cc[cell]
-    d = cd[cell]
+    cu = np.uint64(cell)  # q >= 0, so the cell is too: indexing needs no test for negative indices
+    a = ca[cu]
+    b = cb[cu]
+    c = cc[cu]
+    d = cd[cu]
     w = a + t * (b + t * (c + t * d))
     dw = (b + t * (2.0 * c + 3.0 * t * d)) * npu
     return w, dw
@@ -446,6 +447,7 @@ def gather_summation(
         a = order[k]
         if a >= n:
             continue
+        a = np.uint64(a)
         xa = s[k]
         while p < ns and s[p] < xa:
             p += 1
@@ -486,7 +488,7 @@ def gather_summation(
             xa = tx[a]
             ra = radius[a]
             ptr[a] = k
-            for mm in range(lo[a], hi[a]):
+            for mm in range(np.uint64(lo[a]), np.uint64(hi[a])):  # unsigned: no negative-index tests
                 b = order[mm]
                 d = xa - s[mm]
                 if abs(d) < ra and b != a:
@@ -502,13 +504,13 @@ def gather_summation(
             active[idx] = a0 + idx
         for it in range(1, max_iterations + 1):
             for idx in range(count):
-                a = active[idx]
+                a = np.uint64(active[idx])
                 ha = h_cur[a]
                 ia = 1.0 / ha
                 s0 = 0.0
                 s1 = 0.0
-                for kk in range(ptr[a], ptr[a + 1]):
-                    mk = m0 if equal else m_all[j[kk]]
+                for kk in range(np.uint64(ptr[a]), np.uint64(ptr[a + 1])):
+                    mk = m0 if equal else m_all[np.uint64(j[kk])]
                     q = abs(x[kk]) * ia
                     wk, dwk = _table(q, ca, cb, cc, cd, last, support, exact_end, npu)
                     dw[kk] = dwk
@@ -534,7 +536,7 @@ def gather_summation(
                 h_new[a] = hn
             kept = 0
             for idx in range(count):
-                a = active[idx]
+                a = np.uint64(active[idx])
                 if abs(h_new[a] - h_cur[a]) / h_cur[a] >= tolerance:
                     h_cur[a] = h_new[a]
                     active[kept] = a

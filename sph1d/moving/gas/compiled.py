@@ -97,37 +97,38 @@ def _forces(
             u_a = u[a]
             m_a = m[a]
         b = j[k]
-        gw = dw[k] * (m0 * fac) if equal else dw[k] * fac * m[b]
+        bu = np.uint64(b)  # an index known to be >= 0: no test for negative indices
+        gw = dw[k] * (m0 * fac) if equal else dw[k] * fac * m[bu]
         xk = x[k]
         s = 1.0 if xk > 0 else (-1.0 if xk < 0 else (0.0 if xk == 0 else xk))
         mgk = s * gw
         mg[k] = mgk
-        inv_rhobar = 2.0 / (rho_a + rho[b])
-        wa = (v_a - v[b]) * s
+        inv_rhobar = 2.0 / (rho_a + rho[bu])
+        wa = (v_a - v[bu]) * s
         if wa >= 0.0:
             wa = 0.0
         if not nan:
-            d = 0.5 * (c_a + c[b]) - wa
+            d = 0.5 * (c_a + c[bu]) - wa
             if d != d:
                 nan = True
                 best, at = d, a
             elif d > top:
                 top = d
         if viscous:
-            vsig = (c_a + c[b]) - beta * wa
+            vsig = (c_a + c[bu]) - beta * wa
             pi = (-0.5 * alpha) * vsig * wa * inv_rhobar
             if switched:
-                pi = pi * (half_inv_alpha * (alpha_all[a] + alpha_all[b]))
+                pi = pi * (half_inv_alpha * (alpha_all[a] + alpha_all[bu]))
             a_pair = mgk * (coef_a + 0.5 * pi)
             qpi[k] = 0.25 * pi
         else:
             a_pair = mgk * coef_a
         if b < n:
-            onto_j[b] += a_pair if equal else a_pair * (m_a / m[b])
+            onto_j[bu] += a_pair if equal else a_pair * (m_a / m[bu])
         run += a_pair
         if conductive:
-            kappa = alpha_u * np.sqrt(np.abs(p_a - p[b]) * inv_rhobar) * inv_rhobar
-            cown[k] = (0.5 * kappa) * gw * (u_a - u[b])
+            kappa = alpha_u * np.sqrt(np.abs(p_a - p[bu]) * inv_rhobar) * inv_rhobar
+            cown[k] = (0.5 * kappa) * gw * (u_a - u[bu])
     if 0 <= prev < n:
         onto_i[prev] += run
     if prev >= 0 and not nan:
@@ -180,9 +181,10 @@ def _rates(
             v_a = v_all[a]
             m_a = m[a]
         b = j[k]
-        d = mg[k] * (v_a - v_all[b])
+        bu = np.uint64(b)  # an index known to be >= 0: no test for negative indices
+        d = mg[k] * (v_a - v_all[bu])
         run_d += d
-        ratio = 1.0 if equal else m_a / m[b]
+        ratio = 1.0 if equal else m_a / m[bu]
         own = 0.0
         other = 0.0
         if viscous:
@@ -203,7 +205,7 @@ def _rates(
         if viscous or conductive:
             run_o += own
             if b < n:
-                onto_j[b] += other
+                onto_j[bu] += other
     if 0 <= prev < n:
         div[prev] += run_d
         onto_i[prev] += run_o
