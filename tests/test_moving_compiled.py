@@ -179,6 +179,48 @@ def test_one_evaluation_with_unequal_masses_walls_and_widened_searches_agrees(de
     assert relative(b.forces.rates(p, d, div)["u"], b.rates(v)[0]["u"]) <= EVALUATION_TOLERANCE
 
 
+@pytest.mark.parametrize("order", ["ascending", "shuffled"])
+@pytest.mark.parametrize("guess", [0, 10, 10**6, -1], ids=["none", "too_few", "plenty", "count_first"])
+@pytest.mark.parametrize("cap", [3.0, 1.1], ids=["converged", "stuck_at_cap"])
+def test_the_fused_gather_and_density_match_the_separate_passes_bitwise(order, guess, cap):
+    """The one-pass gather and Newton iteration, whatever its guess of the pair count and order.
+
+    A guess too small sends it back to count the windows first; targets out of order take the
+    windows-first walk; a cap on h too close to the guess sticks particles at it (the separate
+    iteration then decides what is reported). Every case gives the pairs, densities and h of
+    gathering the pairs and solving separately, bitwise.
+    """
+    from sph1d.moving.pairs import KernelTable, gather_pairs_compiled
+
+    n = 150
+    rng = np.random.default_rng(5)
+    x = np.sort((np.arange(n) + 0.5 + 0.3 * rng.uniform(-1, 1, n)) / n)
+    perm = np.arange(n) if order == "ascending" else rng.permutation(n)
+    x = x[perm]
+    m = (1.0 + 0.5 * np.sin(7 * x)) / n
+    ghosts = np.concatenate([-x[x < 0.03], 2.0 - x[x > 0.97]])
+    x_all = np.concatenate([x, ghosts, [-0.2, 1.2]])  # and two far "buffer" particles
+    m_all = np.concatenate([m, np.full(x_all.size - n, 1.0 / n)])
+    table = KernelTable(kernels.create("cubic", h=1.0))
+    dens = SummationDensity(eta=1.2, tolerance=1e-10)
+    h0 = 1.2 * m / (1.0 + 0.5 * np.sin(7 * x)) * 0.8
+    radius = cap * table.support * h0
+    fused = dens.gather_solve_compiled(x_all, n, radius, m_all, False, h0, table, cap * h0, 4, guess)
+    assert fused is not None
+    got, d1 = fused
+    pairs = gather_pairs_compiled(x, x_all, radius, skip_self=True)
+    d2 = dens.solve_compiled(pairs.i, pairs.r, m_all[pairs.j], m, h0, table, None, cap * h0)
+    c = got.count
+    assert c == len(pairs) and got.i.size >= c + 4  # room left for the ghost targets' pairs
+    for a, b in ((got.i[:c], pairs.i), (got.j[:c], pairs.j), (got.x[:c], pairs.x), (got.dw[:c], d2.dw)):
+        assert np.array_equal(a, b)
+    assert np.array_equal(d1.rho, d2.rho) and np.array_equal(d1.h, d2.h) and d1.iterations == d2.iterations
+    assert np.array_equal(d1.omega, d2.omega)
+    assert (d1.outgrown is None) == (d2.outgrown is None) == (cap == 3.0)
+    if d1.outgrown is not None:
+        assert np.array_equal(d1.outgrown, d2.outgrown)
+
+
 def test_a_physics_without_compiled_loops_runs_its_numpy_forces_on_the_compiled_engine(monkeypatch):
     """Components with no compiled loops (a subclass of the viscosity) take the gas's numpy forces."""
     from sph1d.moving.gas import compiled

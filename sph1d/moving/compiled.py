@@ -419,7 +419,7 @@ def gather_summation(
     s: np.ndarray, order: np.ndarray, tx: np.ndarray, radius: np.ndarray, m_all: np.ndarray, equal: bool,
     h_guess: np.ndarray, h_max: np.ndarray, ca: np.ndarray, cb: np.ndarray, cc: np.ndarray,
     cd: np.ndarray, last: int, support: float, exact_end: bool, npu: float, sigma: float, eta: float,
-    tolerance: float, max_iterations: int, extra: int,
+    tolerance: float, max_iterations: int, extra: int, guess: int,
 ) -> tuple[Any, ...]:  # fmt: skip
     """:func:`gather` (``skip_self``) and :func:`summation_grouped` on its pairs, one target at a time.
 
@@ -431,6 +431,12 @@ def gather_summation(
     :func:`summation_grouped`: the same densities and smoothing lengths, bitwise, and the
     same iteration count (the largest any particle needed).
 
+    With the targets in ascending position (the engine's particles are), each window is found
+    as the pass reaches its target, walking on from the last, and the arrays start with room
+    for ``guess`` pairs (the last evaluation's count), grown if that is too few; otherwise the
+    windows are found first, by :func:`gather`'s walk over the sorted sources (as they are for
+    ``guess < 0``). Status 4: more pairs than ``guess``, nothing computed (call again with -1).
+
     The pair arrays ``(i, j, x, dw)`` have room for ``extra`` more pairs after the ``count``
     filled (:func:`ghost_pairs` appends the ghost targets' pairs there without a copy).
     Returns ``(i, j, x, dw, count, rho, h, omega, iterations, status)``: status 0 converged;
@@ -439,11 +445,16 @@ def gather_summation(
     """
     ns = s.size
     n = h_guess.size
-    lo = np.empty(n, dtype=np.intp)
-    hi = np.empty(n, dtype=np.intp)
+    ascending = guess >= 0
+    for a in range(1, n if ascending else 0):
+        if tx[a] < tx[a - 1]:
+            ascending = False
+            break
+    lo = np.empty(0 if ascending else n, dtype=np.intp)
+    hi = np.empty(0 if ascending else n, dtype=np.intp)
     p = 0
-    total = 0
-    for k in range(ns):  # the windows, as gather finds them
+    total = guess if ascending else 0
+    for k in range(0 if ascending else ns):  # the windows first, as gather finds them
         a = order[k]
         if a >= n:
             continue
@@ -482,13 +493,32 @@ def gather_summation(
     rho_it = np.empty(n)
     d_it = np.empty(n)
     active = np.empty(BLOCK, dtype=np.intp)
+    p = 0
     for a0 in range(0, n, BLOCK):
         a1 = min(n, a0 + BLOCK)
         for a in range(a0, a1):
             xa = tx[a]
             ra = radius[a]
+            if ascending:  # this target's window, walking on from the last target's place
+                while p < ns and s[p] < xa:
+                    p += 1
+                mm = p - 1
+                v = xa - ra
+                while mm >= 0 and s[mm] > v:
+                    mm -= 1
+                first = mm + 1
+                mm = p
+                v = xa + ra
+                while mm < ns and s[mm] < v:
+                    mm += 1
+                stop = mm
+                if k + (stop - first) + extra > cap:  # more pairs than the guess: the caller asks again
+                    return i, j, x, dw, k, rho, h, omega, iterations, 4
+            else:
+                first = lo[a]
+                stop = hi[a]
             ptr[a] = k
-            for mm in range(np.uint64(lo[a]), np.uint64(hi[a])):  # unsigned: no negative-index tests
+            for mm in range(np.uint64(first), np.uint64(stop)):  # unsigned: no negative-index tests
                 b = order[mm]
                 d = xa - s[mm]
                 if abs(d) < ra and b != a:

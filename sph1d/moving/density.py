@@ -153,10 +153,13 @@ class DensityEstimate:
         table: KernelTable,
         h_max: np.ndarray,
         extra: int,
+        guess: int = 0,
     ) -> tuple[GatheredPairs, Density] | None:
         """The real particles' gather pairs and density in one compiled pass, or None if not fused.
 
-        None (the default) makes the engine gather the pairs, then call :meth:`solve_compiled`.
+        ``extra``: room to leave for the ghost targets' pairs; ``guess``: how many pairs to
+        expect (the last evaluation's count). None (the default) makes the engine gather the
+        pairs, then call :meth:`solve_compiled`.
         """
         return None
 
@@ -222,7 +225,7 @@ class SummationDensity(DensityEstimate):
             mj_qdw[sel] = mj_s * q_s * dw_s
         raise self._unconverged(change)
 
-    def gather_solve_compiled(self, x_all, n, radius, m_all, equal, h_guess, table, h_max, extra):
+    def gather_solve_compiled(self, x_all, n, radius, m_all, equal, h_guess, table, h_max, extra, guess=0):
         """Gather and Newton iteration in one pass (:func:`sph1d.moving.compiled.gather_summation`).
 
         The same pairs, densities and smoothing lengths, bitwise, as gathering the pairs and
@@ -233,10 +236,13 @@ class SummationDensity(DensityEstimate):
 
         order = np.argsort(x_all, kind="stable")
         s = x_all[order]
-        i, j, x, dw, count, rho, h, omega, it, status = gather_summation(
+        args = (
             s, order, x_all[:n], radius, m_all, equal, np.asarray(h_guess, dtype=float), h_max,
             *table.compiled_args, table.sigma, self.eta, self.tolerance, self.max_iterations, extra,
         )  # fmt: skip
+        i, j, x, dw, count, rho, h, omega, it, status = gather_summation(*args, guess)
+        if status == 4:  # more pairs than guessed: count them first
+            i, j, x, dw, count, rho, h, omega, it, status = gather_summation(*args, -1)
         pairs = GatheredPairs(s, order, i, j, x, dw, int(count))
         if status == 0:
             return pairs, Density(rho, h, omega, _EMPTY, dw[:count], int(it))

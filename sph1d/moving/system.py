@@ -121,6 +121,8 @@ class MovingSystem(System):
     ids: np.ndarray | None = attrs.field(default=None, init=False)
     #: the mass of the particles removed through open ends so far
     outflow: float = attrs.field(default=0.0, init=False)
+    #: the real targets' pairs at the last evaluation (the fused pass's first guess of their number)
+    pair_count: int = attrs.field(default=0, init=False, repr=False)
     #: (masses, buffers, whether all are equal): :meth:`_equal_masses` for these masses
     equal_cache: tuple[Any, ...] | None = attrs.field(default=None, init=False, repr=False)
     #: the engine's loops, "compiled" or "numpy" (:func:`sph1d.moving.backend.resolve`)
@@ -255,7 +257,7 @@ class MovingSystem(System):
         compiled = self.backend == "compiled"
         gather = gather_pairs_compiled if compiled else gather_pairs
         solve = self.density.solve_compiled if compiled else self.density.solve
-        if not np.all(H > 0) or not np.isfinite(H).all():
+        if not (H.min() > 0 and H.max() < np.inf):  # a nan fails the first test
             bad = np.flatnonzero(~((H > 0) & np.isfinite(H)))
             raise SimulationError(
                 f"particles {describe_particles(bad, x)} have a smoothing length that is not a positive"
@@ -277,10 +279,11 @@ class MovingSystem(System):
             equal = self._equal_masses()
             fused = compiled and self.density.gather_solve_compiled(
                 x_all, n, (1.0 + MARGIN) * support * H, m_all, equal, H, self.table, (1.0 + MARGIN) * H,
-                GHOST_ROOM * (x_all.size - n),
+                GHOST_ROOM * (x_all.size - n), self.pair_count + self.pair_count // 16 + 64,
             )  # fmt: skip
             if fused:
                 gathered, dens = fused
+                self.pair_count = gathered.count
             else:
                 gathered = None
                 pairs = gather(x, x_all, (1.0 + MARGIN) * support * H, skip_self=True)
