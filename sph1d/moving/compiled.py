@@ -787,6 +787,15 @@ def ordered_finite(
     return not (n > 0 and high and x[n - 1] > x_right)
 
 
+@jit
+def finite(a: np.ndarray) -> bool:
+    """Whether every entry is finite (``np.isfinite(a).all()`` without the temporary)."""
+    for k in range(a.size):  # noqa: SIM110  (a loop numba compiles, not a generator)
+        if not np.isfinite(a[k]):
+            return False
+    return True
+
+
 # -- the leapfrog's vector updates -------------------------------------------------------
 
 

@@ -129,8 +129,8 @@ class MovingIntegrator(Integrator):
         if dt is not None:
             self._check(system, s, dt)
         rho = s.rho if system.density.evolves else None
-        s.evaluated = (s.x.copy(), s.v.copy(), {k: a.copy() for k, a in s.evolved.items()}, s.h.copy(),
-                       None if rho is None else rho.copy())  # fmt: skip
+        # the arrays, not copies: a step binds new arrays to a state, it never writes into them
+        s.evaluated = (s.x, s.v, dict(s.evolved), s.h, rho)
         ev = system.evaluate(s.x, s.v, s.evolved, s.h, rho)
         s.h = ev.h
         if not system.density.evolves:
@@ -228,10 +228,8 @@ class MovingIntegrator(Integrator):
                 s, ev_end = self.advance(system, s, ev, dt)
                 if system.drop_outside(s):  # open ends: particles that left are removed
                     ev_end = None
-                if ev_end is None:
-                    self._check(system, s, dt)
-                elif not np.isfinite(s.v).all():  # positions and fields were checked before ev_end
-                    self._check(system, s, dt)  # names the particles
+                if ev_end is None or not self._finite(system, s.v):  # else x and fields were checked
+                    self._check(system, s, dt)  # before ev_end (names what failed)
                 ev = ev_end if ev_end is not None else self.evaluate(system, s)
                 if progress is not None and s.step % self.progress_every == 0:
                     progress(s.t)
@@ -306,6 +304,14 @@ class MovingIntegrator(Integrator):
             dt = 0.5 * remaining
         return dt, ev
 
+    @staticmethod
+    def _finite(system: MovingSystem, a: np.ndarray) -> bool:
+        if system.backend == "compiled":
+            from .compiled import finite
+
+            return bool(finite(a))
+        return bool(np.isfinite(a).all())
+
     def _check(self, system: MovingSystem, s: MovingState, dt: float) -> None:
         """Stop with the step, the time and the particles if the state went wrong.
 
@@ -321,12 +327,12 @@ class MovingIntegrator(Integrator):
 
         physics = system.physics
         if system.backend == "compiled" and not system.periodic:
-            from .compiled import ordered_finite
+            from .compiled import finite, ordered_finite
 
             # one compiled pass over positions and velocities; on failure the checks below name it
             if ordered_finite(
                 s.x, s.v, system.x_left, system.x_right, not system.left.removes, not system.right.removes
-            ) and all(np.isfinite(s.evolved[f]).all() for f in physics.EVOLVED):
+            ) and all(finite(s.evolved[f]) for f in physics.EVOLVED):
                 for what, k in physics.invalid(s.evolved):
                     raise fail(f"{what} at particles {describe_particles(k, s.x)}")
                 return

@@ -29,7 +29,9 @@ class MovingState:
     pending: tuple[np.ndarray, float, dict[str, np.ndarray], np.ndarray] | None = None
     #: what the evaluation that goes with this state was given, (x, v, evolved, h, rho or None):
     #: for the leapfrog the predicted state of the drift, whose evaluation the next step uses (saved
-    #: for a restart, which evaluates it again)
+    #: for a restart, which evaluates it again). The arrays themselves, not copies: the engine
+    #: never changes a state's array in place, it binds a new one
+    #: (:meth:`MovingIntegrator.evaluate <sph1d.moving.integrators.MovingIntegrator.evaluate>`)
     evaluated: tuple[np.ndarray, np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray | None] | None = (
         None
     )
