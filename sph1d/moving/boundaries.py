@@ -48,18 +48,32 @@ from ..errors import CaseError
 from ..validators import positive as _positive
 
 
+def near_numpy(x: np.ndarray, position: float, reach: float) -> np.ndarray:
+    """Indices of the positions ``x`` with ``|x - position| < reach``."""
+    return np.flatnonzero(np.abs(x - position) < reach)
+
+
 @attrs.frozen
 class End:
-    """One end of the tube: ``side`` ("left" or "right"), its ``position`` and the other end's."""
+    """One end of the tube: ``side`` ("left" or "right"), its ``position`` and the other end's.
+
+    ``finder``: the function behind :meth:`near` (the engine gives its compiled one on the
+    compiled path: the same indices, one pass without temporaries).
+    """
 
     side: str
     position: float
     opposite: float
+    finder: Any = attrs.field(default=near_numpy, eq=False, repr=False)
 
     @property
     def inward(self) -> float:
         """+1 if the gas lies at x > position (the left end), else -1."""
         return 1.0 if self.side == "left" else -1.0
+
+    def near(self, x: np.ndarray, reach: float) -> np.ndarray:
+        """Indices of the particles within ``reach`` of this end: ``|x - position| < reach``."""
+        return self.finder(x, self.position, reach)
 
 
 @attrs.frozen
@@ -133,7 +147,7 @@ class ReflectingWall(MovingBoundary):
     """Rigid wall: mirror ghosts with their sources' state and the reflected velocity."""
 
     def images(self, end, x, reach):
-        src = np.flatnonzero(np.abs(x - end.position) < reach)
+        src = end.near(x, reach)
         return Images(src, 2.0 * end.position - x[src], -1.0)
 
 

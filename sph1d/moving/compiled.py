@@ -148,6 +148,22 @@ def gather(
     return i[:k], j[:k], x[:k], r[:k]
 
 
+@jit
+def near(x: np.ndarray, position: float, reach: float) -> np.ndarray:
+    """:func:`sph1d.moving.boundaries.near_numpy` in one pass: indices with ``|x - position| < reach``."""
+    count = 0
+    for k in range(x.size):
+        if abs(x[k] - position) < reach:
+            count += 1
+    out = np.empty(count, dtype=np.intp)
+    count = 0
+    for k in range(x.size):
+        if abs(x[k] - position) < reach:
+            out[count] = k
+            count += 1
+    return out
+
+
 # -- the kernel table --------------------------------------------------------------
 
 

@@ -121,6 +121,8 @@ class MovingSystem(System):
     ids: np.ndarray | None = attrs.field(default=None, init=False)
     #: the mass of the particles removed through open ends so far
     outflow: float = attrs.field(default=0.0, init=False)
+    #: ((x_left, x_right, backend), the two ends) of :attr:`ends`
+    ends_cache: tuple[Any, tuple[End, End]] | None = attrs.field(default=None, init=False, repr=False)
     #: the real targets' pairs at the last evaluation (the fused pass's first guess of their number)
     pair_count: int = attrs.field(default=0, init=False, repr=False)
     #: (masses, buffers, whether all are equal): :meth:`_equal_masses` for these masses
@@ -166,7 +168,15 @@ class MovingSystem(System):
     # -- geometry -------------------------------------------------------------------------
     @property
     def ends(self) -> tuple[End, End]:
-        return End("left", self.x_left, self.x_right), End("right", self.x_right, self.x_left)
+        key = (self.x_left, self.x_right, self.backend)
+        if self.ends_cache is None or self.ends_cache[0] != key:
+            if self.backend == "compiled":
+                from .compiled import near as finder
+            else:
+                from .boundaries import near_numpy as finder
+            self.ends_cache = (key, (End("left", self.x_left, self.x_right, finder),
+                                     End("right", self.x_right, self.x_left, finder)))  # fmt: skip
+        return self.ends_cache[1]
 
     @property
     def periodic(self) -> bool:
@@ -184,6 +194,8 @@ class MovingSystem(System):
         leapfrog kick) and the masses shrink with them. Ends that do not
         remove particles are left to the integrator's checks.
         """
+        if not (self.left.removes or self.right.removes):
+            return False
         out = np.zeros(s.x.size, dtype=bool)
         if self.left.removes:
             out |= s.x < self.x_left

@@ -88,8 +88,11 @@ class IdealGas(Eos):
 
     def sound_speed(self, rho: Any, u: Any) -> np.ndarray:
         # c^2 = gamma p / rho = gamma (gamma - 1) u; u < 0 gives nan, which the run reports
+        c2 = self.gamma * (self.gamma - 1.0) * np.asarray(u, dtype=float)
+        if c2.size and c2.min() >= 0:  # no warning to silence (entering np.errstate costs more)
+            return np.sqrt(c2)
         with np.errstate(invalid="ignore"):
-            return np.sqrt(self.gamma * (self.gamma - 1.0) * np.asarray(u, dtype=float))
+            return np.sqrt(c2)
 
     def internal_energy(self, rho: Any, p: Any) -> np.ndarray:
         return np.asarray(p, dtype=float) / ((self.gamma - 1.0) * np.asarray(rho, dtype=float))

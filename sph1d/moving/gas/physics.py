@@ -207,7 +207,7 @@ class GasPhysics(MovingPhysics):
 
     def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
         u = evolved["u"]
-        if self.eos.positive_energy and not np.all(u > 0):
+        if self.eos.positive_energy and u.size and not u.min() > 0:  # a nan fails it too
             return [("the internal energy became negative", np.flatnonzero(~(u > 0)))]
         return []
 
