@@ -327,3 +327,23 @@ def test_the_numba_cache_moves_to_a_writable_folder_when_the_package_is_read_onl
     assert os.environ["NUMBA_CACHE_DIR"] == str(tmp_path / "sph1d" / "numba")
     # and a function that cannot be cached is compiled without the cache instead of failing
     assert compiled.jit(lambda a: a + 1)(1) == 2
+
+
+def test_the_compiled_ideal_gas_and_wall_search_give_numpys_numbers_bitwise():
+    """The engine's small compiled helpers: the ideal gas's p and c, and the particles near an end."""
+    from sph1d.moving.boundaries import near_numpy
+    from sph1d.moving.compiled import finite, near
+    from sph1d.moving.gas.compiled import ideal_gas
+
+    rng = np.random.default_rng(11)
+    rho, u = rng.uniform(0.1, 2.0, 500), rng.uniform(-0.1, 3.0, 500)  # some u < 0: c is nan there
+    gas = eos_mod.IdealGas(gamma=1.4)
+    p, c = ideal_gas(rho, u, gas.gamma)
+    assert np.array_equal(p, gas.pressure(rho, u))
+    with np.errstate(invalid="ignore"):
+        assert np.array_equal(c, gas.sound_speed(rho, u), equal_nan=True)
+    assert np.isnan(c[u < 0]).all() and not np.isnan(c[u >= 0]).any()
+    x = np.sort(rng.uniform(0.0, 1.0, 300))
+    for position, reach in ((0.0, 0.05), (1.0, 0.2), (0.5, 0.0), (0.3, 2.0)):
+        assert np.array_equal(near(x, position, reach), near_numpy(x, position, reach))
+    assert finite(x) and not finite(np.append(x, np.inf)) and not finite(np.append(x, np.nan))

@@ -318,7 +318,9 @@ class MovingSystem(System):
 
         physics = self.physics
         h, rho_r, omega_r = dens.h, dens.rho, dens.omega
-        derived_r = physics.derive(rho_r, evolved)
+        # a physics may have a compiled form of its per-particle formulas (the same operations)
+        derive = getattr(physics, "derive_compiled", physics.derive) if compiled else physics.derive
+        derived_r = derive(rho_r, evolved)
         sign = np.concatenate(signs) if signs else _EMPTY
         if fz is not None:
             if not settled:  # the first evaluation: the end particles' values

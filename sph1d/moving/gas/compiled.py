@@ -39,6 +39,21 @@ _NO_SWITCH = np.empty(0)
 
 
 @jit
+def ideal_gas(rho: np.ndarray, u: np.ndarray, gamma: float) -> tuple[np.ndarray, np.ndarray]:
+    """``p = (gamma - 1) rho u`` and ``c = sqrt(gamma (gamma - 1) u)`` as :class:`IdealGas
+    <sph1d.moving.gas.eos.IdealGas>` computes them (a negative ``u`` gives a nan ``c``)."""
+    n = rho.size
+    p = np.empty(n)
+    c = np.empty(n)
+    g1 = gamma - 1.0
+    gg = gamma * g1
+    for k in range(n):
+        p[k] = g1 * rho[k] * u[k]
+        c[k] = np.sqrt(gg * u[k])
+    return p, c
+
+
+@jit
 def _forces(
     i: np.ndarray, j: np.ndarray, x: np.ndarray, dw: np.ndarray, n: int, sigma: float, m: np.ndarray,
     h: np.ndarray, rho: np.ndarray, omega: np.ndarray, p: np.ndarray, c: np.ndarray, u: np.ndarray,

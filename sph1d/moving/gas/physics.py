@@ -177,6 +177,16 @@ class GasPhysics(MovingPhysics):
         u = evolved["u"]
         return {"p": self.eos.pressure(rho, u), "c": self.eos.sound_speed(rho, u)}
 
+    def derive_compiled(self, rho: np.ndarray, evolved: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """:meth:`derive` in one compiled loop for the ideal gas (the same operations); numpy otherwise."""
+        # another equation of state, or a subclass with formulas of its own: numpy's loops
+        if type(self.eos) is not eos_mod.IdealGas or type(self).derive is not GasPhysics.derive:
+            return self.derive(rho, evolved)
+        from .compiled import ideal_gas
+
+        p, c = ideal_gas(np.asarray(rho, dtype=float), np.asarray(evolved["u"], dtype=float), self.eos.gamma)
+        return {"p": p, "c": c}
+
     def forces(self, pairs: Interactions, particles: Particles) -> Forces:
         return self.scheme.forces(pairs, particles, self)
 
