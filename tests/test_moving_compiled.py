@@ -347,3 +347,26 @@ def test_the_compiled_ideal_gas_and_wall_search_give_numpys_numbers_bitwise():
     for position, reach in ((0.0, 0.05), (1.0, 0.2), (0.5, 0.0), (0.3, 2.0)):
         assert np.array_equal(near(x, position, reach), near_numpy(x, position, reach))
     assert finite(x) and not finite(np.append(x, np.inf)) and not finite(np.append(x, np.nan))
+
+
+def test_the_sources_are_sorted_as_a_stable_argsort_sorts_them():
+    """Real particles ascending with the others beyond them: the linear sort; anything else: refused."""
+    from sph1d.moving.compiled import sorted_sources
+
+    rng = np.random.default_rng(12)
+    taken = 0
+    for _ in range(2000):
+        n, extra = int(rng.integers(0, 30)), int(rng.integers(0, 6))
+        x = rng.integers(0, 15, n).astype(float)  # ties included
+        if rng.random() < 0.8:
+            x = np.sort(x)
+        x_all = np.concatenate([x, rng.integers(-4, 19, extra).astype(float)])
+        order, s, done = sorted_sources(x_all, n)
+        ascending = bool(np.all(np.diff(x) >= 0)) and n > 0
+        beyond = n > 0 and bool(np.all((x_all[n:] < x.min()) | (x_all[n:] > x.max())))
+        assert done == (ascending and beyond)
+        if done:
+            taken += 1
+            assert np.array_equal(order, np.argsort(x_all, kind="stable"))
+            assert np.array_equal(s, x_all[order])
+    assert taken > 200

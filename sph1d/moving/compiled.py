@@ -164,6 +164,70 @@ def near(x: np.ndarray, position: float, reach: float) -> np.ndarray:
     return out
 
 
+@jit
+def _sorted_extra(x_all: np.ndarray, extra: np.ndarray) -> np.ndarray:
+    """``extra`` (indices into ``x_all``) in ascending position, ties in index order (insertion sort)."""
+    out = extra.copy()
+    for t in range(1, out.size):
+        e = out[t]
+        u = t - 1
+        while u >= 0 and x_all[out[u]] > x_all[e]:
+            out[u + 1] = out[u]
+            u -= 1
+        out[u + 1] = e
+    return out
+
+
+@jit
+def sorted_sources(x_all: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, bool]:
+    """``(order, x_all[order], True)`` with ``order = np.argsort(x_all, kind="stable")`` when the first
+    ``n`` positions (the real particles) ascend and every other one lies strictly beyond them (wall
+    images, buffer particles): those few are sorted and put before and after; else ``(.., .., False)``
+    and the caller sorts."""
+    total = x_all.size
+    if n == 0:
+        return np.empty(0, dtype=np.intp), np.empty(0), False
+    for a in range(1, n):
+        if x_all[a] < x_all[a - 1]:
+            return np.empty(0, dtype=np.intp), np.empty(0), False
+    lo = x_all[0]
+    hi = x_all[n - 1]
+    below = 0
+    above = 0
+    for e in range(n, total):
+        if x_all[e] < lo:
+            below += 1
+        elif x_all[e] > hi:
+            above += 1
+        else:
+            return np.empty(0, dtype=np.intp), np.empty(0), False
+    first = np.empty(below, dtype=np.intp)
+    last = np.empty(above, dtype=np.intp)
+    b = 0
+    c = 0
+    for e in range(n, total):
+        if x_all[e] < lo:
+            first[b] = e
+            b += 1
+        else:
+            last[c] = e
+            c += 1
+    first = _sorted_extra(x_all, first)
+    last = _sorted_extra(x_all, last)
+    order = np.empty(total, dtype=np.intp)
+    s = np.empty(total)
+    for k in range(below):
+        order[k] = first[k]
+        s[k] = x_all[first[k]]
+    for a in range(n):
+        order[below + a] = a
+        s[below + a] = x_all[a]
+    for k in range(above):
+        order[below + n + k] = last[k]
+        s[below + n + k] = x_all[last[k]]
+    return order, s, True
+
+
 # -- the kernel table --------------------------------------------------------------
 
 

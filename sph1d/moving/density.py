@@ -232,10 +232,12 @@ class SummationDensity(DensityEstimate):
         calling :meth:`solve_compiled`; a particle stuck at its cap or not converging sends the
         pairs to :meth:`solve_compiled`, whose sweeps over all particles decide what is reported.
         """
-        from .compiled import gather_summation
+        from .compiled import gather_summation, sorted_sources
 
-        order = np.argsort(x_all, kind="stable")
-        s = x_all[order]
+        order, s, done = sorted_sources(x_all, n)
+        if not done:
+            order = np.argsort(x_all, kind="stable")
+            s = x_all[order]
         args = (
             s, order, x_all[:n], radius, m_all, equal, np.asarray(h_guess, dtype=float), h_max,
             *table.compiled_args, table.sigma, self.eta, self.tolerance, self.max_iterations, extra,
