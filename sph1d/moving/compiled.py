@@ -77,6 +77,12 @@ def jit(func: Callable[..., Any]) -> Any:
         return numba.njit(**_OPTIONS)(func)
 
 
+def inlined(func: Callable[..., Any]) -> Any:
+    """A loop body compiled into each caller (``inline="always"``): constant arguments a caller
+    passes (a component's switches) fold away there, so one body gives specialised loops."""
+    return numba.njit(inline="always", **_OPTIONS)(func)
+
+
 # -- neighbour windows -------------------------------------------------------------
 
 

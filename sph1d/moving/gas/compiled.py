@@ -23,7 +23,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..compiled import jit
+from ..compiled import inlined, jit
 from ..physics import Forces, Interactions, Particles
 from .forces import (
     Conductivity,
@@ -53,12 +53,12 @@ def ideal_gas(rho: np.ndarray, u: np.ndarray, gamma: float) -> tuple[np.ndarray,
     return p, c
 
 
-@jit
-def _forces(
+@inlined
+def _forces_body(
     i: np.ndarray, j: np.ndarray, x: np.ndarray, dw: np.ndarray, n: int, sigma: float, m: np.ndarray,
     h: np.ndarray, rho: np.ndarray, omega: np.ndarray, p: np.ndarray, c: np.ndarray, u: np.ndarray,
     v: np.ndarray, equal: bool, viscous: bool, alpha: float, beta: float, conductive: bool,
-    alpha_u: float, alpha_all: np.ndarray, half_inv_alpha: float,
+    alpha_u: float, alpha_all: np.ndarray, half_inv_alpha: float, switched: bool,
 ) -> tuple[Any, ...]:  # fmt: skip
     """Accelerations of the real particles, ``P / (Omega rho**2)``, the per-pair rate terms, step limits.
 
@@ -66,10 +66,9 @@ def _forces(
     per pair, so the same numbers bitwise), taken in this pass over the pairs instead of another:
     ``(dt_cfl, k_cfl, tf_min, k_f)``.
 
-    ``alpha_all`` (empty without a switch): each particle's alpha, which scales ``Pi_ij`` by
+    ``alpha_all`` (with ``switched``): each particle's alpha, which scales ``Pi_ij`` by
     ``half_inv_alpha (alpha_i + alpha_j)`` (:func:`sph1d.moving.gas.switches.switched_forces`).
     """
-    switched = alpha_all.size > 0
     n_all = m.size
     npairs = i.size
     coef = np.empty(n_all)
@@ -166,14 +165,40 @@ def _forces(
 
 
 @jit
-def _rates(
+def _forces(
+    i: np.ndarray, j: np.ndarray, x: np.ndarray, dw: np.ndarray, n: int, sigma: float, m: np.ndarray,
+    h: np.ndarray, rho: np.ndarray, omega: np.ndarray, p: np.ndarray, c: np.ndarray, u: np.ndarray,
+    v: np.ndarray, equal: bool, viscous: bool, alpha: float, beta: float, conductive: bool,
+    alpha_u: float, alpha_all: np.ndarray, half_inv_alpha: float,
+) -> tuple[Any, ...]:  # fmt: skip
+    """:func:`_forces_body` for any components (``alpha_all`` empty without a switch)."""
+    return _forces_body(
+        i, j, x, dw, n, sigma, m, h, rho, omega, p, c, u, v, equal, viscous, alpha, beta, conductive,
+        alpha_u, alpha_all, half_inv_alpha, alpha_all.size > 0,
+    )  # fmt: skip
+
+
+@jit
+def _forces_standard(
+    i: np.ndarray, j: np.ndarray, x: np.ndarray, dw: np.ndarray, n: int, sigma: float, m: np.ndarray,
+    h: np.ndarray, rho: np.ndarray, omega: np.ndarray, p: np.ndarray, c: np.ndarray, u: np.ndarray,
+    v: np.ndarray, equal: bool, viscous: bool, alpha: float, beta: float, conductive: bool,
+    alpha_u: float, alpha_all: np.ndarray, half_inv_alpha: float,
+) -> tuple[Any, ...]:  # fmt: skip
+    """:func:`_forces` for equal masses, viscosity and conduction, no switch (``sod``): its tests fixed."""
+    return _forces_body(
+        i, j, x, dw, n, sigma, m, h, rho, omega, p, c, u, v, True, True, alpha, beta, True, alpha_u,
+        alpha_all, half_inv_alpha, False,
+    )  # fmt: skip
+
+
+@inlined
+def _rates_body(
     i: np.ndarray, j: np.ndarray, mg: np.ndarray, qpi: np.ndarray, cown: np.ndarray, m: np.ndarray,
-    equal: bool, coef: np.ndarray, v_all: np.ndarray, weight: float,
+    equal: bool, coef: np.ndarray, v_all: np.ndarray, weight: float, viscous: bool, conductive: bool,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """``(du, div)``: the energy rate of :meth:`GasForces.rates` and the velocity divergence sum."""
     n = coef.size
-    viscous = qpi.size > 0
-    conductive = cown.size > 0
     div = np.zeros(n)
     onto_i = np.zeros(n)
     onto_j = np.zeros(n)
@@ -230,6 +255,24 @@ def _rates(
     return du, div
 
 
+@jit
+def _rates(
+    i: np.ndarray, j: np.ndarray, mg: np.ndarray, qpi: np.ndarray, cown: np.ndarray, m: np.ndarray,
+    equal: bool, coef: np.ndarray, v_all: np.ndarray, weight: float,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`_rates_body` for any components (empty ``qpi``, ``cown``: no viscosity, no conduction)."""
+    return _rates_body(i, j, mg, qpi, cown, m, equal, coef, v_all, weight, qpi.size > 0, cown.size > 0)
+
+
+@jit
+def _rates_standard(
+    i: np.ndarray, j: np.ndarray, mg: np.ndarray, qpi: np.ndarray, cown: np.ndarray, m: np.ndarray,
+    equal: bool, coef: np.ndarray, v_all: np.ndarray, weight: float,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`_rates` for equal masses with viscosity and conduction (``sod``), its tests fixed."""
+    return _rates_body(i, j, mg, qpi, cown, m, True, coef, v_all, weight, True, True)
+
+
 def supported(viscosity: Viscosity, conductivity: Conductivity) -> bool:
     """Whether these components have compiled loops (exact types: a subclass may change the formula)."""
     return type(viscosity) in (SignalVelocityViscosity, NoViscosity) and type(conductivity) in (
@@ -279,7 +322,8 @@ class CompiledGasForces(Forces):
         self, pairs: Interactions, v_all: np.ndarray, weight: float = 1.0
     ) -> tuple[dict[str, np.ndarray], np.ndarray]:
         """``({"u": du}, div)`` for the velocities ``v_all`` of all particles, in one compiled pass."""
-        du, div = _rates(
+        standard = self.equal and self.quarter_pi.size and self.cond_own.size
+        du, div = (_rates_standard if standard else _rates)(
             pairs.i, pairs.j, self.mg, self.quarter_pi, self.cond_own, self.m, self.equal, self.coef,
             v_all, float(weight),
         )  # fmt: skip
@@ -305,7 +349,9 @@ def gas_forces(
     if isinstance(conductivity, PriceConductivity):
         conductive, alpha_u = True, conductivity.alpha_u
     equal = pairs.equal
-    acc, coef, mg, qpi, cown, *limits = _forces(
+    # the usual components have a loop with their tests fixed when it is compiled (same numbers)
+    standard = equal and viscous and conductive and not alpha_all.size
+    acc, coef, mg, qpi, cown, *limits = (_forces_standard if standard else _forces)(
         pairs.i, pairs.j, pairs.x, pairs.dw, pairs.n, pairs.sigma, particles.m, particles.h,
         particles.rho, particles.omega, particles.derived["p"], particles.derived["c"],
         particles.evolved["u"], particles.v, equal, viscous, alpha, beta, conductive, alpha_u,
