@@ -518,7 +518,7 @@ def gather_summation(
     same iteration count (the largest any particle needed).
 
     With the targets in ascending position (the engine's particles are), each window is found
-    as the pass reaches its target, walking on from the last, and the arrays start with room
+    as the pass reaches its target, by moving the last target's window, and the arrays start with room
     for ``guess`` pairs (the last evaluation's count), grown if that is too few; otherwise the
     windows are found first, by :func:`gather`'s walk over the sorted sources (as they are for
     ``guess < 0``). Status 4: more pairs than ``guess``, nothing computed (call again with -1).
@@ -579,25 +579,24 @@ def gather_summation(
     rho_it = np.empty(n)
     d_it = np.empty(n)
     active = np.empty(BLOCK, dtype=np.intp)
-    p = 0
+    first = 0
+    stop = 0
     for a0 in range(0, n, BLOCK):
         a1 = min(n, a0 + BLOCK)
         for a in range(a0, a1):
             xa = tx[a]
             ra = radius[a]
-            if ascending:  # this target's window, walking on from the last target's place
-                while p < ns and s[p] < xa:
-                    p += 1
-                mm = p - 1
-                v = xa - ra
-                while mm >= 0 and s[mm] > v:
-                    mm -= 1
-                first = mm + 1
-                mm = p
-                v = xa + ra
-                while mm < ns and s[mm] < v:
-                    mm += 1
-                stop = mm
+            if ascending:  # this target's window: the last target's, moved (by a step or two at most)
+                v = xa - ra  # first: the first source with s > x - R
+                while first > 0 and s[first - 1] > v:
+                    first -= 1
+                while first < ns and not s[first] > v:
+                    first += 1
+                v = xa + ra  # stop: the first source with s >= x + R
+                while stop > 0 and not s[stop - 1] < v:
+                    stop -= 1
+                while stop < ns and s[stop] < v:
+                    stop += 1
                 if k + (stop - first) + extra > cap:  # more pairs than the guess: the caller asks again
                     return i, j, x, dw, k, rho, h, omega, iterations, 4
             else:
