@@ -671,6 +671,20 @@ def gather_summation(
 
 
 @jit
+def _bisect(s: np.ndarray, value: float, right: bool) -> int:
+    """``np.searchsorted(s, value, side="right" if right else "left")`` on sorted ``s``."""
+    lo = 0
+    hi = s.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if s[mid] < value or (right and s[mid] == value):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@jit
 def ghost_pairs(
     i: np.ndarray, j: np.ndarray, x: np.ndarray, dw: np.ndarray, count: int, n: int,
     s: np.ndarray, order: np.ndarray, tx: np.ndarray, radius: np.ndarray, h_t: np.ndarray,
@@ -690,18 +704,19 @@ def ghost_pairs(
     hi = np.empty(nt, dtype=np.intp)
     need = count
     for g in range(nt):
-        lo[g] = np.searchsorted(s, tx[g] - radius[g], side="right")
-        hi[g] = np.searchsorted(s, tx[g] + radius[g], side="left")
+        lo[g] = _bisect(s, tx[g] - radius[g], True)
+        hi[g] = _bisect(s, tx[g] + radius[g], False)
         need += hi[g] - lo[g]
-    if need > i.size:
+    if need > i.size:  # element loops, not slices: numba compiles slice copies slowly (error paths)
         i2 = np.empty(need, dtype=np.intp)
         j2 = np.empty(need, dtype=np.intp)
         x2 = np.empty(need)
         dw2 = np.empty(need)
-        i2[:count] = i[:count]
-        j2[:count] = j[:count]
-        x2[:count] = x[:count]
-        dw2[:count] = dw[:count]
+        for k in range(count):
+            i2[k] = i[k]
+            j2[k] = j[k]
+            x2[k] = x[k]
+            dw2[k] = dw[k]
         i, j, x, dw = i2, j2, x2, dw2
     k = count
     for g in range(nt):
