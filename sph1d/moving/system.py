@@ -17,7 +17,9 @@ The order of operations (the same at every evaluation, for every physics):
    times the support of their predicted ``h``, by sorted search
    (:func:`sph1d.moving.pairs.gather_pairs`);
 3. density and ``h`` of the real particles (Newton on ``h = eta m / rho``),
-   repeating the search if some ``h`` outgrew the margin;
+   repeating the search if some ``h`` outgrew the margin (on the compiled path a
+   density estimate may do 2 and 3 in one pass,
+   :meth:`~sph1d.moving.density.DensityEstimate.gather_solve_compiled`);
 4. the physics' per-particle quantities (:meth:`MovingPhysics.derive`), and
    every per-particle array extended to the ghosts (copied from their
    sources, the velocity reflected at a wall) and the frozen particles;
