@@ -370,3 +370,29 @@ def test_the_sources_are_sorted_as_a_stable_argsort_sorts_them():
             assert np.array_equal(order, np.argsort(x_all, kind="stable"))
             assert np.array_equal(s, x_all[order])
     assert taken > 200
+
+
+def test_the_loops_for_the_usual_gas_components_are_the_general_ones_bitwise(monkeypatch):
+    """Equal masses, viscosity and conduction: the specialised force and rate loops, against the general."""
+    from sph1d.moving.gas import compiled as gas_compiled
+
+    pairs = {"_forces_standard": gas_compiled._forces, "_rates_standard": gas_compiled._rates}
+    special = {name: getattr(gas_compiled, name) for name in pairs}
+    calls: dict[str, tuple] = {}
+    for name, loop in special.items():
+
+        def record(*args, _loop=loop, _name=name):
+            calls[_name] = args
+            return _loop(*args)
+
+        monkeypatch.setattr(gas_compiled, name, record)
+    n = 200
+    x = np.sort((np.arange(n) + 0.5 + 0.3 * np.random.default_rng(4).uniform(-1, 1, n)) / n)
+    m = np.full(n, 1.0 / n)
+    v, u = 0.3 * np.sin(5 * x) - 0.2 * (x > 0.5), {"u": 2.0 + np.cos(3 * x)}
+    ev = tube(n, m, "compiled").evaluate(x, v, u, 1.2 * m * np.ones(n))
+    ev.rates(0.7 * v, 0.35)
+    assert set(calls) == set(pairs)  # the usual components took the specialised loops
+    for name, general in pairs.items():
+        for a, b in zip(general(*calls[name]), special[name](*calls[name]), strict=True):
+            assert np.array_equal(a, b)
