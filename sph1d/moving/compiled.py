@@ -544,21 +544,21 @@ def gather_summation(
         a = order[k]
         if a >= n:
             continue
-        a = np.uint64(a)
+        au = np.uint64(a)  # unsigned: no negative-index tests
         xa = s[k]
         while p < ns and s[p] < xa:
             p += 1
         mm = p - 1
-        v = xa - radius[a]
+        v = xa - radius[au]
         while mm >= 0 and s[mm] > v:
             mm -= 1
-        lo[a] = mm + 1
+        lo[au] = mm + 1
         mm = p
-        v = xa + radius[a]
+        v = xa + radius[au]
         while mm < ns and s[mm] < v:
             mm += 1
-        hi[a] = mm
-        total += mm - lo[a]
+        hi[au] = mm
+        total += mm - lo[au]
     cap = total + extra
     i = np.empty(cap, dtype=np.intp)
     j = np.empty(cap, dtype=np.intp)
@@ -619,24 +619,24 @@ def gather_summation(
             active[idx] = a0 + idx
         for it in range(1, max_iterations + 1):
             for idx in range(count):
-                a = np.uint64(active[idx])
-                ha = h_cur[a]
+                au = np.uint64(active[idx])  # unsigned: no negative-index tests
+                ha = h_cur[au]
                 ia = 1.0 / ha
                 s0 = 0.0
                 s1 = 0.0
-                for kk in range(np.uint64(ptr[a]), np.uint64(ptr[a + 1])):
+                for kk in range(np.uint64(ptr[au]), np.uint64(ptr[au + 1])):
                     mk = m0 if equal else m_all[np.uint64(j[kk])]
                     q = abs(x[kk]) * ia
                     wk, dwk = _table(q, ca, cb, cc, cd, last, support, exact_end, npu)
                     dw[kk] = dwk
                     s0 += mk * wk
                     s1 += mk * q * dwk
-                ma = m_all[a]
+                ma = m_all[au]
                 sa = s0 + ma * w0
                 rho_a = sigma * ia * sa
                 d_a = -sigma * ia * ia * (sa + s1)
-                rho_it[a] = rho_a
-                d_it[a] = d_a
+                rho_it[au] = rho_a
+                d_it[au] = d_a
                 target = eta * ma * ia
                 fprime = d_a + target * ia
                 hn = ha - (rho_a - target) / fprime if fprime > 0 else eta * ma / rho_a
@@ -644,22 +644,22 @@ def gather_summation(
                     hn = 0.5 * ha
                 if hn > 2.0 * ha:
                     hn = 2.0 * ha
-                if capped and hn > h_max[a]:
-                    if ha >= h_max[a] * (1.0 - 1e-12):
+                if capped and hn > h_max[au]:
+                    if ha >= h_max[au] * (1.0 - 1e-12):
                         status = 1
-                    hn = h_max[a]
-                h_new[a] = hn
+                    hn = h_max[au]
+                h_new[au] = hn
             kept = 0
             for idx in range(count):
-                a = np.uint64(active[idx])
-                if abs(h_new[a] - h_cur[a]) / h_cur[a] >= tolerance:
-                    h_cur[a] = h_new[a]
-                    active[kept] = a
+                au = np.uint64(active[idx])  # unsigned: no negative-index tests
+                if abs(h_new[au] - h_cur[au]) / h_cur[au] >= tolerance:
+                    h_cur[au] = h_new[au]
+                    active[kept] = au
                     kept += 1
                 else:
-                    rho[a] = rho_it[a]
-                    h[a] = h_cur[a]
-                    omega[a] = 1.0 + h_cur[a] / rho_it[a] * d_it[a]
+                    rho[au] = rho_it[au]
+                    h[au] = h_cur[au]
+                    omega[au] = 1.0 + h_cur[au] / rho_it[au] * d_it[au]
                     if it > iterations:
                         iterations = it
             count = kept
