@@ -52,6 +52,11 @@ CHAINS = {
     "sod predictor_corrector": ("sod", [*SOD, "integrator.name='predictor_corrector'"]),
     "acoustic_wave leapfrog (periodic)": ("acoustic_wave", []),
     "dam_break_wet (shallow water)": ("dam_break_wet", ["domain.particles=120", "output.time=[2, 4, 6]"]),
+    # particles leave between the output times: the particle set and the outflow are saved
+    "dam_break_dry, open end": (
+        "dam_break_dry",
+        ["domain.particles=150", "boundary.right.name='open'", "output.time=[8.0, 12.0, 16.0, 20.0]"],
+    ),
 }
 
 
@@ -70,7 +75,8 @@ def assert_identical_values(ds, ref) -> None:
     assert set(ds.variables) == set(ref.variables)
     for name in ref.variables:
         a, b = ds[name].values, ref[name].values
-        assert a.dtype == b.dtype and np.array_equal(a, b), f"{name} differs"
+        nan = np.issubdtype(a.dtype, np.floating)  # NaN: a particle that has left through an open end
+        assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=nan), f"{name} differs"
     skip = {"history"}
     assert {k: v for k, v in ds.attrs.items() if k not in skip}.keys() == {
         k for k in ref.attrs if k not in skip
@@ -460,11 +466,10 @@ def test_sigterm_during_a_convergence_study_exits_143(tmp_path):
     assert sph1d.open_result(tmp_path / "s.partial.nc").attrs["sph1d_status"] == "interrupted"
 
 
-def test_a_shallow_water_run_with_an_open_end_is_refused_rather_than_resumed_wrongly(tmp_path):
-    # the saved state holds no outflow or particle ids yet: resuming would lose the mass balance
-    out = tmp_path / "open.nc"
-    overrides = ["output.time=[3, 6]", "boundary.right.name='open'"]  # over 64 steps to t = 3
-    with pytest.raises(RunStoppedError):
-        sph1d.run("dam_break_dry", overrides, output=out, progress=stop_after(np.array([3.0, 6.0]), 1))
-    with pytest.raises(sph1d.errors.SPH1DError, match="open end"):
-        sph1d.run(resume=results.partial_path(out), output=out)
+def test_the_open_end_chain_is_stopped_and_resumed_after_particles_have_left():
+    """The premise of its chain above: particles leave between its output times, not only at the end."""
+    case, overrides = CHAINS["dam_break_dry, open end"]
+    ref = sph1d.run(case, overrides)
+    outflow = ref["outflow"].values
+    assert outflow[1] == 0.0 and outflow[2] > 0.0 and outflow[-1] > outflow[2]  # stops after 1, 2, 3
+    assert np.isnan(ref["x"].values[-1]).any() and not np.isnan(ref["x"].values[1]).any()

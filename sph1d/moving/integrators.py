@@ -235,12 +235,16 @@ class MovingIntegrator(Integrator):
                     progress(s.t)
             self.settle(system, s, ev)
             if restart is not None:
-                restart.record({INDEX: index + 1, TIME: target, **self._checkpoint(s)})
+                restart.record({INDEX: index + 1, TIME: target, **self._checkpoint(system, s)})
             yield s.t, s.copy()
 
     # -- restarts ------------------------------------------------------------------
-    def _checkpoint(self, s: MovingState) -> dict[str, Any]:
-        """The state entries of a settled state ``s`` and of the evaluation the next step starts from."""
+    def _checkpoint(self, system: MovingSystem, s: MovingState) -> dict[str, Any]:
+        """The state entries of a settled state ``s`` and of the evaluation the next step starts from.
+
+        With open ends also the particles still in the tube (their initial indices, None while
+        all are) and the mass that has left, which the resumed system takes back.
+        """
         assert s.evaluated is not None and s.pending is None
         x, v, evolved, h, rho = s.evaluated
         return {
@@ -248,6 +252,7 @@ class MovingIntegrator(Integrator):
             "moving.h": s.h, **{f"moving.evolved.{k}": a for k, a in s.evolved.items()},
             "moving.eval.x": x, "moving.eval.v": v, "moving.eval.h": h, "moving.eval.rho": rho,
             **{f"moving.eval.evolved.{k}": a for k, a in evolved.items()},
+            "moving.ids": system.ids, "moving.outflow": system.outflow,
         }  # fmt: skip
 
     def _resume(self, system: MovingSystem, restart: Restart) -> tuple[MovingState, Evaluation]:
@@ -267,6 +272,16 @@ class MovingIntegrator(Integrator):
             st["moving.t"], int(st["moving.step"]), arr("moving.x"), arr("moving.v"),
             {k: arr(f"moving.evolved.{k}") for k in fields}, arr("moving.rho"), arr("moving.h"),
         )  # fmt: skip
+        ids = st.get("moving.ids")
+        if ids is not None:  # particles left through an open end: the system keeps the others
+            ids = np.array(ids, dtype=np.intp)
+            keep = np.zeros(system.m.size, dtype=bool)
+            keep[ids] = True
+            if system.frozen is not None:  # buffer particles continue an end particle: renumber it
+                system.frozen_state["end"] = (np.cumsum(keep) - 1)[system.frozen_state["end"]]
+            system.ids, system.m = ids, system.m[ids]
+            system.h_hint = None if system.h_hint is None else system.h_hint[ids]
+        system.outflow = float(st.get("moving.outflow", 0.0))
         rho = None if st["moving.eval.rho"] is None else arr("moving.eval.rho")
         evolved = {k: arr(f"moving.eval.evolved.{k}") for k in fields}
         s.evaluated = (arr("moving.eval.x"), arr("moving.eval.v"), evolved, arr("moving.eval.h"), rho)

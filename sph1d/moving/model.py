@@ -281,13 +281,11 @@ class MovingModel(Model):
             yield t, fields
 
     def restart_refusal(self) -> str | None:
-        """None when the integrator saves its state (both built-in ones do) and no end removes particles.
+        """None when the integrator saves its state (both built-in ones do).
 
-        An open end changes the particle set and counts the outflow, which the saved state does not
-        hold yet, so such a run is refused rather than resumed with the wrong particles.
+        With an open end the saved state holds the particles still in the tube and the outflow
+        (:meth:`MovingIntegrator._checkpoint <sph1d.moving.integrators.MovingIntegrator._checkpoint>`).
         """
-        if self.left.removes or self.right.removes:
-            return "a run with an open end (particles leave and are counted as outflow) cannot be resumed yet"
         return integrator_refusal(self.integrator)
 
     def output(self, s: MovingState) -> dict[str, np.ndarray]:
