@@ -210,6 +210,14 @@ def _get(var: Any) -> Any:
     return a
 
 
+def _uniform(outputs: list[dict[str, Any]]) -> bool:
+    """Whether every output has the same fields with the same shapes (then they stack)."""
+    if not outputs:
+        return True
+    first = {f: np.shape(a) for f, a in outputs[0].items()}
+    return all({f: np.shape(a) for f, a in o.items()} == first for o in outputs[1:])
+
+
 def write(path: str | Path, s: Saved) -> None:
     """Add the group :data:`GROUP` with ``s`` to the netCDF4 file at ``path`` (a file being written)."""
     import netCDF4
@@ -221,9 +229,16 @@ def write(path: str | Path, s: Saved) -> None:
         for lib, version in s.versions.items():
             g.setncattr(f"{lib}_version", version)
         _put(g, "output.time", s.times)
-        g.fields = ",".join(s.outputs[0]) if s.outputs else ""
-        for f in s.outputs[0] if s.outputs else ():
-            _put(g, f"output.{f}", np.stack([np.asarray(o[f]) for o in s.outputs]))
+        if _uniform(s.outputs):  # one variable per field over the output times
+            g.fields = ",".join(s.outputs[0]) if s.outputs else ""
+            for f in s.outputs[0] if s.outputs else ():
+                _put(g, f"output.{f}", np.stack([np.asarray(o[f]) for o in s.outputs]))
+        else:  # outputs of different fields or sizes (particles left through an open end): each apart
+            g.ragged = 1
+            for index, o in enumerate(s.outputs):
+                g.setncattr(f"fields_{index}", ",".join(o))
+                for f, a in o.items():
+                    _put(g, f"output.{index}.{f}", np.asarray(a))
         for k, v in s.state.items():
             _put(g, f"state.{k}", v)
 
@@ -273,9 +288,16 @@ def read(path: str | Path) -> Saved:
                     f"{p}: its saved state has layout {g.getncattr('format')}, this sph1d reads {FORMAT}"
                 )
             times = np.asarray(_get(g.variables["output.time"]), dtype=float)
-            fields = [f for f in str(g.getncattr("fields")).split(",") if f]
-            stacked = {f: _get(g.variables[f"output.{f}"]) for f in fields}
-            outputs = [{f: np.array(stacked[f][k]) for f in fields} for k in range(times.size)]
+            if "ragged" in g.ncattrs():
+                outputs = [
+                    {f: np.array(_get(g.variables[f"output.{k}.{f}"]))
+                     for f in str(g.getncattr(f"fields_{k}")).split(",") if f}
+                    for k in range(times.size)
+                ]  # fmt: skip
+            else:
+                fields = [f for f in str(g.getncattr("fields")).split(",") if f]
+                stacked = {f: _get(g.variables[f"output.{f}"]) for f in fields}
+                outputs = [{f: np.array(stacked[f][k]) for f in fields} for k in range(times.size)]
             state = {
                 name[len("state.") :]: _get(var)
                 for name, var in g.variables.items()

@@ -204,3 +204,13 @@ def test_random_states_near_a_vacuum_all_converge():
         du = 2.0 * (cl + cr) / (G - 1.0) * (1.0 - 10 ** rng.uniform(-8, 0))
         sol = solve(State(rl, 0.0, pl), State(rr, du, pr), G)
         assert not sol.vacuum and 0.0 < sol.p_star < math.inf and sol.iterations < 100
+
+
+def test_the_solution_is_nan_where_a_position_is_nan():
+    """A particle that has left through an open end has a NaN position: its exact values are NaN too."""
+    from sph1d.moving.gas.riemann import State, solve
+
+    sol = solve(State(1.0, 0.0, 1.0), State(0.125, 0.0, 0.1), 1.4)
+    got = sol.profile(np.array([-0.3, np.nan, 0.0, np.nan, 0.3]), 0.15)
+    for values in got.values():
+        assert np.isnan(values[[1, 3]]).all() and np.isfinite(values[[0, 2, 4]]).all()

@@ -396,3 +396,30 @@ def test_the_loops_for_the_usual_gas_components_are_the_general_ones_bitwise(mon
     for name, general in pairs.items():
         for a, b in zip(general(*calls[name]), special[name](*calls[name]), strict=True):
             assert np.array_equal(a, b)
+
+
+def test_a_summation_density_with_its_own_compiled_loop_keeps_it():
+    """A subclass's solve_compiled is not bypassed by the fused pass (the engine gathers, then calls it)."""
+
+    class Floored(SummationDensity):
+        def solve(self, i, r, m_j, m, h_guess, table, rho=None, h_max=None):
+            d = super().solve(i, r, m_j, m, h_guess, table, rho, h_max)
+            return type(d)(d.rho, np.maximum(d.h, 0.02), d.omega, d.w, d.dw, d.iterations, d.outgrown)
+
+        def solve_compiled(self, i, r, m_j, m, h_guess, table, rho=None, h_max=None):
+            d = super().solve_compiled(i, r, m_j, m, h_guess, table, rho, h_max)
+            return type(d)(d.rho, np.maximum(d.h, 0.02), d.omega, d.w, d.dw, d.iterations, d.outgrown)
+
+    n = 100
+    x = (np.arange(n) + 0.5) / n
+    m = np.full(n, 1.0 / n)
+    v, u = np.zeros(n), {"u": np.full(n, 2.0)}
+    h = {w: tube(n, m, w, Floored(eta=1.2)).evaluate(x, v, u, 1.2 * m).h for w in ("numpy", "compiled")}
+    assert h["numpy"].min() == h["compiled"].min() == 0.02
+
+
+def test_a_nan_position_is_not_taken_for_ascending_order():
+    from sph1d.moving.compiled import sorted_sources
+
+    x_all = np.array([0.1, 0.2, np.nan, 0.4, 0.5, -0.1, 0.7])
+    assert not sorted_sources(x_all, 5)[2]

@@ -97,8 +97,10 @@ def chain(case, overrides, tmp_path: Path, doc=None):
         sph1d.run(spec, overrides, output=out, progress=stop_after(times, 1))
     for k in range(2, times.size):
         assert sph1d.open_result(partial).sizes["time"] == k - 1
-        with pytest.raises(RunStoppedError, match=rf"interrupted \({k} of {times.size} output times"):
+        saved = rf"interrupted \({k} of {times.size} output times computed; they are in"
+        with pytest.raises(RunStoppedError, match=saved):
             sph1d.run(resume=partial, output=out, progress=stop_after(times, k))
+    assert sph1d.open_result(partial).sizes["time"] == times.size - 1  # the last stop was saved too
     done = sph1d.run(resume=partial, output=out)
     assert not partial.exists(), "the partial result outlived the complete one"
     return ref, done, sph1d.open_result(out)

@@ -38,6 +38,7 @@ Ghosts are rebuilt at every evaluation from the current positions.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 import attrs
@@ -64,7 +65,9 @@ class End:
     side: str
     position: float
     opposite: float
-    finder: Any = attrs.field(default=near_numpy, eq=False, repr=False)
+    finder: Callable[[np.ndarray, float, float], np.ndarray] = attrs.field(
+        default=near_numpy, eq=False, repr=False
+    )
 
     @property
     def inward(self) -> float:

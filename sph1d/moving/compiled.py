@@ -194,7 +194,7 @@ def sorted_sources(x_all: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, b
     if n == 0:
         return np.empty(0, dtype=np.intp), np.empty(0), False
     for a in range(1, n):
-        if x_all[a] < x_all[a - 1]:
+        if not x_all[a] >= x_all[a - 1]:  # a NaN fails it too (then np.argsort decides)
             return np.empty(0, dtype=np.intp), np.empty(0), False
     lo = x_all[0]
     hi = x_all[n - 1]
@@ -507,21 +507,21 @@ def gather_summation(
     cd: np.ndarray, last: int, support: float, exact_end: bool, npu: float, sigma: float, eta: float,
     tolerance: float, max_iterations: int, extra: int, guess: int,
 ) -> tuple[Any, ...]:  # fmt: skip
-    """:func:`gather` (``skip_self``) and :func:`summation_grouped` on its pairs, one target at a time.
+    """:func:`gather` (``skip_self``) and :func:`summation_grouped` on its pairs, by blocks of targets.
 
     The targets are the first ``h_guess.size`` sources (the real particles, at ``tx``), ``m_all`` the
-    sources' masses (``equal``: all the same). Each target's window of pairs is gathered and
-    its Newton iteration run on it at once, while the window is in the cache, instead of
-    writing all the pairs out and sweeping them again on every iteration. A particle's
+    sources' masses (``equal``: all the same). The windows of a block of :data:`BLOCK`
+    targets are gathered and their Newton sweeps run on them at once, while they are in the
+    cache, instead of writing all the pairs out and sweeping them again on every iteration. A particle's
     iteration uses only its own pairs, so it is the same arithmetic in the same order as
     :func:`summation_grouped`: the same densities and smoothing lengths, bitwise, and the
     same iteration count (the largest any particle needed).
 
     With the targets in ascending position (the engine's particles are), each window is found
-    as the pass reaches its target, by moving the last target's window, and the arrays start with room
-    for ``guess`` pairs (the last evaluation's count), grown if that is too few; otherwise the
-    windows are found first, by :func:`gather`'s walk over the sorted sources (as they are for
-    ``guess < 0``). Status 4: more pairs than ``guess``, nothing computed (call again with -1).
+    as the pass reaches its target, by moving the last target's window, and the arrays have room
+    for ``guess`` pairs (the last evaluation's count): if that is too few it returns status 4 at
+    once, and the caller calls again with ``guess = -1``. Then, or with the targets out of
+    order, the windows are found first, by :func:`gather`'s walk over the sorted sources.
 
     The pair arrays ``(i, j, x, dw)`` have room for ``extra`` more pairs after the ``count``
     filled (:func:`ghost_pairs` appends the ghost targets' pairs there without a copy).
@@ -533,7 +533,7 @@ def gather_summation(
     n = h_guess.size
     ascending = guess >= 0
     for a in range(1, n if ascending else 0):
-        if tx[a] < tx[a - 1]:
+        if not tx[a] >= tx[a - 1]:  # a NaN fails it too
             ascending = False
             break
     lo = np.empty(0 if ascending else n, dtype=np.intp)

@@ -232,6 +232,8 @@ class SummationDensity(DensityEstimate):
         calling :meth:`solve_compiled`; a particle stuck at its cap or not converging sends the
         pairs to :meth:`solve_compiled`, whose sweeps over all particles decide what is reported.
         """
+        if type(self).solve_compiled is not SummationDensity.solve_compiled:
+            return None  # a subclass with a loop of its own: the engine gathers, then calls it
         from .compiled import gather_summation, sorted_sources
 
         order, s, done = sorted_sources(x_all, n)

@@ -147,9 +147,10 @@ class RiemannSolution:
         xi = np.asarray(xi, dtype=float)
         cl, cr = L.sound_speed(g), R.sound_speed(g)
         s = self.wave_speeds()
-        rho = np.empty(xi.shape)
-        u = np.empty(xi.shape)
-        p = np.empty(xi.shape)
+        # NaN where no region claims xi (a NaN position: a particle that left through an open end)
+        rho = np.full(xi.shape, np.nan)
+        u = np.full(xi.shape, np.nan)
+        p = np.full(xi.shape, np.nan)
 
         def fill(mask: np.ndarray, r: Any, v: Any, q: Any) -> None:
             rho[mask] = r[mask] if np.ndim(r) else r
@@ -197,6 +198,7 @@ class RiemannSolution:
             p = np.where(right, self.right.p, self.left.p)
         with np.errstate(invalid="ignore", divide="ignore"):
             e = np.where(rho > 0, p / ((self.gamma - 1.0) * np.where(rho > 0, rho, 1.0)), 0.0)
+        e = np.where(np.isnan(rho), np.nan, e)  # no position, no state (a vacuum has e = 0)
         return {"density": rho, "velocity": u, "pressure": p, "internal_energy": e}
 
 
