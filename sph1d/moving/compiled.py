@@ -87,23 +87,15 @@ def inlined(func: Callable[..., Any]) -> Any:
 
 
 @jit
-def gather(
+def _windows(
     s: np.ndarray, order: np.ndarray, tx: np.ndarray, t_order: np.ndarray, radius: np.ndarray,
     skip_self: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """Pairs ``(a, order[k])`` with ``|tx[a] - s[k]| < radius[a]``, by target, then ascending ``s``.
+) -> tuple[np.ndarray, np.ndarray, int]:  # fmt: skip
+    """Each target's window ``lo[a]:hi[a]`` of the sorted sources ``s``, and their total length.
 
-    ``s`` are the source positions sorted, ``order`` their indices; ``t_order``
-    the targets in ascending position (empty with ``skip_self``: then the
-    targets are the first sources, in the order ``order`` gives, and ``(a, a)``
-    is left out). Each target's window is the stretch of ``s`` with
-    ``x - R < s < x + R`` (``np.searchsorted`` with ``side="right"`` at
-    ``x - R`` and ``side="left"`` at ``x + R``, as
-    :func:`sph1d.neighbours.find_pairs`), found by walking outwards from the
-    target's place in ``s``, which moves forwards only as the targets are
-    taken in ascending order: O(N + pairs), no binary search. The exact test
-    ``r < R`` is then applied per candidate, so the pairs are those of
-    :func:`sph1d.moving.pairs.gather_pairs` (in another order).
+    The walk of :func:`gather` (its arguments): from the target's place in ``s``, which moves
+    forwards only as the targets are taken in ascending position, outwards while
+    ``x - R < s < x + R``.
     """
     nt = tx.size
     ns = s.size
@@ -133,6 +125,30 @@ def gather(
             m += 1
         hi[a] = m
         total += m - lo[a]
+    return lo, hi, total
+
+
+@jit
+def gather(
+    s: np.ndarray, order: np.ndarray, tx: np.ndarray, t_order: np.ndarray, radius: np.ndarray,
+    skip_self: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Pairs ``(a, order[k])`` with ``|tx[a] - s[k]| < radius[a]``, by target, then ascending ``s``.
+
+    ``s`` are the source positions sorted, ``order`` their indices; ``t_order``
+    the targets in ascending position (empty with ``skip_self``: then the
+    targets are the first sources, in the order ``order`` gives, and ``(a, a)``
+    is left out). Each target's window is the stretch of ``s`` with
+    ``x - R < s < x + R`` (``np.searchsorted`` with ``side="right"`` at
+    ``x - R`` and ``side="left"`` at ``x + R``, as
+    :func:`sph1d.neighbours.find_pairs`), found by walking outwards from the
+    target's place in ``s``, which moves forwards only as the targets are
+    taken in ascending order: O(N + pairs), no binary search. The exact test
+    ``r < R`` is then applied per candidate, so the pairs are those of
+    :func:`sph1d.moving.pairs.gather_pairs` (in another order).
+    """
+    nt = tx.size
+    lo, hi, total = _windows(s, order, tx, t_order, radius, skip_self)
     i = np.empty(total, dtype=np.intp)
     j = np.empty(total, dtype=np.intp)
     x = np.empty(total)
@@ -536,29 +552,11 @@ def gather_summation(
         if not tx[a] >= tx[a - 1]:  # a NaN fails it too
             ascending = False
             break
-    lo = np.empty(0 if ascending else n, dtype=np.intp)
-    hi = np.empty(0 if ascending else n, dtype=np.intp)
-    p = 0
-    total = guess if ascending else 0
-    for k in range(0 if ascending else ns):  # the windows first, as gather finds them
-        a = order[k]
-        if a >= n:
-            continue
-        au = np.uint64(a)  # unsigned: no negative-index tests
-        xa = s[k]
-        while p < ns and s[p] < xa:
-            p += 1
-        mm = p - 1
-        v = xa - radius[au]
-        while mm >= 0 and s[mm] > v:
-            mm -= 1
-        lo[au] = mm + 1
-        mm = p
-        v = xa + radius[au]
-        while mm < ns and s[mm] < v:
-            mm += 1
-        hi[au] = mm
-        total += mm - lo[au]
+    if ascending:
+        lo = hi = np.empty(0, dtype=np.intp)
+        total = guess
+    else:  # the windows first, as gather finds them
+        lo, hi, total = _windows(s, order, tx, np.empty(0, dtype=np.intp), radius, True)
     cap = total + extra
     i = np.empty(cap, dtype=np.intp)
     j = np.empty(cap, dtype=np.intp)
