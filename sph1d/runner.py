@@ -142,10 +142,14 @@ def run(
                 kept.state = recorded  # the state at this output time, once the output passed
             due = checkpoint_every is not None and time.monotonic() - last_saved >= checkpoint_every
             if due and output is not None and kept.state is not None and len(times) < len(case.times):
-                kept.save(times, states, "running")
+                with signals.deferred():  # a signal waits for the checkpoint (its imports too)
+                    kept.save(times, states, "running")
                 last_saved = time.monotonic()
-        ds = case.to_dataset(np.array(times), states)
-        ds = results.finalise(ds, case, command=command, history=history)
+        # built with signals held: building imports xarray and its back-ends on first use, and an
+        # import a signal cuts short leaves them half-loaded (the partial result could not be made)
+        with signals.deferred():
+            ds = case.to_dataset(np.array(times), states)
+            ds = results.finalise(ds, case, command=command, history=history)
     except (Exception, KeyboardInterrupt) as caught:
         cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
         raise kept.stopped(cause, times, states) from cause

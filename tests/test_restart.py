@@ -475,3 +475,46 @@ def test_the_open_end_chain_is_stopped_and_resumed_after_particles_have_left():
     outflow = ref["outflow"].values
     assert outflow[1] == 0.0 and outflow[2] > 0.0 and outflow[-1] > outflow[2]  # stops after 1, 2, 3
     assert np.isnan(ref["x"].values[-1]).any() and not np.isnan(ref["x"].values[1]).any()
+
+
+_BUILD_SIGNAL = """
+import os, signal, sys
+import sph1d
+from sph1d.fixed.model import FixedModel
+from sph1d.runner import RunStoppedError
+
+build = FixedModel.to_dataset
+
+def interrupted_build(self, times, states):
+    first = not getattr(interrupted_build, "sent", False)
+    if first:  # once: the signal arrives while the result is built
+        interrupted_build.sent = True
+        os.kill(os.getpid(), signal.SIGINT)
+    ds = build(self, times, states)
+    if first:
+        interrupted_build.built = True  # reached only if the signal waited for the build
+    return ds
+
+FixedModel.to_dataset = interrupted_build
+try:
+    sph1d.run("channel_flow", output=sys.argv[1])
+except RunStoppedError as exc:
+    print(exc)
+print("built in one go:", getattr(interrupted_build, "built", False))
+"""
+
+
+def test_a_signal_while_the_result_is_built_waits_for_it(tmp_path):
+    """Building the result imports xarray's back-ends on first use: a signal cutting an import short
+    left them half-loaded and the outputs unsavable. It is held until the result is built, and the
+    run then stops with every output kept in its partial result."""
+    out = tmp_path / "r.nc"
+    done = subprocess.run(
+        [sys.executable, "-c", _BUILD_SIGNAL, str(out)], capture_output=True, text=True, timeout=120
+    )
+    assert "built in one go: True" in done.stdout, done.stdout + done.stderr
+    assert "interrupted (7 of 7 output times computed; they are in" in done.stdout, done.stderr
+    assert not out.exists()
+    assert_identical_values(
+        sph1d.run(resume=results.partial_path(out), output=out), sph1d.run("channel_flow")
+    )
