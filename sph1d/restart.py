@@ -210,6 +210,30 @@ def _get(var: Any) -> Any:
     return a
 
 
+def _digest(group: Any) -> str:
+    """SHA-256 of every variable of a saved state as stored (names, attributes, bytes), in name order.
+
+    The group's own attributes (case, versions) are left out: they are checked apart, each with
+    its own message.
+
+    Written beside the state and checked when it is read: a damaged file is refused instead of
+    resumed with wrong numbers (netCDF itself checks no data).
+    """
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in sorted(group.variables):
+        var = group.variables[name]
+        var.set_auto_maskandscale(False)
+        h.update(name.encode())
+        for a in sorted(var.ncattrs()):
+            h.update(f"{a}={var.getncattr(a)}".encode())
+        data = np.ascontiguousarray(var[...]) if var.size else np.zeros(0)
+        h.update(str((data.dtype.str, data.shape)).encode())
+        h.update(data.tobytes())
+    return h.hexdigest()
+
+
 def _uniform(outputs: list[dict[str, Any]]) -> bool:
     """Whether every output has the same fields with the same shapes (then they stack)."""
     if not outputs:
@@ -241,6 +265,8 @@ def write(path: str | Path, s: Saved) -> None:
                     _put(g, f"output.{index}.{f}", np.asarray(a))
         for k, v in s.state.items():
             _put(g, f"state.{k}", v)
+        nc.sync()
+        g.checksum = _digest(g)
 
 
 #: the attribute of a partial result that says why it holds no saved state (the model's refusal)
@@ -286,6 +312,11 @@ def read(path: str | Path) -> Saved:
             if int(g.getncattr("format")) != FORMAT:
                 raise RestartError(
                     f"{p}: its saved state has layout {g.getncattr('format')}, this sph1d reads {FORMAT}"
+                )
+            if "checksum" in g.ncattrs() and str(g.getncattr("checksum")) != _digest(g):
+                raise RestartError(
+                    f"{p}: its saved state is damaged (its checksum does not match what it holds);"
+                    f" run it again from the start with 'sph1d run {p}'"
                 )
             times = np.asarray(_get(g.variables["output.time"]), dtype=float)
             if "ragged" in g.ncattrs():

@@ -518,3 +518,18 @@ def test_a_signal_while_the_result_is_built_waits_for_it(tmp_path):
     assert_identical_values(
         sph1d.run(resume=results.partial_path(out), output=out), sph1d.run("channel_flow")
     )
+
+
+@pytest.mark.parametrize("which", ["state", "output"])
+def test_a_partial_whose_saved_numbers_were_damaged_is_refused(stopped, which):
+    """netCDF checks no data: the saved state carries a checksum, so damaged numbers are refused."""
+    with netCDF4.Dataset(stopped, "a") as nc:
+        g = nc.groups[restart.GROUP]
+        name = next(n for n in sorted(g.variables) if n.startswith(f"{which}.") and g.variables[n].size > 1)
+        var = g.variables[name]
+        var.set_auto_maskandscale(False)
+        data = np.array(var[...])
+        data.flat[0] = data.flat[0] + 1  # one number changed
+        var[...] = data
+    with pytest.raises(sph1d.errors.RestartError, match="saved state is damaged"):
+        sph1d.run(resume=stopped)
