@@ -12,6 +12,7 @@ pairs, density, ghosts, integrators and analysis are the engine's
 * :mod:`~sph1d.moving.gas.eos` -- equations of state (ideal gas, Tait);
 * :mod:`~sph1d.moving.gas.forces` -- momentum and energy equations, viscosity, conductivity;
 * :mod:`~sph1d.moving.gas.problems` -- initial conditions with exact solutions;
+* :mod:`~sph1d.moving.gas.states` -- initial states of species whose exact solution is the coupled case's;
 * :mod:`~sph1d.moving.gas.riemann` -- the exact Riemann solver (Toro ch. 4);
 * :mod:`~sph1d.moving.gas.exact` -- the linear acoustic wave;
 * :mod:`~sph1d.moving.gas.physics` -- the physics the engine evaluates;
@@ -22,4 +23,4 @@ neither imports it (the engine's package ``__init__`` registers it as part
 of the ``moving`` bundle).
 """
 
-from . import eos, forces, gsph, model, physics, problems, schemes, solvers, suite, switches  # noqa: F401  (they register)
+from . import eos, forces, gsph, model, physics, problems, schemes, solvers, states, suite, switches  # noqa: F401  (they register)

@@ -3,7 +3,8 @@
 An equation of state gives the pressure and the sound speed from the density
 ``rho`` and the specific internal energy ``u``; :meth:`Eos.internal_energy`
 inverts it for setting up initial states. Registered: ``ideal_gas`` (gamma-law
-gas) and ``tait`` (weakly compressible liquid, barotropic).
+gas), ``tait`` (weakly compressible liquid, barotropic), ``isothermal``
+(``p = cs**2 rho``) and ``pressureless`` (dust: no pressure, no sound speed).
 
 >>> from sph1d.moving.gas import eos
 >>> g = eos.create("ideal_gas", gamma=1.4)
@@ -156,3 +157,59 @@ class Tait(Eos):
                 f"{where}: pressure = {p!r} is below the Tait cavitation limit background - B ="
                 f" {self.background - self.stiffness:g}"
             )
+
+
+@register("isothermal")
+@attrs.frozen
+class Isothermal(Eos):
+    """Isothermal gas: ``p = cs**2 rho``, ``c = cs`` (barotropic; the dust-gas tests' gas).
+
+    cs: the isothermal sound speed (1 in Laibe & Price 2011's
+    dustybox and dustywave, and 2012b's dustyshock). The internal energy is
+    carried along but does not feed back, as for :class:`Tait`.
+    """
+
+    cs: float = attrs.field(default=1.0, converter=float, validator=_positive)
+
+    positive_energy: ClassVar[bool] = False
+    uses_energy: ClassVar[bool] = False
+
+    def pressure(self, rho: Any, u: Any) -> np.ndarray:
+        return self.cs**2 * np.asarray(rho, dtype=float)
+
+    def sound_speed(self, rho: Any, u: Any) -> np.ndarray:
+        return np.full(np.shape(rho), self.cs)
+
+    def internal_energy(self, rho: Any, p: Any) -> np.ndarray:
+        """Zero: the isothermal gas's energy is not an independent variable."""
+        return np.zeros(np.shape(np.broadcast_arrays(np.asarray(rho), np.asarray(p))[0]))
+
+    def check_state(self, where: str, rho: float, p: float) -> None:
+        super().check_state(where, rho, p)
+
+
+@register("pressureless")
+@attrs.frozen
+class Pressureless(Eos):
+    """No pressure and no sound speed: a pressureless dust (Monaghan & Kocharyan 1995; Laibe & Price 2012a).
+
+    A species with this equation of state is moved only by its viscosity and
+    by its interactions with other species (the drag of a gas). Its signal
+    speed is zero, so it sets no CFL limit beyond its particles' approach speeds.
+    """
+
+    positive_energy: ClassVar[bool] = False
+    uses_energy: ClassVar[bool] = False
+
+    def pressure(self, rho: Any, u: Any) -> np.ndarray:
+        return np.zeros(np.shape(rho))
+
+    def sound_speed(self, rho: Any, u: Any) -> np.ndarray:
+        return np.zeros(np.shape(rho))
+
+    def internal_energy(self, rho: Any, p: Any) -> np.ndarray:
+        return np.zeros(np.shape(np.broadcast_arrays(np.asarray(rho), np.asarray(p))[0]))
+
+    def check_state(self, where: str, rho: float, p: float) -> None:
+        if not (rho > 0 and math.isfinite(rho)):
+            raise ParameterError(f"{where}: density must be a positive finite number, got {rho!r}")

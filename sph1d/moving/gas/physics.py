@@ -149,7 +149,7 @@ class GasPhysics(MovingPhysics):
             evolved["alpha"] = self.switch.initial(x.size, getattr(self.viscosity, "alpha", 1.0))
         return Initial(v, evolved, rho)
 
-    def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray]:
+    def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray] | None:
         return self.posed.exact(x, t, self.eos, left, right)
 
     def valid_until(self, left: float, right: float, reach: float) -> float:

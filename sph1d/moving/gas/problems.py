@@ -58,15 +58,22 @@ class Problem:
     def initial(self, x: np.ndarray, eos: Eos, left: float, right: float) -> tuple[np.ndarray, np.ndarray]:
         """Initial velocity and specific internal energy at the particle positions."""
         ex = self.exact(x, 0.0, eos, left, right)
+        if ex is None:
+            raise NotImplementedError(f"{type(self).__name__} has no exact solution: give initial()")
         return ex["velocity"], ex["internal_energy"]
 
-    def exact(self, x: np.ndarray, t: float, eos: Eos, left: float, right: float) -> dict[str, np.ndarray]:
-        """Exact density, velocity, pressure and internal energy at ``x`` and time ``t``."""
+    def exact(
+        self, x: np.ndarray, t: float, eos: Eos, left: float, right: float
+    ) -> dict[str, np.ndarray] | None:
+        """Exact density, velocity, pressure and internal energy at ``x``, ``t`` (None: none alone)."""
         raise NotImplementedError
 
     def initial_density(self, x: np.ndarray, eos: Eos, left: float, right: float) -> np.ndarray:
         """The density at t = 0 at ``x`` (the placement's nominal density)."""
-        return self.exact(x, 0.0, eos, left, right)["density"]
+        ex = self.exact(x, 0.0, eos, left, right)
+        if ex is None:
+            raise NotImplementedError(f"{type(self).__name__} has no exact solution: give initial_density()")
+        return ex["density"]
 
     def check_output(
         self,

@@ -1,0 +1,114 @@
+"""Analysis of species results: each species' part is a single-species result of its own model.
+
+A species result names each species' variables ``<species>_<variable>`` on
+the dimension ``<species>_particle`` and its attributes
+``<species>_sph1d_...`` (:func:`prefixed`). :func:`species_part` takes one
+species back out as the Dataset its own model wrote, so the error table, the
+L1 norms and the figures are those of that model (:mod:`sph1d.moving.analysis`),
+species by species.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ...errors import ResultError
+
+#: attributes of a species' own Dataset that are kept, prefixed, in the species result
+OWN_ATTRS = ("sph1d_",)
+
+
+def names_of(ds: Any) -> list[str]:
+    """The species of a result, in the order of its case."""
+    raw = ds.attrs.get("sph1d_species")
+    if not isinstance(raw, str) or not raw:
+        raise ResultError("not a species result: it has no sph1d_species attribute")
+    return raw.split(",")
+
+
+def prefixed(ds: Any, name: str) -> Any:
+    """A species' own Dataset with its names prefixed (``x`` -> ``<name>_x``, ``particle`` -> ...)."""
+    renames = {v: f"{name}_{v}" for v in [*ds.data_vars, *ds.coords] if v != "time"}
+    out = ds.rename(renames)
+    out = out.rename_dims({"particle": f"{name}_particle"}) if "particle" in out.dims else out
+    out.attrs = {f"{name}_{k}": v for k, v in ds.attrs.items() if k.startswith(OWN_ATTRS)}
+    return out
+
+
+def species_part(ds: Any, name: str) -> Any:
+    """Species ``name`` of a species result, as the Dataset its own model wrote."""
+    prefix = f"{name}_"
+    dim = f"{name}_particle"
+    if dim not in ds.dims or f"{name}_x" not in ds.coords:
+        raise ResultError(f"the species result has no {dim!r} dimension or no {name}_x positions")
+    keep = [
+        v for v in [*ds.data_vars, *ds.coords]
+        if str(v).startswith(prefix) and (dim in ds[v].dims or v == f"{name}_outflow")
+    ]  # fmt: skip
+    part = ds[keep].rename({v: str(v)[len(prefix) :] for v in keep})
+    if dim in part.dims:
+        part = part.rename_dims({dim: "particle"})
+    part.attrs = {k[len(prefix) :]: v for k, v in ds.attrs.items() if k.startswith(prefix + "sph1d_")}
+    for key in ("sph1d_case", "sph1d_status", "sph1d_version"):
+        if key in ds.attrs:
+            part.attrs[key] = ds.attrs[key]
+    return part
+
+
+def check_result(ds: Any) -> None:
+    """Refuse a species result whose parts their own models cannot read."""
+    from ...model import model_of
+
+    for name in names_of(ds):
+        part = species_part(ds, name)
+        model_of(part).check_result(part)
+
+
+def add_exact(ds: Any, model: Any, found: Sequence[dict[str, np.ndarray] | None]) -> None:
+    """Put a coupled exact solution into a species' own Dataset as ``<field>_exact`` (in place)."""
+    fields = model.physics.FIELDS
+    if not found or any(f is None for f in found):
+        return
+    for field, meta in fields.items():
+        if all(field in f for f in found):  # type: ignore[operator]
+            values = np.array([f[field] for f in found])  # type: ignore[index]
+            ds[f"{field}_exact"] = (
+                ("time", "particle"), values.reshape(ds[field].shape),
+                {"units": meta.units, "long_name": f"{meta.long_name} (exact solution)"},
+            )  # fmt: skip
+
+
+def error_table(ds: Any) -> str:
+    """Each species' error table under its name."""
+    from ...model import model_of
+
+    blocks = []
+    for name in names_of(ds):
+        part = species_part(ds, name)
+        blocks.append(f"species {name}:\n{model_of(part).error_table(part)}")
+    return "\n".join(blocks)
+
+
+def l1_norms(ds: Any) -> Any:
+    """Each species' L1 norms (over its window), named ``<species>_<norm>``, on ``time``."""
+    import xarray as xr
+
+    from ...model import model_of
+
+    parts = []
+    for name in names_of(ds):
+        part = species_part(ds, name)
+        norms = model_of(part).norms(part)
+        parts.append(norms.rename({v: f"{name}_{v}" for v in norms.data_vars}))
+    return xr.merge(parts)
+
+
+def max_error(ds: Any, name: str, field: str, time: int = -1) -> float:
+    """``max |q - q_exact|`` of species ``name``'s ``field`` at output ``time`` (an index)."""
+    q = ds[f"{name}_{field}"].isel(time=time).values
+    e = ds[f"{name}_{field}_exact"].isel(time=time).values
+    present = np.isfinite(q)
+    return float(np.max(np.abs(q[present] - e[present])))

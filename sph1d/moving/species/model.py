@@ -1,0 +1,390 @@
+"""The ``species`` model: several moving-particle species in one tube, coupled by interactions.
+
+A case file::
+
+    [model]            name = "species"
+    [domain]           left, right, masses          (shared by every species)
+    [kernel], [density], [boundary.left], [boundary.right]   shared defaults
+    [species.gas]      model = "gas", particles = 100, and the sections of a "gas"
+                       case ([species.gas.problem], [species.gas.eos], ...; it may
+                       also give its own kernel, density or boundary)
+    [species.dust]     model = "gas", particles = 100, [species.dust.eos] name = "pressureless", ...
+    [interaction.drag] name = "linear_drag", between = ["gas", "dust"], coefficient = 1.0
+    [exact]            name = "dustybox"            (optional: the coupled exact solution)
+    [integrator], [output]                          one time loop, one set of output times
+
+Each ``[species.NAME]`` is read as a case of its own moving model (the shared
+sections filled in), so everything a single-species case checks is checked
+for each species, and its errors are named ``[species.NAME] ...``. The
+species are then stepped together by one integrator
+(:mod:`~sph1d.moving.species.loop`), with the interactions split around each
+step. The result is one Dataset: each species' variables named
+``<species>_<variable>`` on its own dimension ``<species>_particle``,
+positions ``<species>_x``, its attributes ``<species>_sph1d_...``, and the
+exact solution of ``[exact]`` (:mod:`~sph1d.moving.species.solutions`) as
+``<species>_<variable>_exact``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator, Mapping
+from typing import Any, ClassVar
+
+import attrs
+import numpy as np
+
+from ... import integrators as shared_integrators
+from ... import model as model_mod
+from ...case import Reader, for_engine
+from ...errors import CaseError, SPH1DError
+from ...model import Model, Progress, integrator_refusal, register
+from ...restart import Restart
+from ..integrators import MovingIntegrator
+from ..model import MovingModel, section_table
+from ..state import MovingState
+from . import analysis as _analysis
+from . import interactions as interactions_mod
+from . import solutions as solutions_mod
+from .loop import CoupledLoop, Coupling
+
+#: a species name: it prefixes variable and dimension names in the result
+NAME = re.compile(r"^[a-z][a-z0-9]*$")
+#: sections every species takes from the top level unless it gives its own
+SHARED = ("density", "kernel", "boundary")
+#: keys of a [species.NAME] table that are not sections of the species' own case
+OWN_KEYS = ("model", "particles")
+#: sections a species cannot set for itself (one time loop, one set of outputs, one tube)
+TOP_ONLY = ("domain", "integrator", "output", "title", "description")
+
+
+@attrs.frozen
+class Species:
+    """One species: its name and its validated single-species case (a :class:`MovingModel`)."""
+
+    name: str
+    model: MovingModel
+
+
+@register("species")
+@attrs.frozen
+class SpeciesModel(Model):
+    """Several species on moving particles, coupled by interactions, stepped by one time loop."""
+
+    source: str
+    title: str
+    description: str | None
+    x_left: float
+    x_right: float
+    masses: str
+    shared: dict[str, Any] = attrs.field(eq=False)
+    species: tuple[Species, ...]
+    couplings: tuple[Coupling, ...]
+    solution: solutions_mod.Solution | None
+    integrator: MovingIntegrator
+    times: np.ndarray = attrs.field(eq=False)
+    window: tuple[float, float]
+
+    ORDER: ClassVar[tuple[str, ...]] = (
+        "title", "description", "model", "domain", "kernel", "density", "boundary", "species",
+        "interaction", "exact", "integrator", "output",
+    )  # fmt: skip
+    analysis: ClassVar[Any] = _analysis
+
+    @property
+    def particles(self) -> int:  # type: ignore[override]
+        """The particles of all species together."""
+        return sum(sp.model.particles for sp in self.species)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(sp.name for sp in self.species)
+
+    def member(self, name: str) -> MovingModel:
+        """The single-species case of species ``name``."""
+        for sp in self.species:
+            if sp.name == name:
+                return sp.model
+        raise KeyError(name)
+
+    # -- reading -----------------------------------------------------------------------------
+    @classmethod
+    def from_document(cls, doc: Mapping[str, Any], source: str) -> SpeciesModel:
+        rd = Reader(source)
+        title, description = rd.heading(doc, list(cls.ORDER))
+        dom = rd.table(doc, "domain")
+        rd.only("[domain]", dom, ["left", "right", "masses"])
+        a = rd.number("[domain]", dom, "left", positive=False)
+        b = rd.number("[domain]", dom, "right", positive=False)
+        if not b > a:
+            raise rd.fail(f"[domain] right = {b!r}", f"must exceed left = {a!r}")
+        masses = dom.get("masses", "lattice")
+        if masses not in ("lattice", "nominal"):
+            raise rd.fail(f"[domain] masses = {masses!r}", "expected 'lattice' or 'nominal'")
+        shared = {k: doc[k] for k in SHARED if k in doc}
+        out = rd.table(doc, "output")
+        integ_table = rd.table(doc, "integrator")
+        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, "moving")
+
+        table = rd.table(doc, "species")
+        if len(table) < 1:
+            raise rd.fail("[species]", "a species case needs at least one [species.NAME] section")
+        species = []
+        for name, spec in table.items():
+            where = f"[species.{name}]"
+            if not isinstance(name, str) or not NAME.match(name):
+                raise rd.fail(
+                    f"[species] {name!r}",
+                    "a species name is a lower-case letter and then letters or digits (it prefixes the"
+                    " result's variables: gas_density, dust_x)",
+                )
+            if not isinstance(spec, dict):
+                raise rd.fail(where, f"expected a table, got {spec!r}")
+            species.append(
+                Species(name, cls._member(rd, name, spec, title, (a, b, masses), shared, integ_table, out))
+            )
+
+        couplings = cls._couplings(rd, doc, species)
+        solution = None
+        ex = rd.table(doc, "exact", required=False)
+        if ex:
+            solution = rd.component("[exact]", ex, solutions_mod.registry)
+        first = species[0].model
+        model = cls(
+            source, title, description, a, b, masses, shared, tuple(species), couplings, solution, integ,
+            first.times, first.window,
+        )  # fmt: skip
+        if solution is not None:
+            why = solution.refusal(model)
+            if why is not None:
+                name = type(solution).registered_name
+                raise rd.fail(f"[exact] name = {name!r}", why)
+        return model
+
+    @staticmethod
+    def _member(
+        rd: Reader,
+        name: str,
+        spec: Mapping[str, Any],
+        title: str,
+        domain: tuple[float, float, str],
+        shared: Mapping[str, Any],
+        integrator: Mapping[str, Any],
+        output: Mapping[str, Any],
+    ) -> MovingModel:
+        """The species' own case, read by its model with the shared sections filled in."""
+        where = f"[species.{name}]"
+        for key in TOP_ONLY:
+            if key in spec:
+                raise rd.fail(
+                    f"{where} {key}",
+                    f"[{key}] is the case's, shared by every species (set it at the top level)",
+                )
+        model_name = spec.get("model", "gas")
+        if not isinstance(model_name, str):
+            raise rd.fail(f"{where} model = {model_name!r}", "expected the name of a moving-particle model")
+        try:
+            cls = model_mod.registry.get(model_name)
+        except SPH1DError as exc:
+            raise rd.fail(f"{where} model = {model_name!r}", str(exc)) from None
+        if not (isinstance(cls, type) and issubclass(cls, MovingModel)):
+            moving = [
+                n for n in model_mod.registry.names() if issubclass(model_mod.registry.get(n), MovingModel)
+            ]
+            raise rd.fail(
+                f"{where} model = {model_name!r}",
+                f"a species is a moving-particle model; registered: {', '.join(moving)}",
+            )
+        if "particles" not in spec:
+            raise rd.fail(where, "missing key 'particles' (the species' particle count)")
+        particles = spec["particles"]
+        a, b, masses = domain
+        sub: dict[str, Any] = {
+            "title": f"{title}: {name}",
+            "model": {"name": model_name},
+            "domain": {"left": a, "right": b, "particles": particles, "masses": masses},
+            **{k: v for k, v in shared.items()},
+            **{k: v for k, v in spec.items() if k not in OWN_KEYS},
+            "integrator": dict(integrator),
+            "output": dict(output),
+        }
+        try:
+            return cls.from_document(sub, rd.source)
+        except CaseError as exc:
+            message = str(exc)
+            prefix = f"{rd.source}: "
+            body = message[len(prefix) :] if message.startswith(prefix) else message
+            raise CaseError(f"{rd.source}: {where} {body}") from None
+
+    @staticmethod
+    def _couplings(rd: Reader, doc: Mapping[str, Any], species: list[Species]) -> tuple[Coupling, ...]:
+        names = [sp.name for sp in species]
+        out = []
+        for name, table in rd.table(doc, "interaction", required=False).items():
+            where = f"[interaction.{name}]"
+            if not isinstance(table, dict):
+                raise rd.fail(where, f"expected a table, got {table!r}")
+            between = table.get("between")
+            if (
+                not isinstance(between, list)
+                or len(between) != 2
+                or not all(isinstance(s, str) for s in between)
+                or between[0] == between[1]
+            ):
+                raise rd.fail(
+                    f"{where} between = {between!r}",
+                    'expected two different species names, e.g. ["gas", "dust"]',
+                )
+            unknown = [s for s in between if s not in names]
+            if unknown:
+                raise rd.fail(
+                    f"{where} between = {between!r}",
+                    f"no species {', '.join(map(repr, unknown))}; the case has {', '.join(map(repr, names))}",
+                )
+            inter = rd.component(where, interactions_mod.parameters_of(table), interactions_mod.registry)
+            i, j = names.index(between[0]), names.index(between[1])
+            why = inter.refusal((between[0], between[1]), (species[i].model, species[j].model))
+            if why is not None:
+                raise rd.fail(f"{where} name = {type(inter).registered_name!r}", why)
+            out.append(Coupling(name, inter, i, j))
+        return tuple(out)
+
+    # -- provenance --------------------------------------------------------------------------
+    def document(self) -> dict[str, Any]:
+        """The fully resolved case: shared sections, each species' own sections in full, interactions."""
+        doc: dict[str, Any] = {"title": self.title}
+        if self.description is not None:
+            doc["description"] = self.description
+        doc["model"] = {"name": "species"}
+        doc["domain"] = {"left": self.x_left, "right": self.x_right, "masses": self.masses}
+        species: dict[str, Any] = {}
+        for sp in self.species:
+            own = sp.model.document()
+            entry: dict[str, Any] = {"model": own["model"]["name"], "particles": sp.model.particles}
+            for key, value in own.items():
+                if key in (*TOP_ONLY, "model"):
+                    continue
+                entry[key] = value
+            species[sp.name] = entry
+        first = self.species[0].model.document()
+        for key in SHARED:  # what the first species resolved, as the shared default of the others
+            if key in first:
+                doc[key] = first[key]
+        for entry in species.values():
+            for key in SHARED:
+                if key in entry and entry[key] == doc.get(key):
+                    del entry[key]
+        doc["species"] = species
+        if self.couplings:
+            doc["interaction"] = {
+                c.name: {
+                    **section_table(c.interaction),
+                    "between": [self.names[c.first], self.names[c.second]],
+                }
+                for c in self.couplings
+            }
+        if self.solution is not None:
+            doc["exact"] = section_table(self.solution)
+        doc["integrator"] = section_table(self.integrator)
+        doc["output"] = first["output"]
+        order = self.ORDER
+        return {k: doc[k] for k in sorted(doc, key=order.index)}
+
+    def components(self) -> dict[str, Any]:
+        """Each component by its role, ``<species>_<role>`` for the species' own."""
+        roles: dict[str, Any] = {}
+        for sp in self.species:
+            for role, comp in sp.model.components().items():
+                if role != "integrator":
+                    roles[f"{sp.name}_{role}"] = comp
+        for c in self.couplings:
+            roles[f"interaction_{c.name}"] = c.interaction
+        if self.solution is not None:
+            roles["exact"] = self.solution
+        roles["integrator"] = self.integrator
+        return roles
+
+    def at_resolution(self, particles: int) -> SpeciesModel:
+        """The same case with ``particles`` particles in the first species, the others in proportion."""
+        doc = self.document()
+        base = self.species[0].model.particles
+        for sp in self.species:
+            doc["species"][sp.name]["particles"] = max(8, round(sp.model.particles * particles / base))
+        case = type(self).from_document(doc, self.source)
+        return attrs.evolve(case, source=self.source)
+
+    # -- running -----------------------------------------------------------------------------
+    def setup(self) -> tuple[CoupledLoop, list[MovingState]]:
+        systems, states = [], []
+        for sp in self.species:
+            system, state = sp.model.setup()
+            systems.append(system)
+            states.append(state)
+        return CoupledLoop(self.names, tuple(systems), self.integrator, self.couplings), states
+
+    def prepare(self) -> tuple[CoupledLoop, list[MovingState]]:
+        loop, states = self.setup()
+        loop.check(states, self.times)
+        return loop, states
+
+    def simulate(
+        self,
+        progress: Progress | None = None,
+        prepared: tuple[CoupledLoop, list[MovingState]] | None = None,
+        restart: Restart | None = None,
+    ) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
+        loop, states = self.setup() if prepared is None else prepared
+        extra = {} if restart is None else {"restart": restart}
+        for t, out in loop.solve(states, self.times, progress, **extra):
+            fields: dict[str, np.ndarray] = {"steps": np.array(loop.steps)}
+            for sp, system, s in zip(self.species, loop.systems, out, strict=True):
+                own = sp.model.output(s)
+                if system.ids is not None:
+                    own["particle_id"] = system.ids.copy()
+                if system.left.removes or system.right.removes:
+                    own["outflow"] = np.array(system.outflow)
+                fields.update({f"{sp.name}_{k}": v for k, v in own.items()})
+            yield t, fields
+
+    def restart_refusal(self) -> str | None:
+        return integrator_refusal(self.integrator)
+
+    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
+        """Each species' Dataset (its model's), renamed ``<species>_...`` and merged; ``[exact]`` beside."""
+        import xarray as xr
+
+        times = np.asarray(times, dtype=float)
+        parts = []
+        for sp in self.species:
+            prefix = f"{sp.name}_"
+            own = [{k[len(prefix) :]: v for k, v in s.items() if k.startswith(prefix)} for s in states]
+            ds = sp.model.to_dataset(times, own)
+            if self.solution is not None:
+                x = ds["x"].values
+                found = [self.solution.exact(self, sp.name, x[k], float(t)) for k, t in enumerate(times)]
+                _analysis.add_exact(ds, sp.model, found)
+            parts.append(_analysis.prefixed(ds, sp.name))
+        out = xr.merge(parts, combine_attrs="no_conflicts", compat="no_conflicts", join="outer")
+        out.attrs["sph1d_model"] = "species"
+        out.attrs["sph1d_species"] = ",".join(self.names)
+        out.attrs["sph1d_steps"] = int(states[-1]["steps"]) if states else 0
+        return out
+
+    # -- results -----------------------------------------------------------------------------
+    @classmethod
+    def check_result(cls, ds: Any) -> None:
+        _analysis.check_result(ds)
+
+    @classmethod
+    def error_table(cls, ds: Any) -> str:
+        return _analysis.error_table(ds)
+
+    @classmethod
+    def norms(cls, ds: Any) -> Any:
+        return _analysis.l1_norms(ds)
+
+    @classmethod
+    def figure(cls, ds: Any, **kwargs: Any) -> Any:
+        from .plotting import profile_figure
+
+        return profile_figure(ds, **kwargs)

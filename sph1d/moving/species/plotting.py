@@ -1,0 +1,43 @@
+"""Figures of species results: each species' density and velocity, SPH markers and exact lines."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .analysis import names_of
+
+
+def profile_figure(
+    ds: Any, *, time: int | None = None, fields: tuple[str, ...] = ("density", "velocity")
+) -> Any:
+    """One row per species, one column per field, at output ``time`` (an index; default: every time)."""
+    import matplotlib.pyplot as plt
+
+    names = names_of(ds)
+    fig, axes = plt.subplots(len(names), len(fields), figsize=(4.2 * len(fields), 2.9 * len(names)),
+                             squeeze=False, layout="constrained")  # fmt: skip
+    indices = range(ds.sizes["time"]) if time is None else [time]
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, max(len(indices), 1)))
+    for row, name in enumerate(names):
+        x_all = ds[f"{name}_x"].values
+        for col, field in enumerate(fields):
+            ax = axes[row][col]
+            var = f"{name}_{field}"
+            if var not in ds:
+                ax.set_visible(False)
+                continue
+            for colour, k in zip(colours, indices, strict=False):
+                x, q = x_all[k], ds[var].values[k]
+                order = np.argsort(x)
+                t = float(ds["time"].values[k])
+                ax.plot(x[order], q[order], "o", ms=2.5, color=colour, label=f"SPH, t = {t:g} s")
+                if f"{var}_exact" in ds:
+                    ax.plot(x[order], ds[f"{var}_exact"].values[k][order], "-", lw=1.0, color=colour)
+            units = ds[var].attrs.get("units", "")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel(f"{name} {field} [{units}]")
+        axes[row][0].legend(fontsize=7, loc="best")
+    fig.suptitle(str(ds.attrs.get("title", "")), fontsize=10)
+    return fig
