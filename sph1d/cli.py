@@ -327,7 +327,11 @@ def cmd_info(args: argparse.Namespace) -> int:
         counts = ", ".join(str(int(n)) for n in ds["particles"].values) if "particles" in ds.coords else "?"
         size = f"a convergence study: {ds.sizes.get('particles', 0)} resolutions (N = {counts})"
     else:
-        size = f"{ds.sizes.get('particle', 0)} particles"
+        per = {str(d)[: -len("_particle")]: n for d, n in ds.sizes.items() if str(d).endswith("_particle")}
+        if per and "particle" not in ds.sizes:  # a species result: each species on its own dimension
+            size = " + ".join(f"{n} {name}" for name, n in per.items()) + " particles"
+        else:
+            size = f"{ds.sizes.get('particle', 0)} particles"
     print(
         f"  {ds.sizes.get('time', 0)} times x {size}; variables: {_safe(', '.join(map(str, ds.data_vars)))}"
     )

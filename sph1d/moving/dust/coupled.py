@@ -51,13 +51,15 @@ def _pair(model: Any) -> tuple[str, str, Any, Any, LinearDrag] | str:
 
 
 def _fields(model: Any, gas_name: str, name: str, rho: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
-    """A species' exact fields from its density and velocity (pressure and energy for the gas)."""
+    """A species' exact fields: density and velocity, and the gas's pressure ``cs**2 rho``.
+
+    Neither the isothermal gas's carried internal energy nor the dust's zero
+    pressure is a field of the solution, so neither gets an exact one.
+    """
     out = {"density": np.asarray(rho, dtype=float), "velocity": np.asarray(v, dtype=float)}
-    eos = model.member(name).physics.eos
-    out["pressure"] = np.asarray(eos.pressure(out["density"], 0.0), dtype=float)
-    out["internal_energy"] = np.zeros_like(out["density"])
-    if name != gas_name:
-        out["pressure"] = np.zeros_like(out["density"])
+    if name == gas_name:
+        eos = model.member(name).physics.eos
+        out["pressure"] = np.asarray(eos.pressure(out["density"], 0.0), dtype=float)
     return out
 
 

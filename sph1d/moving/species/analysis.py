@@ -81,15 +81,65 @@ def add_exact(ds: Any, model: Any, found: Sequence[dict[str, np.ndarray] | None]
             )  # fmt: skip
 
 
+def momentum(ds: Any) -> Any:
+    """The total momentum of all species, ``sum m v`` over every particle, at each output time."""
+    total = 0.0
+    for name in names_of(ds):
+        m, v = ds[f"{name}_mass"], ds[f"{name}_velocity"]
+        total = total + (m * v).sum(f"{name}_particle")
+    return total
+
+
 def error_table(ds: Any) -> str:
-    """Each species' error table under its name."""
+    """L1 errors of each species' fields with an exact solution, and the momentum of all species.
+
+    The species exchange momentum through their interactions (a drag), so only
+    the total over all of them is conserved: on a periodic tube its change since
+    t = 0 (relative to the largest ``sum m |v|`` of the run) is a conservation
+    check; between walls it is the impulse of the ends, not an error. Each
+    species' own conservation totals are left out: an interaction changes them
+    (the drag turns kinetic energy into heat).
+    """
     from ...model import model_of
 
-    blocks = []
-    for name in names_of(ds):
+    names = names_of(ds)
+    columns, labels = [], []
+    window = None
+    for name in names:
         part = species_part(ds, name)
-        blocks.append(f"species {name}:\n{model_of(part).error_table(part)}")
-    return "\n".join(blocks)
+        norms = model_of(part).norms(part)
+        window = norms.attrs.get("window", window)
+        physics = getattr(model_of(part), "PHYSICS", None)
+        for var in norms.data_vars:
+            field = str(var)[3:]
+            short = physics.FIELDS[field].short if physics is not None and field in physics.FIELDS else field
+            columns.append(norms[var].values)
+            labels.append(f"{name} {short}")
+    p = momentum(ds).values
+    p0 = float(ds.attrs.get("sph1d_initial_momentum", p[0]))
+    scale = max(
+        float(max((ds[f"{n}_mass"] * abs(ds[f"{n}_velocity"])).sum(f"{n}_particle").max() for n in names)),
+        abs(p0),
+    )
+    scale = scale if scale > 0 else 1.0
+    periodic = all(int(ds.attrs.get(f"{n}_sph1d_periodic", 0)) for n in names)
+    head = "dP/|P|" if periodic else "wall impulse"
+    where = f" over [{window[0]:g}, {window[1]:g}]" if window is not None else ""
+    lines = [
+        f"L1 errors{where} (integral of |q - q_exact| dx) of each species; the change of the momentum P of"
+        " all species together since t = 0, relative to the largest sum m |v|"
+        + ("" if periodic else " (the ends are not periodic: their impulse, not a conservation error)"),
+        f"{'time [s]':>10}"
+        + "".join(f" {'L1 ' + lab:>{max(11, len(lab) + 3)}}" for lab in labels)
+        + f" {head:>12}",
+    ]
+    for k in range(ds.sizes["time"]):
+        row = f"{float(ds['time'][k]):10.4g}"
+        row += "".join(
+            f" {float(c[k]):>{max(11, len(lab) + 3)}.3e}" for c, lab in zip(columns, labels, strict=True)
+        )
+        lines.append(row + f" {(float(p[k]) - p0) / scale:12.1e}")
+    return "\n".join(lines)
 
 
 def l1_norms(ds: Any) -> Any:

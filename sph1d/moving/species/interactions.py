@@ -21,9 +21,16 @@ Registered:
 
   (in 1D ``(v_aj . r_aj) r_aj / r_aj**2 = v_aj``), so the momentum exchanged
   by each pair cancels and the total is conserved to rounding. ``D`` is the
-  drag kernel: the ``double_hump`` kernel ``D = q**2 W(q) / int q**2 W`` of
-  Laibe & Price 2012a (section 3.2, more accurate than the plain kernel at the
-  same h), or the case's kernel itself (``standard``). The drag is linear in
+  drag kernel: the case's kernel itself (``standard``, the default), or the
+  ``double_hump`` kernel ``D = q**2 W(q) / int q**2 W`` that Laibe & Price
+  2012a (section 3.2) recommend in two and three dimensions, where the
+  projection on ``r_aj`` makes the plain kernel's weight near ``r = 0`` count
+  for little. In 1D the projection is the identity and that argument is void,
+  while where ``h`` exceeds ``cs t_s`` the drag acts on the mixture like a
+  viscosity of order ``K h**2`` times the drag kernel's second moment, which
+  is smaller for the plain kernel (measured in docs/dust.md: the dustyshock's
+  L1 gas density 6.6e-3 against 1.24e-2, the dustywave at K = 100 and 100
+  particles 5.3e-2 against 1.5e-1 of its amplitude). The drag is linear in
   the velocities, ``dv/dt = M v`` with ``M`` a sparse matrix of the pairs at
   the current positions, so a split step applies ``exp(dt M)`` exactly
   (:func:`scipy.sparse.linalg.expm_multiply`): stable and exact in time at any
@@ -113,11 +120,11 @@ class LinearDrag(Interaction):
     """Linear drag ``K (v_d - v_g)`` between a gas and a pressureless dust (module docstring).
 
     coefficient: the drag coefficient K (>= 0, kg m-3 s-1); kernel:
-    ``"double_hump"`` (Laibe & Price 2012a) or ``"standard"`` (the case's kernel).
+    ``"standard"`` (the case's kernel) or ``"double_hump"`` (Laibe & Price 2012a).
     """
 
     coefficient: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
-    kernel: str = attrs.field(default="double_hump", validator=attrs.validators.in_(DRAG_KERNELS))
+    kernel: str = attrs.field(default="standard", validator=attrs.validators.in_(DRAG_KERNELS))
 
     ROLES: ClassVar[tuple[str, str]] = ("gas", "dust")
 

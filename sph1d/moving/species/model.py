@@ -22,7 +22,9 @@ step. The result is one Dataset: each species' variables named
 ``<species>_<variable>`` on its own dimension ``<species>_particle``,
 positions ``<species>_x``, its attributes ``<species>_sph1d_...``, and the
 exact solution of ``[exact]`` (:mod:`~sph1d.moving.species.solutions`) as
-``<species>_<variable>_exact``.
+``<species>_<variable>_exact``. A species' own exact solution (that of its
+problem alone) is kept only in a case without interactions: coupled, it
+would ignore what the other species do to it.
 """
 
 from __future__ import annotations
@@ -359,6 +361,9 @@ class SpeciesModel(Model):
             prefix = f"{sp.name}_"
             own = [{k[len(prefix) :]: v for k, v in s.items() if k.startswith(prefix)} for s in states]
             ds = sp.model.to_dataset(times, own)
+            if self.couplings or self.solution is not None:
+                # a species' own exact solution ignores what the others do to it: only [exact] holds
+                ds = ds.drop_vars([v for v in ds.data_vars if "_exact" in str(v)])
             if self.solution is not None:
                 x = ds["x"].values
                 found = [self.solution.exact(self, sp.name, x[k], float(t)) for k, t in enumerate(times)]
@@ -368,6 +373,9 @@ class SpeciesModel(Model):
         out.attrs["sph1d_model"] = "species"
         out.attrs["sph1d_species"] = ",".join(self.names)
         out.attrs["sph1d_steps"] = int(states[-1]["steps"]) if states else 0
+        out.attrs["sph1d_initial_momentum"] = float(
+            sum(parts[k].attrs[f"{sp.name}_sph1d_initial_momentum"] for k, sp in enumerate(self.species))
+        )
         return out
 
     # -- results -----------------------------------------------------------------------------
