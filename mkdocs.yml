@@ -89,6 +89,7 @@ nav:
   - Sweeps: sweeps.md
   - Gas dynamics: gas_dynamics.md
   - Shallow water: shallow_water.md
+  - Dust and gas: dust.md
   - Results: results.md
   - Plugins: plugins.md
   - API reference:
@@ -114,6 +115,10 @@ nav:
       - Moving particles:
           - sph1d.moving: api/moving/index.md
           - sph1d.moving.physics: api/moving/physics.md
+          - sph1d.moving.species.model: api/moving/species_model.md
+          - sph1d.moving.species.interactions: api/moving/species_interactions.md
+          - sph1d.moving.species.loop: api/moving/species_loop.md
+          - sph1d.moving.dust.exact: api/moving/dust_exact.md
           - sph1d.moving.gas.riemann: api/moving/gas_riemann.md
           - sph1d.moving.gas.eos: api/moving/gas_eos.md
           - sph1d.moving.gas.gsph: api/moving/gas_gsph.md

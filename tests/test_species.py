@@ -170,7 +170,7 @@ def test_dustyshock_two_fluid_within_the_goal_of_the_mixture_solution():
     # gas and dust move together, as the strong-drag limit says
     v_g = ds["gas_velocity"].values[-1]
     v_d = np.interp(ds["gas_x"].values[-1], ds["dust_x"].values[-1], ds["dust_velocity"].values[-1])
-    assert np.abs(v_g - v_d).max() <= 0.05
+    assert np.abs(v_g - v_d).max() <= 0.01  # measured 4.9e-3 (interpolation between the sets included)
 
 
 # -- restarts and sweeps ---------------------------------------------------------------------------
