@@ -98,20 +98,40 @@ def _drop_stale_parameters(
         list(overrides) if isinstance(overrides, dict) else [o.partition("=")[0].strip() for o in overrides]
     )
     dropped = []
-    for section, (registry, keep) in sections.items():
-        if f"{section}.name" not in keys:
-            continue
-        old, new = _lookup(original, section), _lookup(document, section)
-        if not isinstance(old, dict) or not isinstance(new, dict) or old.get("name") == new.get("name"):
-            continue
-        name = new.get("name")
-        if not isinstance(name, str) or name not in registry:
-            continue  # validation reports it
-        allowed = set(parameter_names(registry.get(name))) | {"name", *keep}
-        for key in list(new):
-            if key not in allowed and f"{section}.{key}" not in keys:
-                dropped.append(f"{section}.{key} = {new.pop(key)!r}")
+    for pattern, (registry, keep) in sections.items():
+        for section in _matching(pattern, document):
+            if f"{section}.name" not in keys:
+                continue
+            old, new = _lookup(original, section), _lookup(document, section)
+            if not isinstance(old, dict) or not isinstance(new, dict) or old.get("name") == new.get("name"):
+                continue
+            name = new.get("name")
+            if not isinstance(name, str) or name not in registry:
+                continue  # validation reports it
+            allowed = set(parameter_names(registry.get(name))) | {"name", *keep}
+            for key in list(new):
+                if key not in allowed and f"{section}.{key}" not in keys:
+                    dropped.append(f"{section}.{key} = {new.pop(key)!r}")
     return dropped
+
+
+def _matching(pattern: str, doc: Mapping[str, Any]) -> list[str]:
+    """The sections of ``doc`` a dotted ``pattern`` names; ``*`` stands for any key at its level.
+
+    ``"species.*.eos"`` gives ``["species.gas.eos", "species.dust.eos"]`` for a case with those
+    species (a model whose sections are named by the case file declares them so).
+    """
+    head, star, rest = pattern.partition("*")
+    if not star:
+        return [pattern]
+    parent = _lookup(doc, head.rstrip(".")) if head else doc
+    if not isinstance(parent, Mapping):
+        return []
+    out = []
+    for key in parent:
+        if isinstance(key, str):
+            out.extend(_matching(f"{head}{key}{rest}", doc))
+    return out
 
 
 class DroppedParameterWarning(UserWarning):

@@ -245,7 +245,7 @@ BAD = {
         "two different species",
     ),
     "an energy equation the drag would not heat": (
-        ['species.gas.eos={name = "ideal_gas", gamma = 1.4}', "species.gas.problem.pressure=1.0"],
+        ['species.gas.eos.name="ideal_gas"', "species.gas.problem.pressure=1.0"],
         "the heat the drag dissipates",
     ),
     "an exact solution that does not describe the case": (['exact.name="dustywave"'], "must be 'sine_wave'"),
@@ -267,6 +267,14 @@ def test_bad_species_input_is_one_line_naming_where(label):
     with pytest.raises(CaseError, match=message) as info:
         sph1d.load_case("dustybox", overrides)
     assert "\n" not in str(info.value)
+
+
+def test_set_name_in_a_species_drops_the_parameters_the_new_component_does_not_take():
+    doc, _ = read_case("dustywave")
+    del doc["exact"]  # whose solution is for an isothermal gas
+    with pytest.warns(sph1d.case.DroppedParameterWarning, match=r"species.gas.eos.cs = 1.0"):
+        case = sph1d.load_case(doc, ['species.gas.eos.name="tait"'])
+    assert type(case.member("gas").physics.eos).registered_name == "tait"
 
 
 def test_bad_species_input_exits_2_from_the_command_line(capsys):

@@ -60,6 +60,41 @@ OWN_KEYS = ("model", "particles")
 TOP_ONLY = ("domain", "integrator", "output", "title", "description")
 
 
+class _Sections(Mapping[str, Any]):
+    """The component sections of a species case, for ``--set SECTION.name=OTHER``.
+
+    The shared ones, ``interaction.*`` and ``exact``, and every moving model's own under
+    ``species.*.`` (``*`` matches any species; :func:`sph1d.case._drop_stale_parameters`),
+    collected when first asked for, once the models have registered.
+    """
+
+    def __init__(self) -> None:
+        self._table: dict[str, Any] | None = None
+
+    def _get(self) -> dict[str, Any]:
+        if self._table is None:
+            table: dict[str, Any] = dict(MovingModel.ENGINE_COMPONENTS)
+            table["interaction.*"] = (interactions_mod.registry, ("between",))
+            table["exact"] = (solutions_mod.registry, ())
+            for name in model_mod.registry.names():
+                cls = model_mod.registry.get(name)
+                if isinstance(cls, type) and issubclass(cls, MovingModel):
+                    for section, spec in cls.COMPONENTS.items():
+                        if section != "integrator":
+                            table.setdefault(f"species.*.{section}", spec)
+            self._table = table
+        return self._table
+
+    def __getitem__(self, key: str) -> Any:
+        return self._get()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._get())
+
+    def __len__(self) -> int:
+        return len(self._get())
+
+
 @attrs.frozen
 class Species:
     """One species: its name and its validated single-species case (a :class:`MovingModel`)."""
@@ -92,6 +127,7 @@ class SpeciesModel(Model):
         "interaction", "exact", "integrator", "output",
     )  # fmt: skip
     analysis: ClassVar[Any] = _analysis
+    COMPONENTS: ClassVar[Mapping[str, Any]] = _Sections()
 
     @property
     def particles(self) -> int:  # type: ignore[override]
