@@ -265,17 +265,40 @@ def component_table(component: Any, *, skip: tuple[str, ...] = ()) -> dict[str, 
 
 
 def for_engine(rd: Reader, where: str, table: Mapping[str, Any], registry: Registry[Any], engine: str) -> Any:
-    """A component that serves ``engine`` (its ``applies_to``); another is refused with those that do."""
-    comp = rd.component(where, table, registry)
-    if getattr(type(comp), "applies_to", "fixed") != engine:
+    """A component that serves ``engine`` (its ``applies_to``); another is refused with those that do.
+
+    A name ``registry`` does not know but a registry of a narrower kind does (one whose base
+    class derives from ``registry.base``: an engine's own boundaries, such as the moving
+    engine's) is refused the same way, as a component of the engine it serves.
+    """
+    name = table.get("name")
+    narrower = None if not isinstance(name, str) or name in registry else _narrower(registry, name)
+    # a narrower kind's class is judged before it is built: its parameters are not this engine's
+    comp = None if narrower is not None else rd.component(where, table, registry)
+    cls: Any = type(comp) if narrower is None else narrower.get(str(name))
+    name = cls.registered_name
+    if getattr(cls, "applies_to", "fixed") != engine:
         fits = [n for n in registry.names() if getattr(registry.get(n), "applies_to", "fixed") == engine]
         other = "moving" if engine == "fixed" else "fixed"
         raise rd.fail(
-            f"{where} name = {type(comp).registered_name!r}",
+            f"{where} name = {name!r}",
             f"this is a {other}-particle {registry.kind} (it is for {other} particles); a {engine}-particle"
             f" case takes: {', '.join(fits)}",
         )
-    return comp
+    return comp if narrower is None else rd.component(where, table, narrower)
+
+
+def _narrower(registry: Registry[Any], name: str) -> Registry[Any] | None:
+    """Another registry that knows ``name`` and whose base class derives from ``registry``'s, or None."""
+    from .registry import REGISTRIES
+
+    base = registry.base
+    for other in list(REGISTRIES.values()):
+        if other is registry or base is None or other.base is None or not issubclass(other.base, base):
+            continue
+        if name in other:
+            return other
+    return None
 
 
 def case_of(ds: xr.Dataset) -> Model:

@@ -90,12 +90,37 @@ class Registry(Generic[T]):
         self.plural = plural or (kind + "s")
         self._entries: dict[str, Entry[T]] = {}
         self._aliases: dict[str, str] = {}
+        #: aliases that warn when used: old name -> the warning's category; and those that have warned
+        self._deprecated: dict[str, type[Warning]] = {}
+        self._warned: set[str] = set()
         self._plugins_loaded = False
         REGISTRIES[self.key] = self
 
-    def alias(self, old: str, name: str) -> None:
-        """Accept ``old`` as another name of ``name`` (kept for files written before a rename)."""
+    def alias(self, old: str, name: str, *, warn: type[Warning] | None = None) -> None:
+        """Accept ``old`` as another name of ``name`` (kept for files written before a rename).
+
+        ``warn``: a warning category (``FutureWarning``) emitted the first time ``old`` is
+        looked up in a process, naming the new name; silent if None.
+        """
         self._aliases[old] = name
+        if warn is not None:
+            self._deprecated[old] = warn
+
+    def _resolve(self, name: str) -> str:
+        """``name``, or the name it is an alias of (warning once for a deprecated alias)."""
+        new = self._aliases.get(name)
+        if new is None:
+            return name
+        category = self._deprecated.get(name)
+        if category is not None and name not in self._warned:
+            self._warned.add(name)
+            warnings.warn(
+                f"{self.kind} {name!r} is now called {new!r}; the old name will be removed in a later"
+                " release",
+                category,
+                stacklevel=4,
+            )
+        return new
 
     # -- registration -------------------------------------------------------
     @overload
@@ -206,7 +231,7 @@ class Registry(Generic[T]):
         """The class registered as ``name``; unknown names list the known ones."""
         if not isinstance(name, str):
             raise UnknownComponentError(f"a {self.kind} name must be a string, got {name!r}")
-        name = self._aliases.get(name, name)
+        name = self._resolve(name)
         if name not in self._entries:
             self._load_plugins()
         try:

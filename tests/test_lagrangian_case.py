@@ -62,9 +62,9 @@ def test_sod_is_the_issues_set_up():
         ({"output.time": [0.15, 0.4]}, CaseError, "reaches an end of the tube"),
         ({"integrator": {"name": "rk4"}}, CaseError, "fixed-particle integrator.*leapfrog_kdk"),
         ({"boundary.left": {"name": "shepard_ghost"}}, CaseError, "fixed-particle boundary.*reflecting_wall"),
-        ({"boundary.left": {"name": "gas_periodic"}}, CaseError, "both ends or at neither"),
+        ({"boundary.left": {"name": "periodic"}}, CaseError, "both ends or at neither"),
         (
-            {"boundary": {"left": {"name": "gas_periodic"}, "right": {"name": "gas_periodic"}}},
+            {"boundary": {"left": {"name": "periodic"}, "right": {"name": "periodic"}}},
             CaseError,
             "periodic",
         ),
@@ -82,7 +82,7 @@ def test_bad_case_input_is_refused_with_the_key_named(change, error, words):
 
 
 def test_acoustic_wave_needs_periodic_ends_and_a_pressure():
-    with pytest.raises(CaseError, match="needs gas_periodic"):
+    with pytest.raises(CaseError, match="needs periodic"):
         sph1d.load_case(
             "acoustic_wave",
             {"boundary": {"left": {"name": "reflecting_wall"}, "right": {"name": "reflecting_wall"}}},

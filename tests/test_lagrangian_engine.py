@@ -128,7 +128,7 @@ def wave_case(n: int = 64, times: tuple[float, ...] = (0.5, 1.0)) -> dict[str, A
         "domain": {"left": 0.0, "right": 1.0, "particles": n},
         "physics": {"sound_speed": 1.0, "amplitude": 1e-6},
         "kernel": {"name": "cubic"},
-        "boundary": {"left": {"name": "gas_periodic"}, "right": {"name": "gas_periodic"}},
+        "boundary": {"left": {"name": "periodic"}, "right": {"name": "periodic"}},
         "integrator": {"name": "leapfrog_kdk", "cfl": 0.3},
         "output": {"time": list(times)},
     }

@@ -153,7 +153,7 @@ def test_uniform_flow_slowed_by_friction():
             "problem": {"name": "uniform_flow", "depth": 0.1, "velocity": 0.5},
             "friction": {"name": law},
             "kernel": {"name": "cubic"},
-            "boundary": {"left": {"name": "gas_periodic"}, "right": {"name": "gas_periodic"}},
+            "boundary": {"left": {"name": "periodic"}, "right": {"name": "periodic"}},
             "integrator": {"name": "leapfrog_kdk"},
             "output": {"time": [1.0, 2.0]},
         }

@@ -183,9 +183,9 @@ name = "cubic"
 [viscosity]
 name = "signal_velocity"
 [boundary.left]
-name = "gas_periodic"
+name = "periodic"
 [boundary.right]
-name = "gas_periodic"
+name = "periodic"
 [integrator]
 name = "leapfrog_kdk"
 cfl = 0.5

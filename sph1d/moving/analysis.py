@@ -60,11 +60,24 @@ def l1(
 def physics_of(ds: Any) -> Any:
     """The :class:`~sph1d.moving.physics.MovingPhysics` class of the model that wrote a result.
 
-    Raises :class:`ResultError` for a result that is not a moving-particle one.
+    A result of the generic model (``[model] name = "moving"``) names its physics in
+    ``sph1d_physics``, looked up in :data:`sph1d.moving.physics.registry`. Raises
+    :class:`ResultError` for a result that is not a moving-particle one, or whose physics is
+    not registered.
     """
     from ..model import model_of
     from .physics import MovingPhysics
+    from .physics import registry as physics_registry
 
+    named = ds.attrs.get("sph1d_physics")  # a result of the generic model names its physics
+    if named is not None:
+        if not isinstance(named, str) or named not in physics_registry:
+            raise ResultError(
+                f"its physics sph1d_physics = {named!r} is not a registered moving physics (is the plugin"
+                " that provides it installed?); registered:"
+                f" {', '.join(physics_registry.names()) or '(none)'}"
+            )
+        return physics_registry.get(named)
     # the model's PHYSICS rather than isinstance(MovingModel): the model module imports this one
     physics = getattr(model_of(ds), "PHYSICS", None)
     if not (isinstance(physics, type) and issubclass(physics, MovingPhysics)) or "x" not in ds.coords:

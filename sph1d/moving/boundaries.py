@@ -2,15 +2,18 @@
 
 They serve every moving-particle physics: a ghost copies its source's
 density, smoothing length and evolved fields (a gas's internal energy) and
-the physics' derived quantities, with the velocity reflected at a wall. They
-are registered in the shared boundary registry (:mod:`sph1d.boundaries`)
-under names of their own, and carry ``applies_to = "moving"`` so that a case
-can tell them from the fixed-particle ghost rules. Each end of the tube is an
-:class:`End`.
+the physics' derived quantities, with the velocity reflected at a wall. The
+engine owns their registry, :data:`registry` (``sph1d list moving_boundary``;
+plugins add to it through the entry-point group ``sph1d.moving_boundaries``),
+so their names are the moving engine's own: ``periodic`` here is not the
+fixed-particle ``periodic`` of :mod:`sph1d.boundaries`. They carry
+``applies_to = "moving"``, so that a fixed-particle case naming one is refused
+with the names that fit. Each end of the tube is an :class:`End`.
 
-* ``gas_periodic`` (named when the gas was the only physics): the images of
-  the particles near the *other* end, shifted by the period
-  ``L = right - left``, with the same state (both ends must be periodic).
+* ``periodic``: the images of the particles near the *other* end, shifted by
+  the period ``L = right - left``, with the same state (both ends must be
+  periodic). ``gas_periodic``, its name while the gas was the only physics,
+  is an alias that warns (:class:`FutureWarning`, once per process).
 * ``reflecting_wall``: a rigid wall at the end; ghosts are the mirror images
   ``x' = 2 x_w - x`` of the particles within reach of the wall, with the same
   state (a gas: density, pressure, internal energy) and the reflected velocity
@@ -44,8 +47,9 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from ..boundaries import BoundaryTreatment, registry
+from ..boundaries import BoundaryTreatment
 from ..errors import CaseError
+from ..registry import Registry
 from ..validators import positive as _positive
 
 
@@ -128,7 +132,18 @@ class MovingBoundary(BoundaryTreatment):
         )
 
 
-@registry.register("gas_periodic")
+#: The moving-particle ends by name: the engine's own registry (entry points ``sph1d.moving_boundaries``).
+registry: Registry[MovingBoundary] = Registry(
+    "moving boundary",
+    "sph1d.moving_boundaries",
+    base=MovingBoundary,
+    key="moving_boundary",
+    plural="moving boundaries",
+)
+register = registry.register
+
+
+@registry.register("periodic")
 @attrs.frozen
 class MovingPeriodic(MovingBoundary):
     """Periodic end for moving particles: images of the other end shifted by the period."""
@@ -142,6 +157,10 @@ class MovingPeriodic(MovingBoundary):
         else:
             src = np.flatnonzero(x < end.opposite + reach)
         return Images(src, x[src] + period, 1.0)
+
+
+# the name of the periodic end while the gas was the only moving physics (cases and results before 0.2)
+registry.alias("gas_periodic", "periodic", warn=FutureWarning)
 
 
 @registry.register("reflecting_wall")

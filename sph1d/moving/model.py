@@ -11,7 +11,8 @@ The engine's sections:
                   its nominal density; "nominal": m = rho dx)
 ``[density]``     summation (eta, tolerance, max_iterations) or continuity (eta)
 ``[kernel]``      any registered kernel (its shape; h is per particle)
-``[boundary.left]``, ``[boundary.right]``  reflecting_wall, gas_periodic, buffer
+``[boundary.left]``, ``[boundary.right]``  reflecting_wall, periodic, buffer, open
+                  (the engine's own registry, :data:`sph1d.moving.boundaries.registry`)
 ``[integrator]``  leapfrog_kdk or predictor_corrector (cfl, force, dt)
 ``[output]``      time (list, s); window = [a, b] for the L1 norms
 
@@ -20,6 +21,10 @@ hold the physics' fields (:attr:`MovingPhysics.FIELDS`) on ``(time,
 particle)`` with their exact solutions, the positions ``x``, the smoothing
 lengths and the masses; their norms are L1 over the window, their study the
 L1 orders (:mod:`sph1d.moving.analysis`).
+
+:class:`GenericMovingModel` (``[model] name = "moving"``) is the model of
+any physics registered in :data:`sph1d.moving.physics.registry`, chosen by
+``[physics] name``: a plugin's physics needs no model of its own.
 """
 
 from __future__ import annotations
@@ -34,11 +39,14 @@ from .. import boundaries as shared_boundaries
 from .. import integrators as shared_integrators
 from .. import kernels
 from ..case import Reader, component_table, for_engine
-from ..model import Model, Progress, integrator_refusal
+from ..errors import SPH1DError
+from ..model import Model, Progress, integrator_refusal, register
 from ..registry import Registry
 from ..restart import Restart
 from . import analysis as _analysis
+from . import boundaries as moving_boundaries
 from . import density as density_mod
+from . import physics as physics_mod
 from .integrators import MovingIntegrator
 from .pairs import KernelTable
 from .physics import MovingPhysics
@@ -49,6 +57,26 @@ from .system import MARGIN, MovingSystem
 def section_table(component: Any, *, skip: tuple[str, ...] = ()) -> dict[str, Any]:
     """A component's case section ``{"name": ..., **parameters}``, leaving out parameters that are None."""
     return {k: v for k, v in component_table(component, skip=skip).items() if v is not None}
+
+
+def read_end(rd: Reader, where: str, table: Mapping[str, Any]) -> moving_boundaries.MovingBoundary:
+    """One end of the tube from its ``[boundary.SIDE]`` table, by the moving engine's names.
+
+    A moving end registered through the shared group ``sph1d.boundaries`` (before the moving
+    engine had its own) is still taken; a fixed-particle treatment is refused with the names
+    that fit.
+    """
+    name = table.get("name")
+    shared = shared_boundaries.registry
+    if isinstance(name, str) and name not in moving_boundaries.registry and name in shared:
+        if shared_boundaries.registry.get(name).applies_to != "moving":
+            raise rd.fail(
+                f"{where} name = {name!r}",
+                "this is a fixed-particle boundary (it is for fixed particles); a moving-particle case"
+                f" takes: {', '.join(moving_boundaries.registry.names())}",
+            )
+        return rd.component(where, table, shared_boundaries.registry)
+    return rd.component(where, table, moving_boundaries.registry)
 
 
 @attrs.frozen
@@ -77,8 +105,8 @@ class MovingModel(Model):
     ENGINE_COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
         "density": (density_mod.registry, ()),
         "kernel": (kernels.registry, ()),
-        "boundary.left": (shared_boundaries.registry, ()),
-        "boundary.right": (shared_boundaries.registry, ()),
+        "boundary.left": (moving_boundaries.registry, ()),
+        "boundary.right": (moving_boundaries.registry, ()),
         "integrator": (shared_integrators.registry, ()),
     }
 
@@ -88,20 +116,30 @@ class MovingModel(Model):
         cls.COMPONENTS = {**cls.ENGINE_COMPONENTS, **cls.PHYSICS.COMPONENTS}
 
     @classmethod
-    def sections(cls) -> tuple[str, ...]:
-        """The top-level keys of a case, in the order of the resolved document."""
+    def sections(cls, physics: type[MovingPhysics] | None = None) -> tuple[str, ...]:
+        """The top-level keys of a case, in the order of the resolved document.
+
+        ``physics``: the case's physics class (default :attr:`PHYSICS`), whose sections sit
+        between the domain and the engine's.
+        """
         if cls.ORDER is not None:
             return cls.ORDER
         return (
-            "title", "description", "model", "domain", *cls.PHYSICS.SECTIONS, "density", "kernel",
-            "boundary", "integrator", "output",
+            "title", "description", "model", "domain", *(physics or cls.PHYSICS).SECTIONS, "density",
+            "kernel", "boundary", "integrator", "output",
         )  # fmt: skip
+
+    @classmethod
+    def physics_class(cls, rd: Reader, doc: Mapping[str, Any]) -> type[MovingPhysics]:
+        """The physics class a case document is read with: :attr:`PHYSICS` (a subclass names its own)."""
+        return cls.PHYSICS
 
     # -- reading ------------------------------------------------------------
     @classmethod
     def from_document(cls, doc: Mapping[str, Any], source: str) -> MovingModel:
         rd = Reader(source)
-        title, _ = rd.heading(doc, list(cls.sections()))
+        physics_cls = cls.physics_class(rd, doc)
+        title, _ = rd.heading(doc, list(cls.sections(physics_cls)))
 
         dom = rd.table(doc, "domain")
         rd.only("[domain]", dom, ["left", "right", "particles", "masses"])
@@ -114,7 +152,7 @@ class MovingModel(Model):
         if masses not in ("lattice", "nominal"):
             raise rd.fail(f"[domain] masses = {masses!r}", "expected 'lattice' or 'nominal'")
 
-        physics = cls.PHYSICS.from_document(rd, doc, a, b)
+        physics = physics_cls.from_document(rd, doc, a, b)
         dens = rd.component("[density]", rd.table(doc, "density", required=False) or {"name": "summation"},
                             density_mod.registry)  # fmt: skip
         kern = rd.component("[kernel]", rd.table(doc, "kernel"), kernels.registry, h=dens.eta * (b - a) / n)
@@ -133,10 +171,10 @@ class MovingModel(Model):
             t = bnd.get(side)
             if not isinstance(t, dict):
                 raise rd.fail(f"[boundary.{side}]", "missing section (a table with a 'name')")
-            sides[side] = for_engine(rd, f"[boundary.{side}]", t, shared_boundaries.registry, "moving")
+            sides[side] = read_end(rd, f"[boundary.{side}]", t)
         periodic = [sides[s].periodic for s in ("left", "right")]
         if periodic[0] != periodic[1]:
-            raise rd.fail("[boundary]", "gas_periodic must be used at both ends or at neither")
+            raise rd.fail("[boundary]", "periodic must be used at both ends or at neither")
         physics.check_domain(rd, a, b, periodic[0])
 
         integ = for_engine(
@@ -198,7 +236,7 @@ class MovingModel(Model):
             "integrator": section_table(self.integrator),
             "output": {"time": [float(t) for t in self.times], "window": list(self.window)},
         }
-        order = self.sections()
+        order = self.sections(type(self.physics))
         return {k: doc[k] for k in sorted(doc, key=lambda k: order.index(k) if k in order else len(order))}
 
     def components(self) -> dict[str, Any]:
@@ -211,7 +249,7 @@ class MovingModel(Model):
             "boundary_right": self.right,
             "integrator": self.integrator,
         }
-        order = self.sections()
+        order = self.sections(type(self.physics))
 
         def rank(role: str) -> int:
             section = role if role in order else role.partition("_")[0]
@@ -316,7 +354,11 @@ class MovingModel(Model):
 
         x = stacked("x")
         data: dict[str, Any] = {}
-        found = [physics.exact(x[k], float(t), a, b) for k, t in enumerate(times)]
+        place = physics.place(a, b, n)
+        found = [
+            physics.exact(x[k], float(t), a, b, **self.exact_keywords(x[k], place.x))
+            for k, t in enumerate(times)
+        ]
         exact = [e for e in found if e is not None]
         for name, field in physics.FIELDS.items():
             values = stacked(name)
@@ -336,7 +378,6 @@ class MovingModel(Model):
                 ("time",), np.array([float(s["outflow"]) for s in states]),
                 {"units": "kg m-2", "long_name": "mass removed through open ends since t = 0"},
             )  # fmt: skip
-        place = physics.place(a, b, n)
         m = self.masses_of(place)
         data["mass"] = (("particle",), m, {"units": "kg m-2", "long_name": "particle mass"})
         coords = {
@@ -370,6 +411,17 @@ class MovingModel(Model):
         for name, per_particle in physics.totals(m, fields0).items():
             ds.attrs[f"sph1d_initial_{name}"] = float(np.sum(per_particle))
         return ds
+
+    def exact_keywords(self, x: np.ndarray, x0: np.ndarray) -> dict[str, np.ndarray]:
+        """What :meth:`MovingPhysics.exact` declared it takes (:attr:`MovingPhysics.EXACT_KEYWORDS`).
+
+        For the result's columns (one per particle identity): ``ids`` their identities
+        ``0 .. n - 1`` and ``x0`` the initial positions ``x0`` of the placement (NaN where
+        ``x`` is: a particle no longer in the tube).
+        """
+        wanted = type(self.physics).EXACT_KEYWORDS
+        values = {"ids": np.arange(x.size), "x0": np.where(np.isnan(x), np.nan, x0)}
+        return {k: v for k, v in values.items() if k in wanted}
 
     # -- results: the model interface ------------------------------------------
     analysis: ClassVar[Any] = _analysis
@@ -407,3 +459,71 @@ class MovingModel(Model):
         from .plotting import convergence_figure
 
         return convergence_figure(study, **kwargs)
+
+
+@register("moving")
+@attrs.frozen
+class GenericMovingModel(MovingModel):
+    """Any registered moving-particle physics, chosen by ``[physics] name`` (a plugin's needs no model).
+
+    The physics class comes from :data:`sph1d.moving.physics.registry` (entry-point group
+    ``sph1d.moving_physics``); the case's other sections are the engine's
+    (:class:`MovingModel`). Results record the physics' name in ``sph1d_physics``, from
+    which their analysis finds its fields again.
+    """
+
+    ENGINE_COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
+        **MovingModel.ENGINE_COMPONENTS,
+        "physics": (physics_mod.registry, ()),
+    }
+
+    @classmethod
+    def sections(cls, physics: type[MovingPhysics] | None = None) -> tuple[str, ...]:
+        """The engine's sections around the physics', ``[physics]`` always among them (it names it)."""
+        keys = super().sections(physics)
+        if "physics" in keys:
+            return keys
+        at = keys.index("domain") + 1
+        return (*keys[:at], "physics", *keys[at:])
+
+    @classmethod
+    def physics_class(cls, rd: Reader, doc: Mapping[str, Any]) -> type[MovingPhysics]:
+        """The class registered as ``[physics] name``; a missing or unknown name lists the registered ones."""
+        table = rd.table(doc, "physics")
+        name = table.get("name")
+        registry = physics_mod.registry
+        if name is None:
+            known = ", ".join(registry.names()) or "(none)"
+            raise rd.fail("[physics]", f"missing key 'name'; registered: {known}")
+        if not isinstance(name, str):
+            raise rd.fail(f"[physics] name = {name!r}", "expected a string naming a moving physics")
+        try:
+            return registry.get(name)
+        except SPH1DError as exc:
+            raise rd.fail(f"[physics] name = {name!r}", str(exc)) from None
+
+    def document(self) -> dict[str, Any]:
+        """The engine's resolved case, with ``[physics] name`` first in its section."""
+        doc = super().document()
+        section = {"name": type(self.physics).registered_name, **doc.get("physics", {})}
+        doc["physics"] = section
+        order = self.sections(type(self.physics))
+        return {k: doc[k] for k in sorted(doc, key=lambda k: order.index(k) if k in order else len(order))}
+
+    def components(self) -> dict[str, Any]:
+        """The engine's components, and the physics itself as ``physics`` (its name and parameters)."""
+        # [physics] follows [domain], so it leads the components (whose order follows the sections)
+        return {"physics": self.physics, **super().components()}
+
+    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
+        """The engine's result, with the physics' registered name in ``sph1d_physics``."""
+        ds = super().to_dataset(times, states)
+        ds.attrs["sph1d_physics"] = type(self.physics).registered_name
+        return ds
+
+    @classmethod
+    def check_result(cls, ds: Any) -> None:
+        """The engine's checks, against the fields of the physics named in ``sph1d_physics``."""
+        from ..model import is_study
+
+        _analysis.check_result(ds, None if is_study(ds) else _analysis.physics_of(ds))

@@ -61,20 +61,32 @@ a discrete equilibrium), and a Lax-Friedrichs-type viscosity on
 breaks, Thacker's bowl, the lake at rest; SWASHES, Delestre et al. 2013)
 give ``place``, ``initial`` and ``exact``. A ``ShallowWaterModel(MovingModel)``
 with ``PHYSICS`` set to that class is then the whole model.
+
+**A physics needs no model of its own** when the engine's sections and
+results suit it: registered in :data:`registry` (``sph1d list
+moving_physics``; a plugin adds one through the entry-point group
+``sph1d.moving_physics``), it is chosen by a case with ``[model] name =
+"moving"`` and ``[physics] name = "..."`` (:class:`sph1d.moving.model.GenericMovingModel`),
+and the base class reads its attrs fields from ``[physics]``. A physics whose
+exact solution is written in the Lagrangian coordinate (an elastic solid)
+declares :attr:`MovingPhysics.EXACT_KEYWORDS`, and :meth:`MovingPhysics.exact`
+then also receives the particles' identities and their initial positions.
 """
 
 from __future__ import annotations
 
 import functools
+import inspect
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import attrs
 import numpy as np
 
+from ..registry import Registry
+
 if TYPE_CHECKING:
     from ..case import Reader
-    from ..registry import Registry
 
 
 @attrs.frozen
@@ -346,33 +358,87 @@ class MovingPhysics:
         conservation columns of the error table (a gas: the total energy; with
         none, the momentum is).
     ``SECTIONS``, ``COMPONENTS``
-        the case sections the physics reads, and their registries (for
+        the case sections the physics reads (by default ``("physics",)``: its
+        attrs fields are the keys of ``[physics]``), and their registries (for
         ``--set SECTION.name=OTHER``).
     ``HINT``
         the advice an unstable run's message ends with.
+    ``EXACT_KEYWORDS``
+        what :meth:`exact` takes besides ``x, t, left, right``, as keywords (a
+        subset of :data:`EXACT_ARGUMENTS`): ``"ids"``, the particles' identities
+        (their indices in the initial placement, ``0 .. n - 1``), and ``"x0"``,
+        their initial positions (the Lagrangian coordinate ``X``), one per
+        position of ``x``. Empty by default: ``exact(x, t, left, right)``. A
+        declaration that names another argument, or an :meth:`exact` that does
+        not accept the declared keywords, is refused when the class is defined
+        (a plugin's: when it loads, in one line naming the plugin).
+
+    A physics that reads ``[physics]`` only (the defaults of :meth:`from_document`
+    and :meth:`document`) is an attrs class whose fields are its
+    parameters, like a fixed-particle physics; registered in :data:`registry`, the
+    generic model ``[model] name = "moving"`` runs it with ``[physics] name``.
     """
 
     FIELDS: ClassVar[Mapping[str, Field]] = {}
     DENSITY: ClassVar[str] = "density"
     EVOLVED: ClassVar[Mapping[str, str]] = {}
     TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {}
-    SECTIONS: ClassVar[tuple[str, ...]] = ()
+    SECTIONS: ClassVar[tuple[str, ...]] = ("physics",)
     #: what an unstable run's message advises
     HINT: ClassVar[str] = "reduce [integrator] cfl"
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
+    EXACT_KEYWORDS: ClassVar[frozenset[str]] = frozenset()
+    #: set on each registered physics class by :data:`registry`
+    registered_name: ClassVar[str]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Check the declaration :attr:`EXACT_KEYWORDS` against :data:`EXACT_ARGUMENTS` and ``exact``."""
+        super().__init_subclass__(**kwargs)
+        where = f"{cls.__module__}.{cls.__qualname__}"
+        declared = cls.EXACT_KEYWORDS
+        if not isinstance(declared, frozenset) or not declared <= EXACT_ARGUMENTS.keys():
+            raise TypeError(
+                f"{where}: EXACT_KEYWORDS = {declared!r}; expected a frozenset of"
+                f" {', '.join(map(repr, EXACT_ARGUMENTS))}"
+            )
+        params = inspect.signature(cls.exact).parameters
+        takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
+        missing = sorted(
+            k for k in declared if not takes_any and (k not in params or params[k].kind not in (_KEYWORD))
+        )
+        if missing:
+            raise TypeError(
+                f"{where}: EXACT_KEYWORDS declares {', '.join(map(repr, missing))}, but its exact() takes no"
+                f" such keyword; write exact(self, x, t, left, right, *, {', '.join(sorted(declared))})"
+            )
 
     # -- the case ----------------------------------------------------------------------------
     @classmethod
     def from_document(cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float) -> MovingPhysics:
-        """The physics from its sections of a case document (``rd`` names the file in errors)."""
-        raise NotImplementedError
+        """The physics from its sections of a case document (``rd`` names the file in errors).
+
+        By default: an instance of ``cls`` whose attrs fields are the keys of
+        ``[physics]`` besides ``name``; an unknown key or a bad value is refused
+        naming the file, the key and what is allowed.
+        """
+        from ..errors import SPH1DError
+
+        params = rd.table(doc, "physics")
+        params.pop("name", None)
+        try:
+            return registry.create(cls, **params)
+        except SPH1DError as exc:
+            raise rd.fail("[physics]", str(exc)) from None
 
     def document(self) -> dict[str, Any]:
-        """Its sections of the resolved case, re-runnable."""
-        return {}
+        """Its sections of the resolved case, re-runnable (by default ``[physics]``: name and fields)."""
+        from ..case import component_table
+
+        table = {k: v for k, v in component_table(self).items() if v is not None}
+        return {"physics": table}
 
     def components(self) -> dict[str, Any]:
-        """Its components by role, for provenance."""
+        """Its components by role, for provenance (the generic model adds the physics itself)."""
         return {}
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
@@ -388,7 +454,13 @@ class MovingPhysics:
         raise NotImplementedError
 
     def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray] | None:
-        """The exact solution at ``x`` and ``t`` by result field name, or None if there is none."""
+        """The exact solution at ``x`` and ``t`` by result field name, or None if there is none.
+
+        A physics that declares :attr:`EXACT_KEYWORDS` takes them as keyword arguments too
+        (``exact(x, t, left, right, *, ids, x0)``): ``ids[k]`` is the identity of the particle
+        at ``x[k]`` and ``x0[k]`` its initial position (NaN where ``x`` is: a particle that
+        left through an open end).
+        """
         return None
 
     def valid_until(self, left: float, right: float, reach: float) -> float:
@@ -451,3 +523,25 @@ class MovingPhysics:
         Works on numpy arrays (the totals at t = 0) and on DataArrays of a result alike.
         """
         return {}
+
+
+#: parameter kinds that can be passed by keyword
+_KEYWORD = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+
+#: What :meth:`MovingPhysics.exact` may receive besides ``x, t, left, right``, by name
+#: (:attr:`MovingPhysics.EXACT_KEYWORDS`).
+EXACT_ARGUMENTS: Mapping[str, str] = {
+    "ids": "the identity of each particle: its index in the initial placement (0 .. n - 1)",
+    "x0": "the initial position of each particle: its Lagrangian coordinate X",
+}
+
+#: The moving-particle physics a case chooses with ``[physics] name`` under ``[model] name = "moving"``
+#: (entry-point group ``sph1d.moving_physics``); only subclasses of :class:`MovingPhysics` register.
+registry: Registry[MovingPhysics] = Registry(
+    "moving physics",
+    "sph1d.moving_physics",
+    base=MovingPhysics,
+    key="moving_physics",
+    plural="moving physics",
+)
+register = registry.register

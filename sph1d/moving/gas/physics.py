@@ -122,7 +122,7 @@ class GasPhysics(MovingPhysics):
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         name = getattr(type(self.posed), "registered_name", type(self.posed).__name__)
         if self.posed.needs_periodic and not periodic:
-            raise rd.fail(f"[problem] name = {name!r}", "needs gas_periodic boundaries at both ends")
+            raise rd.fail(f"[problem] name = {name!r}", "needs periodic boundaries at both ends")
         if self.posed.forbids_periodic and periodic:
             raise rd.fail(
                 f"[problem] name = {name!r}",

@@ -202,7 +202,7 @@ class ShallowWaterPhysics(MovingPhysics):
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         name = getattr(type(self.problem), "registered_name", type(self.problem).__name__)
         if self.problem.needs_periodic and not periodic:
-            raise rd.fail(f"[problem] name = {name!r}", "needs gas_periodic boundaries at both ends")
+            raise rd.fail(f"[problem] name = {name!r}", "needs periodic boundaries at both ends")
         if self.problem.forbids_periodic and periodic:
             raise rd.fail(
                 f"[problem] name = {name!r}", "cannot be periodic; use reflecting_wall or open ends"
