@@ -224,14 +224,21 @@ def test_convergence_study_reports_second_order(installed):
 
 @pytest.fixture(scope="module")
 def both_installed(installed, tmp_path_factory) -> SimpleNamespace:
-    """This plugin and the example plugin, each installed offline, seen together; run from the repository."""
+    """The three plugins of the guide, each installed offline, seen together; run from the repository."""
     example = install_offline(
         ROOT / "plugins" / "sph1d-example-plugin",
         tmp_path_factory.mktemp("example_plugin_too"),
         "sph1d_example/kernels.py",
     )
+    elastic = install_offline(
+        ROOT / "plugins" / "sph1d-elastic",
+        tmp_path_factory.mktemp("elastic_plugin_too"),
+        "sph1d_elastic/physics.py",
+    )
     env = dict(installed.env)
-    env["PYTHONPATH"] = os.pathsep.join([str(example.root / "site"), env["PYTHONPATH"]])
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(example.root / "site"), str(elastic.root / "site"), env["PYTHONPATH"]]
+    )
     return SimpleNamespace(root=ROOT, env=env)
 
 
@@ -239,7 +246,7 @@ def test_every_python_snippet_of_the_plugin_guide_runs(both_installed):
     """docs/plugins.md's Python blocks, each on its own; test functions a block defines are called."""
     text = (ROOT / "docs" / "plugins.md").read_text(encoding="utf-8")
     blocks = re.findall(r"^```python\n(.*?)^```", text, re.MULTILINE | re.DOTALL)
-    assert len(blocks) >= 7, len(blocks)
+    assert len(blocks) >= 9, len(blocks)
     call_tests = textwrap.dedent(
         """
         for _name, _f in list(globals().items()):
