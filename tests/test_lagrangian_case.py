@@ -73,6 +73,7 @@ def test_sod_is_the_issues_set_up():
         ({"integrator.cfl": 0.0}, CaseError, r"cfl must be in \(0, 1\], got 0.0"),
         ({"integrator.cfl": 50.0}, CaseError, r"cfl must be in \(0, 1\], got 50.0; the leapfrog is stable"),
         ({"density.eta": 0.4}, CaseError, "reaches no neighbour"),
+        ({"density.eta": 1e15}, CaseError, r"eta = 1000000000000000.0: .* wider than the tube"),
         ({"kernel.name": "cubik"}, CaseError, "did you mean 'cubic'"),
     ],
 )

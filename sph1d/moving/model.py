@@ -163,6 +163,13 @@ class MovingModel(Model):
                 f"{kern.support * dens.eta:g} dx) reaches no neighbour; use eta > {1.0 / kern.support:g}"
                 " (1.2 is usual)",
             )
+        if kern.support * dens.eta > n:  # a kernel wider than the tube: every sum over all images of all
+            raise rd.fail(  # particles (and a lattice calibration over as many), a run that never ends
+                f"[density] eta = {dens.eta!r}",
+                f"the {type(kern).registered_name} kernel's support ({kern.support:g} h = "
+                f"{kern.support * dens.eta:g} dx) is wider than the tube of {n} particles; use eta <="
+                f" {n / kern.support:g} (1.2 is usual)",
+            )
 
         bnd = rd.table(doc, "boundary")
         rd.only("[boundary]", bnd, ["left", "right"])
