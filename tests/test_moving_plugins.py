@@ -158,6 +158,25 @@ def test_the_generic_model_runs_a_physics_named_in_its_physics_section(toy):
     assert err < 1e-2 * 1e-6
 
 
+def test_set_physics_name_drops_the_parameters_the_other_physics_does_not_take(toy, monkeypatch):
+    from sph1d.case import DroppedParameterWarning
+
+    @attrs.frozen
+    class Slower(StandingSound):
+        """The toy with a slower default sound speed."""
+
+        sound_speed: float = attrs.field(default=0.5, converter=float)
+        amplitude: float = attrs.field(default=1e-6, converter=float, init=False)
+
+    moving_physics.registry.register("slower_toy", Slower)
+    with pytest.warns(DroppedParameterWarning, match=r"physics.amplitude = 1e-06"):
+        case = sph1d.load_case(toy_case(), ['physics.name="slower_toy"'])
+    assert type(case.physics) is Slower and case.document()["physics"] == {
+        "name": "slower_toy",
+        "sound_speed": 0.5,
+    }
+
+
 def test_a_result_whose_physics_is_not_registered_is_refused_in_one_line(toy):
     ds = sph1d.run(toy_case(n=32))
     ds.attrs["sph1d_physics"] = "no_such_physics"
