@@ -69,13 +69,13 @@ def read_end(rd: Reader, where: str, table: Mapping[str, Any]) -> moving_boundar
     name = table.get("name")
     shared = shared_boundaries.registry
     if isinstance(name, str) and name not in moving_boundaries.registry and name in shared:
-        if shared_boundaries.registry.get(name).applies_to != "moving":
+        if shared.get(name).applies_to != "moving":
             raise rd.fail(
                 f"{where} name = {name!r}",
                 "this is a fixed-particle boundary (it is for fixed particles); a moving-particle case"
                 f" takes: {', '.join(moving_boundaries.registry.names())}",
             )
-        return rd.component(where, table, shared_boundaries.registry)
+        return rd.component(where, table, shared)
     return rd.component(where, table, moving_boundaries.registry)
 
 

@@ -404,7 +404,7 @@ class MovingPhysics:
         params = inspect.signature(cls.exact).parameters
         takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
         missing = sorted(
-            k for k in declared if not takes_any and (k not in params or params[k].kind not in (_KEYWORD))
+            k for k in declared if not takes_any and (k not in params or params[k].kind not in _KEYWORD)
         )
         if missing:
             raise TypeError(
@@ -431,11 +431,13 @@ class MovingPhysics:
             raise rd.fail("[physics]", str(exc)) from None
 
     def document(self) -> dict[str, Any]:
-        """Its sections of the resolved case, re-runnable (by default ``[physics]``: name and fields)."""
-        from ..case import component_table
+        """Its sections of the resolved case, re-runnable (by default ``[physics]``: its attrs fields).
 
-        table = {k: v for k, v in component_table(self).items() if v is not None}
-        return {"physics": table}
+        The generic model puts the physics' registered ``name`` first in that section.
+        """
+        from ..registry import parameters
+
+        return {"physics": {k: v for k, v in parameters(self).items() if v is not None}}
 
     def components(self) -> dict[str, Any]:
         """Its components by role, for provenance (the generic model adds the physics itself)."""
