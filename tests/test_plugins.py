@@ -45,6 +45,8 @@ from sph1d.case import load_case, models
 from sph1d.errors import CaseError, ParameterError, UnknownComponentError
 from sph1d.fixed import boundaries, corrections, laplacians, physics
 from sph1d.fixed.assembly import assemble, uniform_particles
+from sph1d.moving import boundaries as moving_boundaries
+from sph1d.moving import physics as moving_physics
 from sph1d.registry import PluginWarning, Registry
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,6 +62,8 @@ GROUPS = {
     "integrator": "sph1d.integrators",
     "physics": "sph1d.physics",
     "model": "sph1d.models",
+    "moving physics": "sph1d.moving_physics",
+    "moving boundary": "sph1d.moving_boundaries",
 }
 
 
@@ -165,6 +169,8 @@ def test_one_entry_point_group_per_kind():
         integrators.registry,
         physics.registry,
         models,
+        moving_physics.registry,
+        moving_boundaries.registry,
     ]
     assert {r.kind: r.group for r in regs} == GROUPS
 
