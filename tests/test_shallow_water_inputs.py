@@ -89,7 +89,7 @@ def test_thacker_compact_form_solves_the_equations():
         ("thacker", ["problem.a=1e300"], ["beyond the tube"]),
         ("lake_at_rest", ["problem.surface=1e300"], ["energy scale"]),
         ("dam_break_wet", ["problem.dam=9.99999"], ["within the kernels' reach"]),
-        ("dam_break_wet", ["density.eta=1e6"], ["within the kernels' reach"]),
+        ("dam_break_wet", ["density.eta=1e6"], ["eta = 1000000.0", "wider than the tube of 60 particles"]),
     ],
 )
 def test_extreme_magnitudes_are_refused_with_the_case_and_the_reason(case, sets, says, capsys):
