@@ -75,6 +75,7 @@ class Logistic(physics.Physics):
 
     variable = "u"
     linear: ClassVar[bool] = False
+    PROVIDES: ClassVar[frozenset[str]] = frozenset({"jacobian", "rates"})
     has_exact = True
     coordinate = "x"
     extent = "length"
@@ -180,10 +181,39 @@ def test_an_integrator_that_needs_a_linear_system_is_refused_for_a_nonlinear_phy
         sph1d.load_case(_doc("logistic", {"left": INSULATED, "right": INSULATED}, integrator="exponential"))
 
 
+@pytest.mark.parametrize(
+    "provides, message",
+    [
+        (frozenset({"rates"}), "defines jacobian\\(\\) but does not declare it"),
+        (frozenset({"jacobian", "rates", "spectrum"}), "'spectrum'\\] is not a hook"),
+    ],
+)
+def test_a_wrong_declaration_of_what_a_physics_provides_is_refused_when_the_class_is_defined(
+    provides, message
+):
+    with pytest.raises(TypeError, match=message) as info:
+
+        @attrs.frozen
+        class Wrong(Logistic):
+            PROVIDES: ClassVar[frozenset[str]] = provides
+
+    assert "\n" not in str(info.value) and "Wrong" in str(info.value)
+
+
+def test_a_declared_hook_that_is_not_defined_is_refused():
+    with pytest.raises(TypeError, match="declares 'jacobian' in PROVIDES but defines no jacobian"):
+
+        @attrs.frozen
+        class Claims(physics.Physics):
+            linear: ClassVar[bool] = False
+            PROVIDES: ClassVar[frozenset[str]] = frozenset({"jacobian"})
+
+
 def test_a_nonlinear_physics_without_a_jacobian_is_refused_by_implicit_integrators():
     @attrs.frozen
     class NoJacobian(Logistic):
-        jacobian = physics.Physics.jacobian  # declares none
+        jacobian = physics.Physics.jacobian  # none, and it says so:
+        PROVIDES: ClassVar[frozenset[str]] = frozenset({"rates"})
 
     physics.registry.register("logistic_nojac", NoJacobian)
     try:

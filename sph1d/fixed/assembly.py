@@ -133,8 +133,8 @@ def system_of(physics: Physics, d: Discrete, h: float, describe: str = "") -> Sy
             advective=advective, diffusive=diffusive, describe=describe,
         )  # fmt: skip
     cls = type(physics)
-    has_jac = cls.jacobian is not Physics.jacobian
-    has_rates = cls.rates is not Physics.rates
+    has_jac = "jacobian" in cls.PROVIDES
+    has_rates = "rates" in cls.PROVIDES
 
     def rates(t: float, v: np.ndarray) -> Rates:
         r = physics.rates(t, v, d)

@@ -585,16 +585,16 @@ def capabilities(ph: physics.Physics) -> frozenset[str]:
             caps.add("real_spectrum")
         return frozenset(caps)
     caps = {"rhs"}
-    if type(ph).jacobian is not physics.Physics.jacobian:
+    if "jacobian" in ph.PROVIDES:
         caps.add("jacobian")
-    if type(ph).rates is not physics.Physics.rates:
+    if "rates" in ph.PROVIDES:
         caps.add("step_limit")
     return frozenset(caps)
 
 
 def _advects(ph: physics.Physics) -> bool:
     """Whether the physics' right-hand side has an advective part (eigenvalues off the real axis)."""
-    return bool(ph.advective_speed()) if ph.linear else bool(getattr(ph, "advects", False))
+    return bool(ph.advective_speed()) if ph.linear else ph.advects
 
 
 def _fits(name: str, caps: frozenset[str], advects: bool) -> bool:

@@ -84,6 +84,10 @@ class Discrete:
         return int(self.x.size)
 
 
+#: the optional methods of a physics, each declared in :attr:`Physics.PROVIDES` when defined
+OPTIONAL_HOOKS = ("jacobian", "rates")
+
+
 @attrs.frozen
 class Physics:
     """Base class of physics components; by default a 1D diffusion problem with a source.
@@ -112,6 +116,33 @@ class Physics:
     coordinate_long_name: ClassVar[str] = "distance from the bed"
     extent: ClassVar[str] = "depth"
     sides: ClassVar[tuple[str, str]] = ("bottom", "top")
+    #: what a nonlinear physics provides beyond ``rhs``: ``"jacobian"`` (its :meth:`jacobian`, for
+    #: implicit integrators) and ``"rates"`` (its :meth:`rates`, for a stable explicit step). The
+    #: declaration and the methods must agree; that is checked when the class is defined
+    PROVIDES: ClassVar[frozenset[str]] = frozenset()
+    #: whether a nonlinear right-hand side has an advective part (eigenvalues off the real axis:
+    #: an explicit method needs part of the imaginary axis); a linear physics says it with
+    #: :meth:`advective_speed`
+    advects: ClassVar[bool] = False
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        for hook in OPTIONAL_HOOKS:
+            defined = getattr(cls, hook) is not getattr(Physics, hook)
+            declared = hook in cls.PROVIDES
+            if defined != declared:
+                name = f"{cls.__module__}.{cls.__qualname__}"
+                if defined:
+                    why = f"defines {hook}() but does not declare it: add {hook!r} to PROVIDES"
+                else:
+                    why = f"declares {hook!r} in PROVIDES but defines no {hook}()"
+                raise TypeError(f"physics {name} {why} (PROVIDES = {sorted(cls.PROVIDES)!r})")
+        unknown = set(cls.PROVIDES) - set(OPTIONAL_HOOKS)
+        if unknown:
+            raise TypeError(
+                f"physics {cls.__module__}.{cls.__qualname__}: PROVIDES {sorted(unknown)!r} is not a hook;"
+                f" the optional hooks are {', '.join(OPTIONAL_HOOKS)}"
+            )
 
     # -- the equations --------------------------------------------------------------
     def field_names(self) -> tuple[str, ...]:

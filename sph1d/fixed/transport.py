@@ -156,6 +156,7 @@ class Burgers(_Transport):
     #: the right-hand side has an advective part (``u u_x``): explicit methods need part of the
     #: imaginary axis in their stability region
     advects: ClassVar[bool] = True
+    PROVIDES: ClassVar[frozenset[str]] = frozenset({"jacobian", "rates"})
 
     def diffusivity(self) -> float:
         return self.nu

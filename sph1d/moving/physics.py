@@ -299,18 +299,46 @@ class Forces:
 
     #: whether :meth:`rates` needs the kick velocities themselves (passed as ``v``, over all
     #: particles), not only their pair differences ``d`` (a Riemann-solver scheme's work term
-    #: ``p* (v* - v_a)`` does)
+    #: ``p* (v* - v_a)`` does); a class that declares it must take ``v`` (checked when it is defined)
     WANTS_VELOCITY: ClassVar[bool] = False
 
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.WANTS_VELOCITY:
+            import inspect
+
+            if "v" not in inspect.signature(cls.rates).parameters:
+                raise TypeError(
+                    f"{cls.__module__}.{cls.__qualname__} declares WANTS_VELOCITY = True, so its"
+                    " rates(pairs, d, div, weight, v=None) must take the kick velocities v"
+                )
+
+    @property
+    def limits(self) -> tuple[float, int, float, int] | None:
+        """The step limits ``(dt_cfl, k_cfl, tf_min, k_f)`` if the force loop took them in its pass.
+
+        A physics' compiled force loop may find the CFL and force limits as it goes over the pairs
+        (:func:`sph1d.moving.compiled.step_limits` gives the same numbers); None: the engine
+        computes them.
+        """
+        return None
+
     def rates(
-        self, pairs: Interactions, d: np.ndarray, div: np.ndarray, weight: float = 1.0
+        self,
+        pairs: Interactions,
+        d: np.ndarray,
+        div: np.ndarray,
+        weight: float = 1.0,
+        v: np.ndarray | None = None,
     ) -> dict[str, np.ndarray]:
         """Increments of the evolved fields for a kick with the work at the given velocities.
 
         The result must be linear in those velocities (``d`` and ``div``), and
         ``weight`` times any term that does not depend on them, so that
         ``rates(sum_k w_k v_k, sum_k w_k) = sum_k w_k rates(v_k, 1)`` (the
-        leapfrog joins two kicks that share an evaluation this way).
+        leapfrog joins two kicks that share an evaluation this way). ``v``, the
+        kick velocities of all particles, is passed only to a class that declares
+        :attr:`WANTS_VELOCITY` (one that does not may leave the keyword out).
         """
         return {}
 
@@ -331,7 +359,7 @@ class Forces:
             d = pairs.mg * (v_all[pairs.i] - v_all[pairs.j])
             div = np.bincount(pairs.i, weights=d, minlength=pairs.n_all)[: pairs.n]
         if self.WANTS_VELOCITY:
-            return self.rates(pairs, d, div, weight, v=v_all), div  # type: ignore[call-arg]
+            return self.rates(pairs, d, div, weight, v=v_all), div
         return self.rates(pairs, d, div, weight), div
 
 
@@ -499,6 +527,19 @@ class MovingPhysics:
     def forces(self, pairs: Interactions, particles: Particles) -> Forces:
         """The accelerations of the real particles, and the rates of the evolved fields."""
         raise NotImplementedError
+
+    # -- optional compiled loops: the engine's compiled path calls these, the numpy path the above
+    def derive_compiled(self, rho: np.ndarray, evolved: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """:meth:`derive` on the engine's compiled path (:mod:`sph1d.moving.backend`).
+
+        A physics with compiled loops of its own overrides it, with the same operations as
+        :meth:`derive` (the tests compare the two bitwise); by default it is :meth:`derive`.
+        """
+        return self.derive(rho, evolved)
+
+    def forces_compiled(self, pairs: Interactions, particles: Particles) -> Forces:
+        """:meth:`forces` on the engine's compiled path; by default :meth:`forces`."""
+        return self.forces(pairs, particles)
 
     def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
         """States that stop a run: ``(what went wrong, particle indices)``, e.g. a negative energy."""

@@ -321,7 +321,7 @@ class MovingSystem(System):
         physics = self.physics
         h, rho_r, omega_r = dens.h, dens.rho, dens.omega
         # a physics may have a compiled form of its per-particle formulas (the same operations)
-        derive = getattr(physics, "derive_compiled", physics.derive) if compiled else physics.derive
+        derive = physics.derive_compiled if compiled else physics.derive
         derived_r = derive(rho_r, evolved)
         sign = np.concatenate(signs) if signs else _EMPTY
         if fz is not None:
@@ -377,14 +377,12 @@ class MovingSystem(System):
             n, m_all, h_all, rho_all, om_all, v_all, derived_all, evolved_all,
             x=x_all, ghost_source=src, ghost_sign=sign,
         )  # fmt: skip
-        if compiled:  # a physics with loops of its own for the compiled path provides forces_compiled
-            forces = getattr(physics, "forces_compiled", physics.forces)(inter, particles)
-        else:
-            forces = physics.forces(inter, particles)
+        # a physics with loops of its own for the compiled path overrides forces_compiled
+        forces = physics.forces_compiled(inter, particles) if compiled else physics.forces(inter, particles)
         acc = forces.acceleration
 
         # time step: h_i / ((c_i + c_j) / 2 + max(-w, 0)), smallest over the pairs (Monaghan 1992, 10.3)
-        limits = getattr(forces, "limits", None) if compiled else None
+        limits = forces.limits if compiled else None
         if limits is not None:  # the compiled force loop took them in its pass over the pairs
             dt_cfl, k_cfl, tf_min, k_f = limits
         elif compiled:

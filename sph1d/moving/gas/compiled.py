@@ -299,7 +299,7 @@ class CompiledGasForces(Forces):
     #: ``(dt_cfl, k_cfl, tf_min, k_f)`` of :func:`sph1d.moving.compiled.step_limits`, from the same pass
     limits: tuple[float, int, float, int] | None = None
 
-    def rates(self, pairs, d, div, weight=1.0):
+    def rates(self, pairs, d, div, weight=1.0, v=None):
         """The energy rate from given ``d`` and ``div`` (the interface of :class:`Forces`), in numpy."""
         n, n_all = pairs.n, pairs.n_all
         du = self.coef * div
@@ -371,7 +371,7 @@ class CompiledSwitchedForces(Forces):
     def limits(self) -> tuple[float, int, float, int] | None:
         return self.inner.limits
 
-    def rates(self, pairs, d, div, weight=1.0):
+    def rates(self, pairs, d, div, weight=1.0, v=None):
         out = self.inner.rates(pairs, d, div, weight)
         out["alpha"] = weight * self.dalpha
         return out

@@ -183,7 +183,7 @@ class GasForces(Forces):
     cond_own: np.ndarray | None  # conduction onto i, per pair
     cond_other: np.ndarray | None  # conduction onto j, per pair
 
-    def rates(self, pairs, d, div, weight=1.0):
+    def rates(self, pairs, d, div, weight=1.0, v=None):
         """``{"u": du}``: the energy equation with the work done at the velocities behind ``d``, ``div``.
 
         The pdV and viscous terms are linear in the velocities; the conduction

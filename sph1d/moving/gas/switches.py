@@ -177,7 +177,7 @@ class SwitchedForces(Forces):
     inner: GasForces
     dalpha: np.ndarray
 
-    def rates(self, pairs, d, div, weight=1.0):
+    def rates(self, pairs, d, div, weight=1.0, v=None):
         out = self.inner.rates(pairs, d, div, weight)
         out["alpha"] = weight * self.dalpha  # independent of the kick's velocities
         return out
