@@ -1,0 +1,193 @@
+"""The one-fluid dust-gas model (sph1d.moving.dust.one_fluid) against the exact dust solutions.
+
+The goals of issue 17 (item 6) for the one-fluid formulation: dustywave max |v - exact| <= 1e-2 A
+at K = 1 and <= 2e-2 A at K = 100, dustyshock L1 gas density over [-0.4, 0.4] <= 1e-2 against
+the strong-drag (mixture) solution; docs/dust.md gives the measured numbers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sph1d
+from sph1d.cli import main
+from sph1d.moving import analysis
+from sph1d.moving.dust import exact
+
+A = 1e-4
+SPECIES = ("gas_density", "gas_velocity", "dust_density", "dust_velocity")
+
+
+def max_velocity_error(ds):
+    """``max |v - v_exact| / A`` over the output times, for the barycentric, gas and dust velocities."""
+    return {
+        name: float(np.max(np.abs(ds[name].values - ds[f"{name}_exact"].values))) / A
+        for name in ("velocity", "gas_velocity", "dust_velocity")
+    }
+
+
+@pytest.fixture(scope="module")
+def wave_k1():
+    return sph1d.run("dustywave_one_fluid")
+
+
+@pytest.fixture(scope="module")
+def shock():
+    return sph1d.run("dustyshock_one_fluid")
+
+
+def test_dustywave_k1_full_formulation(wave_k1):
+    """Goal 1e-2 A at K = 1 (measured 6.1e-3 A, the gas velocity at t = 0.5)."""
+    err = max_velocity_error(wave_k1)
+    assert max(err.values()) <= 1e-2, err
+    # the wave is damped: the error is measured on a signal that is there (the drag has not killed it)
+    assert np.abs(wave_k1["gas_velocity_exact"].values[-1]).max() > 0.1 * A
+
+
+@pytest.mark.parametrize("formulation", ["terminal_velocity", "full"])
+def test_dustywave_k100(formulation):
+    """Goal 2e-2 A at K = 100 (measured 1.28e-2 A with the TVA, 1.46e-2 A with the full formulation)."""
+    ds = sph1d.run("dustywave_one_fluid", ["drag.coefficient=100", f"drag.formulation='{formulation}'"])
+    err = max_velocity_error(ds)
+    assert max(err.values()) <= 2e-2, err
+
+
+def test_dustyshock_l1_gas_density(shock):
+    """Goal: L1 gas density over [-0.4, 0.4] <= 1e-2 against the mixture's solution (measured 1.7e-3)."""
+    norms = analysis.l1_norms(shock, window=[-0.4, 0.4], fields=["gas_density"])
+    assert float(norms["l1_gas_density"].max()) <= 1e-2
+    # the shock is there: the exact profile jumps by more than the error in the window
+    assert np.ptp(shock["gas_density_exact"].values) > 0.5
+
+
+def test_results_report_gas_and_dust(wave_k1, shock):
+    for ds in (wave_k1, shock):
+        for name in SPECIES:
+            assert ds[name].dims == ("time", "particle") and f"{name}_exact" in ds
+        np.testing.assert_array_equal(ds["gas_x"].values, ds["x"].values)
+        # the species fields are those of the mixture's: rho_g + rho_d = rho, barycentre = v
+        np.testing.assert_allclose(ds["gas_density"] + ds["dust_density"], ds["density"], rtol=1e-14)
+        bary = (ds["gas_density"] * ds["gas_velocity"] + ds["dust_density"] * ds["dust_velocity"]) / ds[
+            "density"
+        ]
+        np.testing.assert_allclose(
+            bary, ds["velocity"], rtol=0, atol=1e-15 * float(np.abs(ds["velocity"]).max())
+        )
+
+
+def test_dust_mass_and_momentum_conserved(wave_k1, shock):
+    """The pair sums are antisymmetric: the dust mass sum m eps kept to rounding, the momentum if periodic."""
+    for ds in (wave_k1, shock):
+        m = ds["mass"].values
+        dust = (m * ds["dust_fraction"].values).sum(axis=1)
+        np.testing.assert_allclose(dust, float(ds.attrs["sph1d_initial_dust_mass"]), rtol=1e-13)
+    momentum = (wave_k1["mass"].values * wave_k1["velocity"].values).sum(axis=1)
+    # rounding: the pair terms P / rho**2 |grad W| ~ 0.1 / h**2 ~ 20 cancel to accelerations ~ 1e-3; a
+    # rounding of 2e-15 of each, times m dt = 7e-5, over 100 particles and ~600 steps is at most 1e-14
+    p0 = float(wave_k1.attrs["sph1d_initial_momentum"])
+    assert np.abs(momentum - p0).max() <= 1e-14
+
+
+def test_terminal_velocity_is_reported(shock):
+    """With the TVA, dv = t_s (1 / rho_g) dP/dx: in the rarefaction (smooth) it matches finite differences.
+
+    The pressure rises to the left there, so the dust lags behind the gas (dv < 0); the SPH
+    gradient and the centred difference on the particles agree to O(dx**2 / L**2) (measured 7e-4).
+    """
+    x = shock["x"].values[-1]
+    dv = shock["differential_velocity"].values[-1]
+    eps = shock["dust_fraction"].values[-1]
+    rho = shock["density"].values[-1]
+    t_s = eps * (1 - eps) * rho / 1000.0
+    p = (1 - eps) * rho  # cs = 1
+    difference = t_s * np.gradient(p, x) / ((1 - eps) * rho)
+    fan = (x > -0.19) & (x < -0.08)  # inside the fan, from its head -0.212 to its tail -0.06
+    assert np.all(dv[fan] < 0)
+    np.testing.assert_allclose(dv[fan], difference[fan], rtol=1e-2)
+
+
+def _leapfrog_decay(y0, tau, dt, steps):
+    """The engine's KDK leapfrog on ``y' = -y / tau``: two kicks joined, the rate at the prediction."""
+    r = -y0 / tau
+    half_state = y0 + 0.5 * dt * r
+    pred = y0 + dt * r
+    for _ in range(steps - 1):
+        r = -pred / tau
+        half_state = half_state + dt * r
+        pred = half_state + 0.5 * dt * r
+    return half_state + 0.5 * dt * (-pred / tau)
+
+
+@pytest.mark.parametrize(("K", "dt"), [(1.0, 0.01), (1.0, 0.005), (10.0, 0.01)])
+def test_dustybox_drag_decay_is_the_leapfrog_of_the_ode(K, dt):
+    """Uniform mixture, dv(0) = -1: no pressure gradient, so dv follows the leapfrog of dv' = -dv / t_s.
+
+    That recursion to rounding: the uniform pressure's pair terms, P / rho**2 |grad W| ~ 200, cancel
+    to 1e-16 of them per evaluation, which kicks of dt add up to 1e-13 over 100 steps; the barycentre
+    fixed to rounding. The recursion's growth factor per step is ``1 - z + z**2 / 2 + z**3 / 4`` for
+    ``z = dt / t_s`` (the larger root of ``l**2 - (1 - 3 z / 2) l - z / 2``), the exact one
+    ``exp(-z)``, so after ``t / dt`` steps it is off by ``(5/12) (t / t_s) z**2`` relative; checked
+    within 30 % for small z (K = 1: 1.7e-4 at t = 0.5, dt = 0.01).
+    """
+    doc = {
+        "title": "dustybox", "model": {"name": "dust_one_fluid"},
+        "domain": {"left": 0.0, "right": 1.0, "particles": 32},
+        "problem": {"name": "dustybox", "density": 2.0, "dust_fraction": 0.5, "velocity": 0.5,
+                    "differential_velocity": -1.0},
+        "drag": {"name": "linear", "coefficient": K, "formulation": "full"},
+        "density": {"name": "summation", "eta": 1.2, "tolerance": 1e-13}, "kernel": {"name": "cubic"},
+        "boundary": {"left": {"name": "gas_periodic"}, "right": {"name": "gas_periodic"}},
+        "integrator": {"name": "leapfrog_kdk", "dt": dt}, "output": {"time": [0.1, 0.5, 1.0]},
+    }  # fmt: skip
+    ds = sph1d.run(doc)
+    tau = exact.stopping_time(1.0, 1.0, K)
+    z = dt / tau
+    for k, t in enumerate(ds["time"].values):
+        dv = ds["differential_velocity"].values[k]
+        ref = _leapfrog_decay(-1.0, tau, dt, round(t / dt))
+        np.testing.assert_allclose(dv, ref, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(ds["velocity"].values[k], 0.5, rtol=0, atol=1e-13)
+        vg, vd = exact.dustybox(t, rho_g=1.0, rho_d=1.0, K=K, v_g0=1.0, v_d0=0.0)
+        if z <= 0.05:
+            predicted = 5.0 / 12.0 * (t / tau) * z * z
+            assert 0.7 * predicted <= ref / (vd - vg) - 1.0 <= 1.3 * predicted
+        np.testing.assert_allclose(ds["gas_velocity"].values[k], ds["gas_velocity_exact"].values[k],
+                                   rtol=0, atol=abs(ref - (vd - vg)) + 1e-12)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("case", "sets", "says"),
+    [
+        ("dustywave_one_fluid", ["drag.coefficient=-1"], "coefficient must be a positive"),
+        ("dustywave_one_fluid", ["problem.gas_density=-1"], "gas_density must be a positive"),
+        ("dustywave_one_fluid", ["problem.dust_density=0"], "dust_density must be a positive"),
+        ("dustywave_one_fluid", ["drag.formulation='tva'"], "formulation"),
+        ("dustywave_one_fluid", ["problem.amplitude=0.5"], "linear"),
+        ("dustywave_one_fluid", ["boundary.left.name='reflecting_wall'"], "gas_periodic"),
+        # the explicit drag cannot follow t_s = 5e-4 at the step 3.6e-3: refused, the TVA named
+        ("dustywave_one_fluid", ["drag.coefficient=1000"], "terminal_velocity"),
+        # the TVA's diffusion at K = 1 (t_s = 0.5) needs a step 30 times shorter: refused
+        ("dustywave_one_fluid", ["drag.formulation='terminal_velocity'"], "dust diffusion"),
+        ("dustyshock_one_fluid", ["problem.interface=0.7"], "interface"),
+        ("dustyshock_one_fluid", ["problem.dust_to_gas=-1"], "dust_to_gas"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(case, sets, says, capsys):
+    args = ["run", case, "-q"]
+    for s in sets:
+        args += ["--set", s]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and says in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("fraction", ["1.0", "-0.1", "1.5"])
+def test_dust_fraction_outside_the_unit_interval_is_refused(fraction, capsys):
+    doc_sets = ["problem.name='dustybox'", f"problem.dust_fraction={fraction}"]
+    args = ["run", "dustywave_one_fluid", "-q"]
+    for s in doc_sets:
+        args += ["--set", s]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "dust fraction in [0, 1)" in err
