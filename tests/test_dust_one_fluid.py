@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import sph1d
+import sph1d.errors
 from sph1d.cli import main
 from sph1d.moving import analysis
 from sph1d.moving.dust import exact
@@ -156,6 +157,46 @@ def test_dustybox_drag_decay_is_the_leapfrog_of_the_ode(K, dt):
                                    rtol=0, atol=abs(ref - (vd - vg)) + 1e-12)  # fmt: skip
 
 
+@pytest.mark.parametrize("K", [1.0, 100.0, 1000.0])
+def test_dustybox_with_the_drag_integrated_exactly(K):
+    """leapfrog_drag: dv = dv_0 exp(-t / t_s) to rounding at any K, at the step the gas sets (cs, h).
+
+    At K = 1000 (t_s = 5e-4) the step is 20 t_s (cfl h / cs = 0.3 x 0.0375): the generic leapfrog is
+    refused there (the next test), this one has no drag error to make.
+    """
+    doc = {
+        "title": "dustybox", "model": {"name": "dust_one_fluid"},
+        "domain": {"left": 0.0, "right": 1.0, "particles": 32},
+        "problem": {"name": "dustybox"}, "drag": {"name": "linear", "coefficient": K},
+        "density": {"name": "summation", "eta": 1.2, "tolerance": 1e-13}, "kernel": {"name": "cubic"},
+        "boundary": {"left": {"name": "gas_periodic"}, "right": {"name": "gas_periodic"}},
+        "integrator": {"name": "leapfrog_drag"}, "output": {"time": [0.001, 0.01, 0.1, 1.0]},
+    }  # fmt: skip
+    ds = sph1d.run(doc)
+    # rounding: as in the explicit test, ~1e-16 of the pressure terms per step, over ~100 steps
+    for name in ("differential_velocity", "gas_velocity", "dust_velocity", "velocity"):
+        np.testing.assert_allclose(ds[name].values, ds[f"{name}_exact"].values, rtol=0, atol=1e-13)
+    doc["integrator"] = {"name": "leapfrog_kdk"}
+    if K == 1000.0:
+        with pytest.raises(sph1d.errors.ParameterError, match="leapfrog_drag"):
+            sph1d.run(doc)
+
+
+@pytest.mark.parametrize("K", [100.0, 1000.0])
+def test_dustywave_full_formulation_with_the_drag_integrated_exactly(K):
+    """Measured 1.49e-2 A at K = 100 and 1.58e-2 A at K = 1000 (the TVA: 1.28e-2, 1.57e-2)."""
+    ds = sph1d.run("dustywave_one_fluid", [f"drag.coefficient={K}", "integrator.name='leapfrog_drag'"])
+    err = max_velocity_error(ds)
+    assert max(err.values()) <= 2e-2, err
+
+
+def test_dustyshock_full_formulation_with_the_drag_integrated_exactly():
+    """The full formulation at K = 1000, t_s = 6e-5 against the step 2e-4: L1 gas density 1.95e-3."""
+    ds = sph1d.run("dustyshock_one_fluid", ["drag.formulation='full'", "integrator.name='leapfrog_drag'"])
+    norms = analysis.l1_norms(ds, window=[-0.4, 0.4], fields=["gas_density"])
+    assert float(norms["l1_gas_density"].max()) <= 1e-2
+
+
 @pytest.mark.parametrize(
     ("case", "sets", "says"),
     [
@@ -168,9 +209,10 @@ def test_dustybox_drag_decay_is_the_leapfrog_of_the_ode(K, dt):
         # the explicit drag cannot follow t_s = 5e-4 at the step 3.6e-3: refused, the TVA named
         ("dustywave_one_fluid", ["drag.coefficient=1000"], "terminal_velocity"),
         # the TVA's diffusion at K = 1 (t_s = 0.5) needs a step 30 times shorter: refused
-        ("dustywave_one_fluid", ["drag.formulation='terminal_velocity'"], "dust diffusion"),
+        ("dustywave_one_fluid", ["drag.formulation='terminal_velocity'"], "the dust diffuses"),
         ("dustyshock_one_fluid", ["problem.interface=0.7"], "interface"),
         ("dustyshock_one_fluid", ["problem.dust_to_gas=-1"], "dust_to_gas"),
+        ("sod", ["integrator.name='leapfrog_drag'"], "one-fluid dust model"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(case, sets, says, capsys):

@@ -35,11 +35,15 @@ part of the momentum sum divided by ``1 - eps_a`` (the same pair terms),
 ``dv/dx = -(1 / (Omega_a rho_a)) sum_b m_b (v_a - v_b) grad_a W_ab(h_a)`` and the
 gradient of ``f = (2 eps - 1) dv**2`` is
 ``(1 / (Omega_a rho_a)) sum_b m_b (f_b - f_a) grad_a W_ab(h_a)``.
-The drag term ``-dv / t_s`` is explicit: the integrators' kicks are those of the
-ODE ``y' = -y / t_s``, stable for ``dt < 2 t_s`` and accurate for ``dt << t_s``, so
-the model refuses a run whose step is above ``DRAG_LIMIT t_s``
-(:data:`sph1d.moving.dust.one_fluid_model.DRAG_LIMIT`) and names the terminal-velocity
-approximation instead.
+With the generic integrators the drag term ``-dv / t_s`` is explicit: their kicks
+are those of the ODE ``y' = -y / t_s``, stable for ``dt < 2 t_s`` and accurate for
+``dt << t_s``, so the model refuses a run whose step is above ``DRAG_LIMIT t_s``
+(:data:`sph1d.moving.dust.one_fluid_model.DRAG_LIMIT`) and names the alternatives: the
+integrator ``leapfrog_drag``
+(:class:`~sph1d.moving.dust.one_fluid_model.DragLeapfrog`), whose kicks of ``dv``
+integrate the drag exactly with the other terms held at the evaluation (an
+exponential kick, which tends to the terminal velocity as ``t_s / dt -> 0``), or the
+terminal-velocity approximation.
 
 **Terminal-velocity approximation** (:class:`TerminalVelocityPhysics`, ``[drag]
 formulation = "terminal_velocity"``; Price & Laibe 2015, MNRAS 451:813): for
@@ -388,6 +392,8 @@ class OneFluidForces(Forces):
     div_factor: np.ndarray | None = None
     #: the differential velocity at the evaluation (evolved, or the terminal velocity)
     dv: np.ndarray = attrs.field(factory=lambda: np.empty(0))
+    #: the stopping times of the real particles at the evaluation
+    ts: np.ndarray = attrs.field(factory=lambda: np.empty(0))
 
     def rates(
         self, pairs: Interactions, d: np.ndarray, div: np.ndarray, weight: float = 1.0
@@ -521,7 +527,7 @@ class DustOneFluidPhysics(MovingPhysics):
         e, d = eps[:n], dv[:n]
         ts = particles.derived["ts"][:n]
         ddv = -d / ts + grad_p / (1.0 - e) + 0.5 * grad_f
-        return OneFluidForces(acc, {"epsilon": deps, "dv": ddv}, d / orho, d.copy())
+        return OneFluidForces(acc, {"epsilon": deps, "dv": ddv}, d / orho, d.copy(), ts.copy())
 
     def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
         eps = evolved["epsilon"]
@@ -590,4 +596,4 @@ class TerminalVelocityPhysics(DustOneFluidPhysics):
             )
         deps = pairs.antisymmetric(val)
         dv = ts[:n] * grad_p / (1.0 - eps[:n])
-        return OneFluidForces(acc, {"epsilon": deps}, None, dv)
+        return OneFluidForces(acc, {"epsilon": deps}, None, dv, ts[:n].copy())

@@ -8,8 +8,10 @@ Registered as ``[model] name = "dust_one_fluid"``. The engine's sections are tho
 ``[drag]``       linear (``coefficient`` K; ``formulation`` "full" or "terminal_velocity")
 ``[viscosity]``  signal_velocity (alpha, beta) or none
 
-What the model adds to the engine's: before the run it refuses a step the explicit
-drag or dust diffusion cannot follow (:func:`check_stiffness`); at each output it
+What the model adds to the engine's: the integrator ``leapfrog_drag``
+(:class:`DragLeapfrog`), the KDK leapfrog with the drag on ``v_d - v_g`` integrated
+exactly, so that the gas alone sets the step at any K; before the run it refuses a
+step the explicit drag or dust diffusion cannot follow (:func:`check_stiffness`); at each output it
 evaluates the state once more to report the differential velocity the
 terminal-velocity approximation implies (its ``dv`` is not evolved), so that every
 result holds ``gas_density``, ``gas_velocity``, ``dust_density``,
@@ -25,13 +27,15 @@ from typing import Any, ClassVar, cast
 import attrs
 import numpy as np
 
-from ...errors import ParameterError
+from ...errors import CaseError, ParameterError
+from ...integrators import registry as integrators
 from ...model import Progress, register
 from ...restart import Restart
+from ..integrators import LeapfrogKDK
 from ..model import MovingModel
 from ..state import MovingState
-from ..system import MovingSystem
-from .one_fluid import DustOneFluidPhysics
+from ..system import Evaluation, MovingSystem
+from .one_fluid import DustOneFluidPhysics, OneFluidForces
 
 #: the largest ``dt / t_s`` the full formulation accepts: an explicit kick of ``dv' = -dv / t_s``
 #: multiplies ``dv`` by ``1 - z + z**2 / 2`` (``z = dt / t_s``) where the exact factor is ``exp(-z)``;
@@ -43,11 +47,13 @@ DIFFUSION_LIMIT = 0.3
 
 
 def check_stiffness(model: DustOneFluidModel, system: MovingSystem, state: MovingState) -> None:
-    """Refuse, before the run, a step that the explicit drag (full) or dust diffusion (TVA) cannot follow.
+    """Refuse, before the run, a step that the explicit drag or the dust diffusion cannot follow.
 
-    The step is the fixed ``dt`` or the engine's limit at t = 0. Full formulation:
-    ``max dt / t_s <= DRAG_LIMIT``; terminal-velocity approximation:
-    ``max dt eps t_s cs**2 / h**2 <= DIFFUSION_LIMIT``.
+    The step is the fixed ``dt`` or the engine's limit at t = 0. Full formulation with
+    an explicit drag (any integrator but ``leapfrog_drag``): ``max dt / t_s <= DRAG_LIMIT``.
+    The terminal-velocity approximation, and the full formulation with ``leapfrog_drag`` where
+    ``dt / t_s > DRAG_LIMIT`` (``dv`` relaxes to the terminal velocity within a step there, so
+    that ``eps`` diffuses as in the approximation): ``dt eps t_s cs**2 / h**2 <= DIFFUSION_LIMIT``.
     """
     ev = system.evaluate(state.x, state.v, state.evolved, state.h)
     dt = model.integrator.dt if model.integrator.dt is not None else model.integrator.limit(ev)[0]
@@ -55,24 +61,105 @@ def check_stiffness(model: DustOneFluidModel, system: MovingSystem, state: Movin
     ts = ev.derived["ts"]
     eps = state.evolved["epsilon"]
     drag = f"[drag] coefficient = {physics.drag.coefficient:g}"  # type: ignore[attr-defined]
-    if "dv" in physics.EVOLVED:
+    if "dv" in physics.EVOLVED and not isinstance(model.integrator, DragLeapfrog):
         z = float(np.max(dt / ts))
         if not z <= DRAG_LIMIT:
             raise ParameterError(
                 f"{model.source}: {drag}: the stopping time t_s = {float(np.min(ts)):.3g} s is shorter than"
-                f" the step dt = {dt:.3g} s / {DRAG_LIMIT:g} (dt / t_s = {z:.3g}); the full formulation"
-                " integrates the drag explicitly and would be wrong or unstable; use [drag] formulation ="
-                " 'terminal_velocity' (valid for t_s small against h / cs) or a smaller step"
+                f" the step dt = {dt:.3g} s / {DRAG_LIMIT:g} (dt / t_s = {z:.3g}); this integrator takes the"
+                " drag explicitly and would be wrong or unstable; use [integrator] name = 'leapfrog_drag'"
+                " (the drag integrated exactly), [drag] formulation = 'terminal_velocity' (valid for t_s"
+                " small against h / cs) or a smaller step"
             )
         return
-    z = float(np.max(dt * eps * ts * physics.cs**2 / ev.h**2))
+    diffusion = dt * eps * ts * physics.cs**2 / ev.h**2
+    if "dv" in physics.EVOLVED:  # leapfrog_drag: dv relaxes within a step only where dt > t_s
+        diffusion = np.where(dt / ts > DRAG_LIMIT, diffusion, 0.0)
+    z = float(np.max(diffusion))
     if not z <= DIFFUSION_LIMIT:
         raise ParameterError(
-            f"{model.source}: {drag}: the dust diffusion of the terminal-velocity approximation needs"
-            f" dt eps t_s cs**2 / h**2 <= {DIFFUSION_LIMIT:g}, and it is {z:.3g} at dt = {dt:.3g} s; the"
-            " stopping time is too long for this approximation (use formulation = 'full') or the step"
-            " too large (reduce [integrator] cfl)"
+            f"{model.source}: {drag}: the dust diffuses through the mixture (eps t_s cs**2) faster than"
+            f" the explicit step follows: dt eps t_s cs**2 / h**2 = {z:.3g} at dt = {dt:.3g} s, above"
+            f" {DIFFUSION_LIMIT:g}; the stopping time is too long for the terminal-velocity"
+            " approximation (use formulation = 'full'), or the step too large (reduce [integrator] cfl)"
         )
+
+
+def _kick(
+    f0: dict[str, np.ndarray], inc: dict[str, np.ndarray], weight: float, forces: Any
+) -> dict[str, np.ndarray]:
+    """``f0 + inc`` field by field, except ``dv``: the drag over ``weight`` integrated exactly.
+
+    ``inc`` holds ``weight (S - dv_e / t_s)`` for ``dv`` (``dv_e`` the evaluation's, ``S`` the
+    other terms); with ``S`` and ``t_s`` held, ``dv' = S - dv / t_s`` gives
+    ``dv = t_s S + (dv_0 - t_s S) exp(-weight / t_s)``, which is ``dv_0 + inc`` to first
+    order in ``weight / t_s`` and the terminal velocity ``t_s S`` when ``weight >> t_s``.
+    """
+    out = {k: f0[k] + inc[k] for k in f0}
+    if "dv" in f0 and weight > 0.0:
+        ts = forces.ts
+        terminal = ts * (inc["dv"] / weight) + forces.dv
+        out["dv"] = terminal + (f0["dv"] - terminal) * np.exp(-weight / ts)
+    return out
+
+
+@integrators.register("leapfrog_drag")
+@attrs.frozen
+class DragLeapfrog(LeapfrogKDK):
+    """KDK leapfrog whose kicks of the one-fluid v_d - v_g integrate the drag exactly (dust_one_fluid only).
+
+    cfl: Courant factor (0.3); force: acceleration factor (0.25); dt: fixed step or none.
+    """
+
+    def check(self, system, v0, times):
+        if not isinstance(system.physics, DustOneFluidPhysics):
+            raise CaseError(
+                "integrator 'leapfrog_drag' integrates the drag of the one-fluid dust model exactly; other"
+                " moving physics take 'leapfrog_kdk'"
+            )
+        super().check(system, v0, times)
+
+    def settle(self, system: MovingSystem, s: MovingState, ev: Evaluation) -> None:
+        if s.pending is not None:
+            vw, weight, f0, rho0 = s.pending
+            inc, drho = ev.rates(vw, weight)
+            s.evolved = _kick(f0, inc, weight, ev.forces)
+            if system.density.evolves:
+                s.rho = rho0 + drho
+            s.pending = None
+
+    def advance(self, system, s, ev, dt):
+        """:meth:`LeapfrogKDK.advance` (its numpy loops) with the kicks of ``dv`` of :func:`_kick`."""
+        if not isinstance(ev.forces, OneFluidForces):  # the check refuses other physics first
+            raise CaseError("integrator 'leapfrog_drag' needs the dust_one_fluid model")
+        half = 0.5 * dt
+        a0 = ev.acceleration
+        v_half = s.v + half * a0
+        v_bar = 0.5 * (s.v + v_half)
+        if s.pending is not None:  # the previous step's second kick joined with this one's first
+            vw, weight, f0, rho0 = s.pending
+            total = weight + half
+            inc, drho = ev.rates(vw + half * v_bar, total)
+        else:
+            f0, rho0 = s.evolved, s.rho
+            total = half
+            inc, drho = ev.rates(half * v_bar, half)
+        rate_rho = drho / total
+        f_half = _kick(f0, inc, total, ev.forces)
+        rho_half = rho0 + drho
+        x_new = s.x + dt * v_half
+        if system.periodic:
+            x_new = system.x_left + np.mod(x_new - system.x_left, system.length)
+        v_pred = v_half + half * a0
+        f_pred = _kick(f_half, {k: a * (half / total) for k, a in inc.items()}, half, ev.forces)
+        rho_pred = rho_half + half * rate_rho
+        h_guess = ev.h * np.exp(-dt * rate_rho / ev.rho)
+        new = MovingState(s.t + dt, s.step + 1, x_new, v_pred, f_pred, rho_pred, h_guess)
+        ev1 = self.evaluate(system, new, dt)
+        v_new = v_half + half * ev1.acceleration
+        new.v = v_new
+        new.pending = (half * 0.5 * (v_half + v_new), half, f_half, rho_half)
+        return new, ev1
 
 
 @register("dust_one_fluid")
