@@ -12,9 +12,11 @@ import pytest
 
 import sph1d
 import sph1d.errors
+from sph1d.case import load_case
 from sph1d.cli import main
 from sph1d.moving import analysis
 from sph1d.moving.dust import exact
+from sph1d.moving.dust.one_fluid_model import diffusion_rate
 
 A = 1e-4
 SPECIES = ("gas_density", "gas_velocity", "dust_density", "dust_velocity")
@@ -197,6 +199,20 @@ def test_dustyshock_full_formulation_with_the_drag_integrated_exactly():
     assert float(norms["l1_gas_density"].max()) <= 1e-2
 
 
+def test_diffusion_rate_of_the_shortest_wave():
+    """On the lattice the zigzag of eps sees only the neighbours at dx (those at 2 dx move with it):
+    ``mu = 8 eps t_s cs**2 |dW/dr(dx, h)|``, with the cubic's ``dW/dr = (2/3) / h**2 (-3 q + 9 q**2 / 4)``
+    at ``q = dx / h = 1 / 1.2``: ``mu = 3.4722 eps t_s cs**2 / dx**2`` (the wave's 1e-4 aside)."""
+    case = load_case("dustywave_one_fluid", ["drag.coefficient=100", "drag.formulation='terminal_velocity'"])
+    system, state = case.setup()
+    mu = diffusion_rate(case, system, state)
+    dx, q = 0.01, 1.0 / 1.2
+    slope = (2.0 / 3.0) / (1.2 * dx) ** 2 * (3 * q - 2.25 * q * q)
+    t_s = exact.stopping_time(1.0, 1.0, 100.0)
+    np.testing.assert_allclose(mu, 8 * 0.5 * t_s * slope, rtol=1e-3)
+    assert 8 * 0.5 * t_s * slope * dx**2 / (0.5 * t_s) == pytest.approx(3.4722, abs=1e-4)
+
+
 @pytest.mark.parametrize(
     ("case", "sets", "says"),
     [
@@ -210,6 +226,13 @@ def test_dustyshock_full_formulation_with_the_drag_integrated_exactly():
         ("dustywave_one_fluid", ["drag.coefficient=1000"], "terminal_velocity"),
         # the TVA's diffusion at K = 1 (t_s = 0.5) needs a step 30 times shorter: refused
         ("dustywave_one_fluid", ["drag.formulation='terminal_velocity'"], "the dust diffuses"),
+        # at K = 30 the diffusion's shortest wave decays at mu dt = 1.47, past the leapfrog's stability (1):
+        # run anyway, it grows to 200 A by t = 0.5
+        (
+            "dustywave_one_fluid",
+            ["drag.coefficient=30", "drag.formulation='terminal_velocity'"],
+            "mu dt = 1.47",
+        ),
         ("dustyshock_one_fluid", ["problem.interface=0.7"], "interface"),
         ("dustyshock_one_fluid", ["problem.dust_to_gas=-1"], "dust_to_gas"),
         ("sod", ["integrator.name='leapfrog_drag'"], "one-fluid dust model"),

@@ -35,15 +35,45 @@ from ..integrators import LeapfrogKDK
 from ..model import MovingModel
 from ..state import MovingState
 from ..system import Evaluation, MovingSystem
-from .one_fluid import DustOneFluidPhysics, OneFluidForces
+from .one_fluid import DustOneFluidPhysics, OneFluidForces, TerminalVelocityPhysics
 
-#: the largest ``dt / t_s`` the full formulation accepts: an explicit kick of ``dv' = -dv / t_s``
-#: multiplies ``dv`` by ``1 - z + z**2 / 2`` (``z = dt / t_s``) where the exact factor is ``exp(-z)``;
-#: at z = 1 that is 0.5 against 0.37, at z = 2 the decay stops (unstable beyond)
-DRAG_LIMIT = 1.0
-#: the largest ``dt eps t_s cs**2 / h**2`` the terminal-velocity approximation accepts (the explicit
-#: limit of the dust diffusion; Price & Laibe 2015, sec. 2.5, with our safety factor)
-DIFFUSION_LIMIT = 0.3
+#: the largest ``dt / t_s`` an explicit drag is given. The engine's leapfrog (its two kicks joined,
+#: the rate taken at the predicted state) advances ``y' = -y / t_s`` by the recursion whose growth
+#: factors are the roots of ``l**2 - (1 - 3 z / 2) l - z / 2`` (``z = dt / t_s``): 1 - z + z**2 / 2
+#: + z**3 / 4 (exp(-z) to third order) and a parasite that reaches -1 at z = 1, where the run stops
+#: being stable; 0.8 keeps a fifth of margin for the state changing after t = 0, where it is
+#: checked (the parasite is then -0.74, the decay per step 0.53 for exp(-0.8) = 0.45)
+DRAG_LIMIT = 0.8
+#: the largest ``mu dt`` the explicit dust diffusion is given, with ``mu`` the decay rate of the
+#: dust fraction's shortest wave (neighbours alternating) under the terminal-velocity operator,
+#: measured at t = 0 (about 5 eps t_s cs**2 / h**2 for the cubic kernel at eta = 1.2): the same
+#: recursion, stable to mu dt = 1 (measured: the dustywave at K = 30, mu dt = 1.47, grows to 200 A;
+#: at K = 50, mu dt = 0.88, it is stable), with the same margin
+DIFFUSION_LIMIT = 0.8
+
+
+def diffusion_rate(model: DustOneFluidModel, system: MovingSystem, state: MovingState) -> np.ndarray:
+    """The decay rate ``mu_a`` of a dust-fraction zigzag under the terminal-velocity diffusion, per particle.
+
+    ``eps`` is perturbed by ``delta (-1)**a`` (``delta`` 1e-6 of the smallest ``eps`` or ``1 - eps``) and the
+    change of its rate divided by the perturbation, as the physics of the terminal-velocity
+    approximation gives it (for the full formulation too: where ``dv`` relaxes within a step it
+    diffuses ``eps`` as that approximation does, with a wider stencil whose zigzag rate is smaller).
+    """
+    physics = model.dust
+    tva = TerminalVelocityPhysics(physics.problem, physics.drag, physics.viscosity)
+    probe = attrs.evolve(system, physics=tva)
+    probe.frozen, probe.frozen_state = system.frozen, dict(system.frozen_state or {})
+    eps = state.evolved["epsilon"]
+    delta = 1e-6 * float(np.min(np.minimum(eps, 1.0 - eps)))
+    if not delta > 0.0:  # no dust (or only dust) somewhere: no diffusion there to limit the step
+        return np.zeros_like(eps)
+    zigzag = delta * (-1.0) ** np.arange(eps.size)
+    rates = []
+    for e in (eps, eps + zigzag):
+        ev = probe.evaluate(state.x, state.v, {"epsilon": e}, state.h)
+        rates.append(ev.rates(state.v, 1.0)[0]["epsilon"])
+    return -(rates[1] - rates[0]) / zigzag
 
 
 def check_stiffness(model: DustOneFluidModel, system: MovingSystem, state: MovingState) -> None:
@@ -53,13 +83,13 @@ def check_stiffness(model: DustOneFluidModel, system: MovingSystem, state: Movin
     an explicit drag (any integrator but ``leapfrog_drag``): ``max dt / t_s <= DRAG_LIMIT``.
     The terminal-velocity approximation, and the full formulation with ``leapfrog_drag`` where
     ``dt / t_s > DRAG_LIMIT`` (``dv`` relaxes to the terminal velocity within a step there, so
-    that ``eps`` diffuses as in the approximation): ``dt eps t_s cs**2 / h**2 <= DIFFUSION_LIMIT``.
+    that ``eps`` diffuses as in the approximation): ``mu dt <= DIFFUSION_LIMIT`` with ``mu`` of
+    :func:`diffusion_rate`.
     """
     ev = system.evaluate(state.x, state.v, state.evolved, state.h)
     dt = model.integrator.dt if model.integrator.dt is not None else model.integrator.limit(ev)[0]
     physics = model.dust
     ts = ev.derived["ts"]
-    eps = state.evolved["epsilon"]
     drag = f"[drag] coefficient = {physics.drag.coefficient:g}"  # type: ignore[attr-defined]
     if "dv" in physics.EVOLVED and not isinstance(model.integrator, DragLeapfrog):
         z = float(np.max(dt / ts))
@@ -72,16 +102,17 @@ def check_stiffness(model: DustOneFluidModel, system: MovingSystem, state: Movin
                 " small against h / cs) or a smaller step"
             )
         return
-    diffusion = dt * eps * ts * physics.cs**2 / ev.h**2
+    diffusion = dt * diffusion_rate(model, system, state)
     if "dv" in physics.EVOLVED:  # leapfrog_drag: dv relaxes within a step only where dt > t_s
         diffusion = np.where(dt / ts > DRAG_LIMIT, diffusion, 0.0)
     z = float(np.max(diffusion))
     if not z <= DIFFUSION_LIMIT:
         raise ParameterError(
             f"{model.source}: {drag}: the dust diffuses through the mixture (eps t_s cs**2) faster than"
-            f" the explicit step follows: dt eps t_s cs**2 / h**2 = {z:.3g} at dt = {dt:.3g} s, above"
-            f" {DIFFUSION_LIMIT:g}; the stopping time is too long for the terminal-velocity"
-            " approximation (use formulation = 'full'), or the step too large (reduce [integrator] cfl)"
+            f" the explicit step follows: the shortest wave of eps decays at mu dt = {z:.3g} per step"
+            f" dt = {dt:.3g} s, above {DIFFUSION_LIMIT:g} (unstable at 1); the stopping time is too long"
+            " for the terminal-velocity approximation (use formulation = 'full'), or the step too large"
+            " (reduce [integrator] cfl)"
         )
 
 
