@@ -1,6 +1,6 @@
 """The one-fluid dust-gas model (sph1d.moving.dust.one_fluid) against the exact dust solutions.
 
-The goals of issue 17 (item 6) for the one-fluid formulation: dustywave max |v - exact| <= 1e-2 A
+The goals for the one-fluid formulation: dustywave max |v - exact| <= 1e-2 A
 at K = 1 and <= 2e-2 A at K = 100, dustyshock L1 gas density over [-0.4, 0.4] <= 1e-2 against
 the strong-drag (mixture) solution; docs/dust.md gives the measured numbers.
 """
@@ -105,7 +105,7 @@ def test_terminal_velocity_is_reported(shock):
     t_s = eps * (1 - eps) * rho / 1000.0
     p = (1 - eps) * rho  # cs = 1
     difference = t_s * np.gradient(p, x) / ((1 - eps) * rho)
-    fan = (x > -0.19) & (x < -0.08)  # inside the fan, from its head -0.212 to its tail -0.06
+    fan = (x > -0.19) & (x < -0.08)  # inside the fan, from its head at -0.212 to its tail at 0.013
     assert np.all(dv[fan] < 0)
     np.testing.assert_allclose(dv[fan], difference[fan], rtol=1e-2)
 
