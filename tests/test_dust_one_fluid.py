@@ -69,6 +69,7 @@ def test_results_report_gas_and_dust(wave_k1, shock):
         for name in SPECIES:
             assert ds[name].dims == ("time", "particle") and f"{name}_exact" in ds
         np.testing.assert_array_equal(ds["gas_x"].values, ds["x"].values)
+        np.testing.assert_array_equal(ds["dust_x"].values, ds["x"].values)
         # the species fields are those of the mixture's: rho_g + rho_d = rho, barycentre = v
         np.testing.assert_allclose(ds["gas_density"] + ds["dust_density"], ds["density"], rtol=1e-14)
         bary = (ds["gas_density"] * ds["gas_velocity"] + ds["dust_density"] * ds["dust_velocity"]) / ds[

@@ -16,7 +16,7 @@ evaluates the state once more to report the differential velocity the
 terminal-velocity approximation implies (its ``dv`` is not evolved), so that every
 result holds ``gas_density``, ``gas_velocity``, ``dust_density``,
 ``dust_velocity`` beside the mixture's fields, each with its ``_exact``, and the
-positions as ``gas_x`` too (the name a species result gives them).
+positions as ``gas_x`` and ``dust_x`` too (the names a species result gives them).
 """
 
 from __future__ import annotations
@@ -247,9 +247,15 @@ class DustOneFluidModel(MovingModel):
             yield t, fields
 
     def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
+        """The engine's Dataset, and the positions again as ``gas_x`` and ``dust_x``.
+
+        A two-fluid (species) result names each species' positions ``<species>_x``; here both
+        phases sit on the same particles, so both names hold ``x`` (on ``(time, particle)``).
+        """
         ds = super().to_dataset(times, states)
-        ds["gas_x"] = (
-            ("time", "particle"), ds["x"].values.copy(),
-            {"units": "m", "long_name": "particle position (gas and dust share the particles)"},
-        )  # fmt: skip
+        for phase in ("gas", "dust"):
+            ds[f"{phase}_x"] = (
+                ("time", "particle"), ds["x"].values.copy(),
+                {"units": "m", "long_name": f"{phase} position (the mixture's particles)"},
+            )  # fmt: skip
         return ds
