@@ -3,7 +3,7 @@
 Notation: gas density ``rho_g``, dust density ``rho_d``, velocities ``v_g`` and
 ``v_d``, isothermal gas (``p = cs**2 rho_g``), pressureless dust, linear drag of
 coefficient ``K`` (a force density ``K (v_d - v_g)`` on the gas and its opposite
-on the dust). The equations (Laibe & Price 2011, MNRAS 418:1491, eqs. 1-4):
+on the dust). The equations (Laibe & Price 2011, MNRAS 418:1491):
 
     d rho_g/dt + d(rho_g v_g)/dx = 0,    rho_g Dv_g/Dt = -dp/dx + K (v_d - v_g),
     d rho_d/dt + d(rho_d v_d)/dx = 0,    rho_d Dv_d/Dt =        - K (v_d - v_g).
@@ -12,14 +12,14 @@ on the dust). The equations (Laibe & Price 2011, MNRAS 418:1491, eqs. 1-4):
 ``dv = v_d - v_g`` obeys ``d dv/dt = -K (1/rho_g + 1/rho_d) dv`` in a uniform
 mixture, so it decays on ``t_s = rho_g rho_d / (K (rho_g + rho_d))``.
 
-**Dustybox** (:func:`dustybox`; Laibe & Price 2011, sec. 4.1): a uniform mixture,
+**Dustybox** (:func:`dustybox`; Laibe & Price 2011): a uniform mixture,
 no pressure gradient. The barycentric velocity
 ``v = (rho_g v_g + rho_d v_d) / (rho_g + rho_d)`` is constant and
 ``dv(t) = dv(0) exp(-t / t_s)``, so
 
     v_g = v - rho_d / rho dv(t),   v_d = v + rho_g / rho dv(t),   rho = rho_g + rho_d.
 
-**Dustywave** (:func:`dustywave`; Laibe & Price 2011, sec. 4.2; Maddison 1998):
+**Dustywave** (:func:`dustywave`; Laibe & Price 2011):
 the linearised equations about a uniform state at rest, for the mode
 ``q = Re[q_hat(t) exp(i k (x - left))]``, ``k = 2 pi / L``, ``q = (rho_g', v_g,
 rho_d', v_d)``, are the ODE ``dq_hat/dt = M q_hat`` with
@@ -34,16 +34,16 @@ solved exactly: ``q_hat(t) = expm(M t) q_hat(0)``. The initial state
 ``q_hat(0) = -i A (rho_g0, 1, rho_d0, 1)``. The eigenvalues of ``M`` are 0 (a
 dust density mode at rest) and the roots of the dispersion relation
 ``s**3 + K (1/rho_g0 + 1/rho_d0) s**2 + k**2 cs**2 s + k**2 cs**2 K / rho_d0 = 0``
-(Laibe & Price 2011, eq. 44 with ``s = -i omega``), so this is the dispersion
+(of Laibe & Price 2011, with ``s = -i omega``), so this is the dispersion
 relation's solution with the amplitudes the initial state sets. Linear in ``A``:
 the neglected terms are ``O(A**2)``.
 
-**Dustyshock at strong drag** (:func:`dustyshock`; Laibe & Price 2011, sec. 4.3;
-Price & Laibe 2015, sec. 4.2): as ``t_s -> 0`` the two phases move together and
+**Dustyshock at strong drag** (:func:`dustyshock`; Laibe & Price 2012a, MNRAS
+420:2345; 2014b): as ``t_s -> 0`` the two phases move together and
 the mixture is one isothermal fluid of density ``rho = rho_g (1 + D)``
 (``D = rho_d / rho_g``, the dust-to-gas ratio) and pressure ``cs**2 rho_g``, so of
 sound speed ``c = cs / sqrt(1 + D)``. Its Riemann problem (both sides at rest
-here) is solved exactly (Toro 2009, sec. 4.2 with the isothermal wave curves):
+here) is solved exactly (as in Toro 2009, ch. 4, with the isothermal wave curves):
 with ``f_K(rho) = c ln(rho / rho_K)`` for a rarefaction (``rho <= rho_K``) and
 ``c (rho - rho_K) / sqrt(rho rho_K)`` for a shock, the middle density solves
 ``f_L(rho*) + f_R(rho*) + u_R - u_L = 0`` (Newton, from the two-rarefaction

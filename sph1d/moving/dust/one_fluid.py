@@ -8,7 +8,7 @@ and, in the full formulation, the differential velocity ``dv = v_d - v_g``.
 The gas is isothermal (``P = cs**2 rho_g = cs**2 (1 - eps) rho``), the dust
 pressureless, the drag linear, of coefficient ``K``, with the stopping time
 ``t_s = eps (1 - eps) rho / K``. The one-fluid equations in 1D (Laibe & Price
-2014a, MNRAS 440:2136, eqs. 13-16 with ``d/dt`` the barycentric Lagrangian
+2014a, MNRAS 440:2136, with ``d/dt`` the barycentric Lagrangian
 derivative; rederived here from the two-fluid equations of
 :mod:`~sph1d.moving.dust.exact`):
 
@@ -21,7 +21,7 @@ with the gas and dust recovered as ``v_g = v - eps dv``, ``v_d = v + (1 - eps) d
 ``rho_g = (1 - eps) rho``, ``rho_d = eps rho``.
 
 **SPH, full formulation** (:class:`DustOneFluidPhysics`; in the manner of Laibe &
-Price 2014b, MNRAS 440:2147, sec. 3, on the engine's grad-h pairs): with
+Price 2014b, MNRAS 440:2147, on the engine's grad-h pairs): with
 ``grad_a W_ab(h)`` the kernel gradient and ``Omega`` the grad-h factor,
 
     dv_a/dt    = -sum_b m_b [ S_a / (Omega_a rho_a**2) grad_a W_ab(h_a) + S_b / (Omega_b rho_b**2)
@@ -54,7 +54,7 @@ are dropped, and the dust fraction obeys a diffusion equation,
     d eps/dt = -(1/rho) d(eps t_s dP/dx)/dx,     dv/dt = -(1/rho) dP/dx,
 
 discretised with the second-derivative (Brookshaw 1985) operator of Price & Laibe
-2015 (their eq. 43), ``F_ab = dW/dr <= 0``, ``D = eps t_s``:
+2015, ``F_ab = dW/dr <= 0``, ``D = eps t_s``:
 
     d eps_a/dt = -(1/rho_a) sum_b (m_b / rho_b) (D_a + D_b) (P_a - P_b) Fbar_ab / |x_a - x_b|,
 
@@ -243,7 +243,7 @@ def mixture(species: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
 @problems.register("dustywave")
 @attrs.frozen
 class DustyWave(Problem):
-    """A linear sound wave in a dusty gas (Laibe & Price 2011, sec. 4.2), periodic, one wavelength.
+    """A linear sound wave in a dusty gas (Laibe & Price 2011), periodic, one wavelength.
 
     gas_density, dust_density: rho_g0, rho_d0 (1, 1); amplitude: A (1e-4), v = A sin, rho = rho0 (1 + A sin);
     sound_speed: the isothermal gas's cs (1).
@@ -346,7 +346,7 @@ class DustyShock(Problem):
 @problems.register("dustybox")
 @attrs.frozen
 class DustyBox(Problem):
-    """A uniform mixture whose phases move apart, relaxing by drag (Laibe & Price 2011, sec. 4.1), periodic.
+    """A uniform mixture whose phases move apart, relaxing by drag (Laibe & Price 2011), periodic.
 
     density: the mixture's rho (2); dust_fraction: eps in [0, 1) (0.5); velocity: the barycentric v (0.5);
     differential_velocity: v_d - v_g at t = 0 (-1); sound_speed: cs (1).
