@@ -214,6 +214,20 @@ def test_diffusion_rate_of_the_shortest_wave():
     assert 8 * 0.5 * t_s * slope * dx**2 / (0.5 * t_s) == pytest.approx(3.4722, abs=1e-4)
 
 
+def test_full_formulation_keeps_the_dust_mass_at_walls():
+    """The walls' images take dv reflected, so no dust flows through a wall: sum m eps to rounding.
+
+    (Copied unreflected, as the engine copies evolved fields, the dust mass drifted by 3e-12 at
+    500 particles by t = 0.3.)
+    """
+    ds = sph1d.run(
+        "dustyshock_one_fluid",
+        ["domain.particles=500", "drag.formulation='full'", "integrator.name='leapfrog_drag'"],
+    )
+    dust = (ds["mass"].values * ds["dust_fraction"].values).sum(axis=1)
+    np.testing.assert_allclose(dust, float(ds.attrs["sph1d_initial_dust_mass"]), rtol=1e-14)
+
+
 @pytest.mark.parametrize(
     ("case", "sets", "says"),
     [

@@ -515,6 +515,9 @@ class DustOneFluidPhysics(MovingPhysics):
         n = pairs.n
         rho, omega = particles.rho, particles.omega
         eps, dv = particles.evolved["epsilon"], particles.evolved["dv"]
+        # dv is a velocity: a wall's images take it reflected (the engine copies evolved fields as is)
+        src = particles.ghost_source
+        dv = np.concatenate([dv[:n], particles.ghost_sign * dv[src], dv[n + src.size :]])
         p = particles.derived["p"]
         inv = 1.0 / (omega * rho * rho)
         share = eps * (1.0 - eps) * rho
