@@ -271,3 +271,24 @@ def test_dust_fraction_outside_the_unit_interval_is_refused(fraction, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "dust fraction in [0, 1)" in err
+
+
+@pytest.mark.parametrize(
+    "sets",
+    [
+        [],  # full formulation, leapfrog_kdk
+        ["drag.coefficient=100", "integrator.name='leapfrog_drag'"],
+        # the terminal velocity: an extra evaluation at each output, which must not change the run
+        ["drag.coefficient=100", "drag.formulation='terminal_velocity'"],
+    ],
+)
+def test_resumed_runs_end_bit_for_bit(sets, tmp_path, monkeypatch):
+    """Stopped after each output time and resumed, the run ends where an uninterrupted one ends."""
+    from test_restart import assert_identical_values, chain
+
+    from sph1d.moving.integrators import MovingIntegrator
+
+    monkeypatch.setattr(MovingIntegrator, "progress_every", 1)
+    ref, done, written = chain("dustywave_one_fluid", ["domain.particles=50", *sets], tmp_path)
+    assert_identical_values(done, ref)
+    assert_identical_values(written, ref)
