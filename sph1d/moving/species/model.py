@@ -22,7 +22,9 @@ step. The result is one Dataset: each species' variables named
 ``<species>_<variable>`` on its own dimension ``<species>_particle``,
 positions ``<species>_x``, its attributes ``<species>_sph1d_...``, and the
 exact solution of ``[exact]`` (:mod:`~sph1d.moving.species.solutions`) as
-``<species>_<variable>_exact``.
+``<species>_<variable>_exact``. A species' own exact solution (that of its
+problem alone) is kept only in a case without interactions: coupled, it
+would ignore what the other species do to it.
 """
 
 from __future__ import annotations
@@ -58,6 +60,41 @@ OWN_KEYS = ("model", "particles")
 TOP_ONLY = ("domain", "integrator", "output", "title", "description")
 
 
+class _Sections(Mapping[str, Any]):
+    """The component sections of a species case, for ``--set SECTION.name=OTHER``.
+
+    The shared ones, ``interaction.*`` and ``exact``, and every moving model's own under
+    ``species.*.`` (``*`` matches any species; :func:`sph1d.case._drop_stale_parameters`),
+    collected when first asked for, once the models have registered.
+    """
+
+    def __init__(self) -> None:
+        self._table: dict[str, Any] | None = None
+
+    def _get(self) -> dict[str, Any]:
+        if self._table is None:
+            table: dict[str, Any] = dict(MovingModel.ENGINE_COMPONENTS)
+            table["interaction.*"] = (interactions_mod.registry, ("between",))
+            table["exact"] = (solutions_mod.registry, ())
+            for name in model_mod.registry.names():
+                cls = model_mod.registry.get(name)
+                if isinstance(cls, type) and issubclass(cls, MovingModel):
+                    for section, spec in cls.COMPONENTS.items():
+                        if section != "integrator":
+                            table.setdefault(f"species.*.{section}", spec)
+            self._table = table
+        return self._table
+
+    def __getitem__(self, key: str) -> Any:
+        return self._get()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._get())
+
+    def __len__(self) -> int:
+        return len(self._get())
+
+
 @attrs.frozen
 class Species:
     """One species: its name and its validated single-species case (a :class:`MovingModel`)."""
@@ -90,6 +127,7 @@ class SpeciesModel(Model):
         "interaction", "exact", "integrator", "output",
     )  # fmt: skip
     analysis: ClassVar[Any] = _analysis
+    COMPONENTS: ClassVar[Mapping[str, Any]] = _Sections()
 
     @property
     def particles(self) -> int:  # type: ignore[override]
@@ -359,6 +397,9 @@ class SpeciesModel(Model):
             prefix = f"{sp.name}_"
             own = [{k[len(prefix) :]: v for k, v in s.items() if k.startswith(prefix)} for s in states]
             ds = sp.model.to_dataset(times, own)
+            if self.couplings or self.solution is not None:
+                # a species' own exact solution ignores what the others do to it: only [exact] holds
+                ds = ds.drop_vars([v for v in ds.data_vars if "_exact" in str(v)])
             if self.solution is not None:
                 x = ds["x"].values
                 found = [self.solution.exact(self, sp.name, x[k], float(t)) for k, t in enumerate(times)]
@@ -368,6 +409,9 @@ class SpeciesModel(Model):
         out.attrs["sph1d_model"] = "species"
         out.attrs["sph1d_species"] = ",".join(self.names)
         out.attrs["sph1d_steps"] = int(states[-1]["steps"]) if states else 0
+        out.attrs["sph1d_initial_momentum"] = float(
+            sum(parts[k].attrs[f"{sp.name}_sph1d_initial_momentum"] for k, sp in enumerate(self.species))
+        )
         return out
 
     # -- results -----------------------------------------------------------------------------
