@@ -141,7 +141,7 @@ def test_dustybox_drag_decay_is_the_leapfrog_of_the_ode(K, dt):
                     "differential_velocity": -1.0},
         "drag": {"name": "linear", "coefficient": K, "formulation": "full"},
         "density": {"name": "summation", "eta": 1.2, "tolerance": 1e-13}, "kernel": {"name": "cubic"},
-        "boundary": {"left": {"name": "gas_periodic"}, "right": {"name": "gas_periodic"}},
+        "boundary": {"left": {"name": "periodic"}, "right": {"name": "periodic"}},
         "integrator": {"name": "leapfrog_kdk", "dt": dt}, "output": {"time": [0.1, 0.5, 1.0]},
     }  # fmt: skip
     ds = sph1d.run(doc)
@@ -172,7 +172,7 @@ def test_dustybox_with_the_drag_integrated_exactly(K):
         "domain": {"left": 0.0, "right": 1.0, "particles": 32},
         "problem": {"name": "dustybox"}, "drag": {"name": "linear", "coefficient": K},
         "density": {"name": "summation", "eta": 1.2, "tolerance": 1e-13}, "kernel": {"name": "cubic"},
-        "boundary": {"left": {"name": "gas_periodic"}, "right": {"name": "gas_periodic"}},
+        "boundary": {"left": {"name": "periodic"}, "right": {"name": "periodic"}},
         "integrator": {"name": "leapfrog_drag"}, "output": {"time": [0.001, 0.01, 0.1, 1.0]},
     }  # fmt: skip
     ds = sph1d.run(doc)
@@ -236,7 +236,7 @@ def test_full_formulation_keeps_the_dust_mass_at_walls():
         ("dustywave_one_fluid", ["problem.dust_density=0"], "dust_density must be a positive"),
         ("dustywave_one_fluid", ["drag.formulation='tva'"], "formulation"),
         ("dustywave_one_fluid", ["problem.amplitude=0.5"], "linear"),
-        ("dustywave_one_fluid", ["boundary.left.name='reflecting_wall'"], "gas_periodic"),
+        ("dustywave_one_fluid", ["boundary.left.name='reflecting_wall'"], "periodic"),
         # the explicit drag cannot follow t_s = 5e-4 at the step 3.6e-3: refused, the TVA named
         ("dustywave_one_fluid", ["drag.coefficient=1000"], "terminal_velocity"),
         # the TVA's diffusion at K = 1 (t_s = 0.5) needs a step 30 times shorter: refused

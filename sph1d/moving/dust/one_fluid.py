@@ -469,7 +469,7 @@ class DustOneFluidPhysics(MovingPhysics):
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         name = type(self.problem).registered_name  # type: ignore[attr-defined]
         if self.problem.needs_periodic and not periodic:
-            raise rd.fail(f"[problem] name = {name!r}", "needs gas_periodic boundaries at both ends")
+            raise rd.fail(f"[problem] name = {name!r}", "needs periodic boundaries at both ends")
         if self.problem.forbids_periodic and periodic:
             raise rd.fail(f"[problem] name = {name!r}", "cannot be periodic; use reflecting_wall ends")
 
