@@ -396,7 +396,12 @@ class OneFluidForces(Forces):
     ts: np.ndarray = attrs.field(factory=lambda: np.empty(0))
 
     def rates(
-        self, pairs: Interactions, d: np.ndarray, div: np.ndarray, weight: float = 1.0
+        self,
+        pairs: Interactions,
+        d: np.ndarray,
+        div: np.ndarray,
+        weight: float = 1.0,
+        v: np.ndarray | None = None,
     ) -> dict[str, np.ndarray]:
         out = {k: weight * r for k, r in self.fixed.items()}
         if self.div_factor is not None:
