@@ -28,7 +28,7 @@ group ``sph1d.models`` for a plugin's).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar
 
 import numpy as np
 
@@ -41,12 +41,18 @@ if TYPE_CHECKING:  # both are imported only by what needs them (import sph1d sta
 
 Progress = Callable[[float], None]
 
+#: what a model's :meth:`Model.prepare` builds and its :meth:`Model.simulate` runs from (the
+#: moving engine's system and initial state, say): each model names its own
+Prepared = TypeVar("Prepared")
 
-class Model:
+
+class Model(Generic[Prepared]):
     """Base class of models; see the module docstring for the contract.
 
     Subclasses are attrs classes with (at least) the fields ``source`` (where
-    the case came from), ``title`` and ``times`` (the output times in s).
+    the case came from), ``title`` and ``times`` (the output times in s). A
+    subclass names what it prepares, ``class MyModel(Model[tuple[System, State]])``;
+    a bare ``Model`` subclass prepares an unchecked value.
     """
 
     source: str
@@ -68,7 +74,7 @@ class Model:
 
     # -- reading and writing a case ---------------------------------------------
     @classmethod
-    def from_document(cls, doc: Mapping[str, Any], source: str) -> Model:
+    def from_document(cls, doc: Mapping[str, Any], source: str) -> Model[Any]:
         """A validated model from a case document; a bad one raises :class:`~sph1d.errors.CaseError`."""
         raise NotImplementedError
 
@@ -80,7 +86,7 @@ class Model:
         """Each component by its role (``kernel``, ``boundary_bottom``, ...), for provenance."""
         raise NotImplementedError
 
-    def at_resolution(self, particles: int) -> Model:
+    def at_resolution(self, particles: int) -> Model[Any]:
         """The same case with ``particles`` particles (``[domain] particles``), re-validated."""
         import attrs
 
@@ -95,7 +101,7 @@ class Model:
         return case
 
     # -- running -------------------------------------------------------------------
-    def prepare(self) -> Any:
+    def prepare(self) -> Prepared | None:
         """Build the system and let the integrator check it, before the run starts.
 
         What it raises is an input error (the command line exits 2) and nothing
@@ -105,7 +111,7 @@ class Model:
         return None
 
     def simulate(
-        self, progress: Progress | None = None, prepared: Any = None
+        self, progress: Progress | None = None, prepared: Prepared | None = None
     ) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
         """Yield ``(t, {field: values})`` at each output time (from :meth:`prepare`'s result if given)."""
         raise NotImplementedError
@@ -152,7 +158,7 @@ class Model:
         """Refuse (with :class:`~sph1d.errors.CaseError`) a case a convergence study cannot measure."""
 
     @classmethod
-    def study(cls, runs: Sequence[tuple[Model, xr.Dataset]]) -> xr.Dataset:
+    def study(cls, runs: Sequence[tuple[Model[Any], xr.Dataset]]) -> xr.Dataset:
         """A convergence study (a Dataset on ``particles``) from runs at several resolutions."""
         raise ResultError(f"model {cls.registered_name!r} defines no convergence study")
 
@@ -167,7 +173,7 @@ class Model:
         raise ResultError(f"model {cls.registered_name!r} draws no study figures")
 
 
-registry: Registry[Model] = Registry("model", "sph1d.models", base=Model)
+registry: Registry[Model[Any]] = Registry("model", "sph1d.models", base=Model)
 register = registry.register
 
 #: the model of a case file without a ``[model]`` section, and of results written before
@@ -202,7 +208,7 @@ def integrator_refusal(integrator: Any) -> str | None:
     )
 
 
-def model_of(ds: xr.Dataset) -> type[Model]:
+def model_of(ds: xr.Dataset) -> type[Model[Any]]:
     """The model class that wrote a result (its ``sph1d_model`` attribute)."""
     name = ds.attrs.get("sph1d_model", DEFAULT)
     if not isinstance(name, str):

@@ -167,9 +167,8 @@ class LinearSystem(System):
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """The right-hand side ``A @ y + b(t)``."""
-        if not self.forcing:
-            return self.A @ y + self.b
-        return self.A @ y + self.b_at(t)
+        out: np.ndarray = self.A @ y + (self.b if not self.forcing else self.b_at(t))
+        return out
 
     def jacobian(self, t: float, y: np.ndarray) -> sp.csr_matrix:
         return self.A

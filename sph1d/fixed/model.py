@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import attrs
 import numpy as np
@@ -37,6 +37,9 @@ from ..registry import Registry, parameters
 from . import analysis as _analysis
 from . import boundaries, corrections, laplacians, operators, physics
 from . import physics as _physics  # the module, where a class body's ``physics`` is the field
+
+if TYPE_CHECKING:  # assembly is imported when a case is set up, not when the model registers
+    from .assembly import Discretisation
 
 #: Most particles a fixed-particle case accepts. Each particle costs about a kilobyte (its
 #: neighbour pairs, the sparse operator, the output rows), and an explicit run needs
@@ -56,7 +59,7 @@ RATE_MAX = 1e200
 
 @register("fixed")
 @attrs.frozen
-class FixedModel(Model):
+class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
     """A fixed-particle case: a physics' PDE on a column of particles that do not move.
 
     ``bottom`` and ``top`` are the treatments of the low and high end of the
@@ -275,7 +278,7 @@ class FixedModel(Model):
             f" {self.particles} particles, boundaries {ends}"
         )
 
-    def discretise(self) -> Any:
+    def discretise(self) -> Discretisation:
         """The particles, each field's ghosts and operators, and the system the integrator advances."""
         from .assembly import Discretisation, field_operators, system_of, uniform_particles
 
@@ -301,7 +304,7 @@ class FixedModel(Model):
             return np.concatenate([np.asarray(v0[f], dtype=float) for f in self.physics.field_names()])
         return np.asarray(v0, dtype=float)
 
-    def prepare(self) -> Any:
+    def prepare(self) -> tuple[Discretisation, np.ndarray]:
         """Assemble, and let the integrator refuse what it cannot advance (before anything runs)."""
         disc = self.discretise()
         v0 = self.initial_state(disc.y)
@@ -338,7 +341,10 @@ class FixedModel(Model):
                 )
 
     def simulate(
-        self, progress: Any = None, prepared: Any = None, restart: Any = None
+        self,
+        progress: Any = None,
+        prepared: tuple[Discretisation, np.ndarray] | None = None,
+        restart: Any = None,
     ) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
         """Assemble (unless ``prepared``), then yield ``(t, {field: values})`` at each output time.
 

@@ -54,7 +54,7 @@ names = registry.names
 get = registry.get
 
 
-def _nonzero(instance: Any, attribute: attrs.Attribute, value: float) -> None:
+def _nonzero(instance: Any, attribute: attrs.Attribute[float], value: float) -> None:
     if not (math.isfinite(value) and value != 0):
         raise ValueError(f"{attribute.name} must be a finite non-zero number, got {value!r}")
 

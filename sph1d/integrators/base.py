@@ -46,7 +46,7 @@ Times = Sequence[float] | np.ndarray
 SAME_STEP = 8.0 * np.finfo(float).eps
 
 
-def linear_solver_name(instance: Any, attribute: attrs.Attribute, value: str) -> None:
+def linear_solver_name(instance: Any, attribute: attrs.Attribute[str], value: str) -> None:
     allowed = ("auto", "banded", "splu")
     if value not in allowed:
         raise ValueError(f"{attribute.name} must be one of {', '.join(map(repr, allowed))}, got {value!r}")

@@ -80,7 +80,7 @@ def read_end(rd: Reader, where: str, table: Mapping[str, Any]) -> moving_boundar
 
 
 @attrs.frozen
-class MovingModel(Model):
+class MovingModel(Model[tuple[MovingSystem, MovingState]]):
     """A moving-particle case: a tube, particles, a physics, the engine's components, output times."""
 
     source: str

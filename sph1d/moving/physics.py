@@ -232,15 +232,18 @@ class Interactions:
     @functools.cached_property
     def s(self) -> np.ndarray:
         """``sign(x_i - x_j)``."""
-        return np.sign(self.x)
+        out: np.ndarray = np.sign(self.x)
+        return out
 
     @functools.cached_property
     def gw(self) -> np.ndarray:
         """``m_j dW/dr(r_ij, h_i)``."""
         fac = self.sigma / (self.h * self.h)
         if self.equal:
-            return self.dw * (self.m[0] * fac)[self.i]
-        return self.dw * fac[self.i] * self.m[self.j]
+            equal: np.ndarray = self.dw * (self.m[0] * fac)[self.i]
+            return equal
+        out: np.ndarray = self.dw * fac[self.i] * self.m[self.j]
+        return out
 
     @functools.cached_property
     def mg(self) -> np.ndarray:
@@ -248,8 +251,12 @@ class Interactions:
         if self.backend == "compiled":
             from .compiled import gradients
 
-            return gradients(self.i, self.j, self.x, self.dw, self.sigma, self.m, self.h, self.equal)
-        return self.s * self.gw
+            out: np.ndarray = gradients(
+                self.i, self.j, self.x, self.dw, self.sigma, self.m, self.h, self.equal
+            )
+        else:
+            out = self.s * self.gw
+        return out
 
     @functools.cached_property
     def ratio(self) -> np.ndarray | None:
@@ -259,20 +266,24 @@ class Interactions:
     @functools.cached_property
     def c_sum(self) -> np.ndarray:
         """``c_i + c_j``."""
-        return self.c[self.i] + self.c[self.j]
+        out: np.ndarray = self.c[self.i] + self.c[self.j]
+        return out
 
     @functools.cached_property
     def w_app(self) -> np.ndarray:
         """The approach speed ``min((v_i - v_j) s_ij, 0)``."""
-        return np.minimum((self.v[self.i] - self.v[self.j]) * self.s, 0.0)
+        out: np.ndarray = np.minimum((self.v[self.i] - self.v[self.j]) * self.s, 0.0)
+        return out
 
     def onto_targets(self, values: np.ndarray) -> np.ndarray:
         """``sum_j values_ij`` onto each real particle ``i``."""
-        return np.bincount(self.i, weights=values, minlength=self.n_all)[: self.n]
+        out: np.ndarray = np.bincount(self.i, weights=values, minlength=self.n_all)[: self.n]
+        return out
 
     def onto_sources(self, values: np.ndarray) -> np.ndarray:
         """``sum_i values_ij`` onto each real particle ``j``."""
-        return np.bincount(self.j, weights=values, minlength=self.n_all)[: self.n]
+        out: np.ndarray = np.bincount(self.j, weights=values, minlength=self.n_all)[: self.n]
+        return out
 
     def antisymmetric(self, a_pair: np.ndarray) -> np.ndarray:
         """``-sum_j a_ij`` onto ``i`` plus ``sum_i a_ij m_i / m_j`` onto ``j``: a force pair per pair.

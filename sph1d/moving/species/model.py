@@ -105,7 +105,7 @@ class Species:
 
 @register("species")
 @attrs.frozen
-class SpeciesModel(Model):
+class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
     """Several species on moving particles, coupled by interactions, stepped by one time loop."""
 
     source: str
