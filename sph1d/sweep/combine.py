@@ -79,16 +79,49 @@ def combine(
 
     from ..results import finalise
 
-    shape = spec.shape
     dims = tuple(a.name for a in spec.axes)
     by_index = {o.run.index: o for o in outcomes}
     order = [r.index for r in runs]
     done = [by_index[i] for i in order if i in by_index and by_index[i].status == "complete"]
     data: dict[str, Any] = {}
     coords: dict[str, Any] = {}
-    omitted: list[str] = []
+    tdim = _output_times(done, spec.shape, dims, data, coords)
+    stack = _Stacker(spec.shape, dims, tdim, len(order))
+    data.update(_norms(done, stack))
+    _add_fields(done, dims, stack, data, coords)
+    data.update(_run_table(runs, by_index, spec.shape, dims))
+    _add_axes(spec, data, coords)
 
-    # the output times: one coordinate if the runs agree, else numbered along "output"
+    out = xr.Dataset(data, coords=coords)
+    finalise(out, base, status="complete" if len(done) == len(order) else "failed", command=command)
+    if spec.title:
+        out.attrs["title"] = spec.title
+    out.attrs.update(
+        {
+            "sph1d_kind": KIND,
+            "sph1d_sweep": spec.text,
+            "sph1d_sweep_source": spec.source,
+            "sph1d_sweep_dims": " ".join(dims),
+            "sph1d_store": store,
+            "sph1d_runs": len(order),
+            "sph1d_runs_failed": len(order) - len(done),
+            "sph1d_fields_omitted": "; ".join(stack.omitted),
+        }
+    )
+    return out
+
+
+def _output_times(
+    done: Sequence[Outcome],
+    shape: tuple[int, ...],
+    dims: tuple[str, ...],
+    data: dict[str, Any],
+    coords: dict[str, Any],
+) -> str:
+    """Add the output times, one coordinate if the runs agree, else numbered along "output".
+
+    Returns the dimension the runs' ``time`` is on in the Dataset (``time`` or ``output``).
+    """
     times = [np.asarray(o.ds["time"].values) for o in done if o.ds is not None]
     same = bool(times) and all(t.shape == times[0].shape and np.array_equal(t, times[0]) for t in times)
     tdim = "time" if same or not times else "output"
@@ -106,44 +139,73 @@ def combine(
             t = o.ds["time"].values
             arr[(*o.run.index, slice(0, t.size))] = t  # type: ignore[index]
         data["time"] = ((*dims, tdim), arr, dict(first["time"].attrs) if first is not None else {})
+    return tdim
 
-    def stacked(per_run: dict[tuple[int, ...], Any], name: str) -> Any:
-        """One variable of every complete run on the sweep's dimensions, or None if they disagree."""
+
+class _Stacker:
+    """Stacks one variable of every complete run on the sweep's dimensions.
+
+    What cannot be stacked is named, with why, in :attr:`omitted`.
+    """
+
+    def __init__(self, shape: tuple[int, ...], dims: tuple[str, ...], tdim: str, runs: int) -> None:
+        self.shape = shape
+        self.dims = dims
+        self.tdim = tdim
+        self.runs = runs  # how many runs the sweep has (complete or not)
+        self.omitted: list[str] = []
+
+    def __call__(self, per_run: dict[tuple[int, ...], Any], name: str) -> Any:
+        """The variable ``name`` of every run in ``per_run``, or None if they disagree."""
+        import xarray as xr
+
         items = list(per_run.values())
         if not items:
             return None
-        v0 = items[0]
-        vdims = tuple(tdim if d == "time" else d for d in v0.dims)
-        if any(v.dims != v0.dims for v in items):
-            omitted.append(f"{name} (dimensions differ)")
+        why = self._disagreement(items)
+        if why:
+            self.omitted.append(f"{name} ({why})")
             return None
-        free = [k for k, d in enumerate(v0.dims) if d == "time" and tdim == "output"]  # may be padded
+        v0 = items[0]
+        vdims = tuple(self.tdim if d == "time" else d for d in v0.dims)
+        full = len(items) == self.runs
+        if v0.dtype.kind not in "fiub":
+            if all(np.array_equal(v.values, v0.values) for v in items) and full:
+                return xr.Variable(vdims, v0.values, dict(v0.attrs))
+            self.omitted.append(f"{name} (not numbers)")
+            return None
+        if full and all(np.array_equal(v.values, v0.values, equal_nan=v0.dtype.kind == "f") for v in items):
+            return xr.Variable(vdims, v0.values, dict(v0.attrs))  # the same in every run: kept once
+        return xr.Variable((*self.dims, *vdims), self._padded(per_run), dict(v0.attrs))
+
+    def _disagreement(self, items: list[Any]) -> str:
+        """Why the runs' variables cannot be stacked ('' if they can): dimensions or shapes differ."""
+        v0 = items[0]
+        if any(v.dims != v0.dims for v in items):
+            return "dimensions differ"
+        free = [k for k, d in enumerate(v0.dims) if d == "time" and self.tdim == "output"]  # may be padded
 
         def fixed_shape(v: Any) -> tuple[int, ...]:
             return tuple(n for k, n in enumerate(v.shape) if k not in free)
 
         if any(fixed_shape(v) != fixed_shape(v0) for v in items):
             sizes = sorted({str(dict(zip(v.dims, v.shape, strict=True))) for v in items})
-            omitted.append(
-                f"{name} (shapes differ: {'; '.join(sizes[:3])}{' ...' if len(sizes) > 3 else ''})"
-            )
-            return None
-        if v0.dtype.kind not in "fiub":
-            if all(np.array_equal(v.values, v0.values) for v in items) and len(items) == len(order):
-                return xr.Variable(vdims, v0.values, dict(v0.attrs))
-            omitted.append(f"{name} (not numbers)")
-            return None
-        full = len(items) == len(order)
-        if full and all(np.array_equal(v.values, v0.values, equal_nan=v0.dtype.kind == "f") for v in items):
-            return xr.Variable(vdims, v0.values, dict(v0.attrs))  # the same in every run: kept once
-        # along "output" the runs may have fewer output times than the longest: pad with NaN
-        vshape = tuple(max(v.shape[k] for v in items) for k in range(len(v0.dims)))
-        arr = np.full((*shape, *vshape), np.nan)
+            return f"shapes differ: {'; '.join(sizes[:3])}{' ...' if len(sizes) > 3 else ''}"
+        return ""
+
+    def _padded(self, per_run: dict[tuple[int, ...], Any]) -> np.ndarray:
+        """The runs' values on the sweep's dimensions; along "output" the runs may have fewer
+        output times than the longest: padded with NaN."""
+        items = list(per_run.values())
+        vshape = tuple(max(v.shape[k] for v in items) for k in range(len(items[0].dims)))
+        arr = np.full((*self.shape, *vshape), np.nan)
         for index, v in per_run.items():
             arr[(*index, *(slice(0, n) for n in v.shape))] = v.values  # type: ignore[index]
-        return xr.Variable((*dims, *vdims), arr, dict(v0.attrs))
+        return arr
 
-    # error norms of every run, as its model measures them
+
+def _norms(done: Sequence[Outcome], stack: _Stacker) -> dict[str, Any]:
+    """The error norms of every run, as its model measures them, stacked."""
     norms: dict[tuple[int, ...], Any] = {}
     for o in done:
         assert o.ds is not None
@@ -152,13 +214,24 @@ def combine(
     norm_names: list[str] = []
     for o_norms in norms.values():
         norm_names += [str(n) for n in o_norms.data_vars if str(n) not in norm_names]
+    data: dict[str, Any] = {}
     for name in norm_names:
         per = {i: n[name].variable for i, n in norms.items() if name in n.data_vars}
-        v = stacked(per, name)
+        v = stack(per, name)
         if v is not None:
             data[name] = v
+    return data
 
-    # the runs' fields and coordinates, where their shapes agree
+
+def _add_fields(
+    done: Sequence[Outcome],
+    dims: tuple[str, ...],
+    stack: _Stacker,
+    data: dict[str, Any],
+    coords: dict[str, Any],
+) -> None:
+    """Add the runs' fields and coordinates, where their shapes agree."""
+    first = done[0].ds if done else None
     names: list[str] = []
     for o in done:
         assert o.ds is not None
@@ -167,19 +240,26 @@ def combine(
                 names.append(str(n))
     for name in names:
         if name in data or name in coords or name in dims:
-            omitted.append(f"{name} (its name is taken)")
+            stack.omitted.append(f"{name} (its name is taken)")
             continue
         present = [o for o in done if o.ds is not None and name in o.ds.variables]
         if len(present) < len(done):
-            omitted.append(f"{name} (not in every run)")
+            stack.omitted.append(f"{name} (not in every run)")
             continue
-        v = stacked({o.run.index: o.ds[name].variable for o in present if o.ds is not None}, name)
+        v = stack({o.run.index: o.ds[name].variable for o in present if o.ds is not None}, name)
         if v is None:
             continue
         is_coord = first is not None and name in first.coords
         (coords if is_coord else data)[name] = v
 
-    # per run: status, message, store key, seconds
+
+def _run_table(
+    runs: Sequence[Run],
+    by_index: dict[tuple[int, ...], Outcome],
+    shape: tuple[int, ...],
+    dims: tuple[str, ...],
+) -> dict[str, Any]:
+    """Per run: status, message, store key, seconds."""
     status = np.full(shape, STATUS["failed"], dtype=np.int8)
     message = np.full(shape, "", dtype=object)
     keys = np.full(shape, "", dtype=object)
@@ -193,23 +273,25 @@ def combine(
         status[r.index] = STATUS[got.status]
         message[r.index] = got.message
         elapsed[r.index] = got.elapsed
-    data["status"] = (
-        dims,
-        status,
-        {
-            "long_name": "run status",
-            "flag_values": np.array(list(STATUS.values()), dtype=np.int8),
-            "flag_meanings": " ".join(STATUS),
-        },
-    )
-    data["message"] = (dims, message.astype(str), {"long_name": "why the run failed ('' if complete)"})
-    data["run_key"] = (dims, keys.astype(str), {"long_name": "the run's key in the store (KEY.nc)"})
-    data["elapsed"] = (dims, elapsed, {"long_name": "time the run took on its worker", "units": "s"})
+    flags = {
+        "long_name": "run status",
+        "flag_values": np.array(list(STATUS.values()), dtype=np.int8),
+        "flag_meanings": " ".join(STATUS),
+    }
+    return {
+        "status": (dims, status, flags),
+        "message": (dims, message.astype(str), {"long_name": "why the run failed ('' if complete)"}),
+        "run_key": (dims, keys.astype(str), {"long_name": "the run's key in the store (KEY.nc)"}),
+        "elapsed": (dims, elapsed, {"long_name": "time the run took on its worker", "units": "s"}),
+    }
 
+
+def _add_axes(spec: Spec, data: dict[str, Any], coords: dict[str, Any]) -> None:
+    """Add each axis' coordinate, and each key of a zip as a coordinate of its own along it."""
     for axis in spec.axes:
         own = {"long_name": ", ".join(axis.keys), "sph1d_key": " ".join(axis.keys)}
         labelled = [(axis.name, axis.index_labels(), own)]
-        if axis.zipped:  # each key of a zip as a coordinate of its own along the zip's dimension
+        if axis.zipped:
             labelled += [
                 (key.replace(".", "_"), axis.labels(k), {"long_name": key, "sph1d_key": key})
                 for k, key in enumerate(axis.keys)
@@ -219,24 +301,6 @@ def combine(
             if name in coords or name in data:
                 raise ResultError(f"{spec.source}: the dimension or coordinate {name!r} clashes with a field")
             coords[name] = (axis.name, _array(values), attrs)
-
-    out = xr.Dataset(data, coords=coords)
-    finalise(out, base, status="complete" if len(done) == len(order) else "failed", command=command)
-    if spec.title:
-        out.attrs["title"] = spec.title
-    out.attrs.update(
-        {
-            "sph1d_kind": KIND,
-            "sph1d_sweep": spec.text,
-            "sph1d_sweep_source": spec.source,
-            "sph1d_sweep_dims": " ".join(dims),
-            "sph1d_store": store,
-            "sph1d_runs": len(order),
-            "sph1d_runs_failed": len(order) - len(done),
-            "sph1d_fields_omitted": "; ".join(omitted),
-        }
-    )
-    return out
 
 
 def _array(labels: list[Any]) -> np.ndarray:
