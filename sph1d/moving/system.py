@@ -36,7 +36,7 @@ integrators use).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, NamedTuple
 
 import attrs
 import numpy as np
@@ -263,78 +263,18 @@ class MovingSystem(System):
     ) -> Evaluation:
         """All rates at one instant (see the module docstring for the order)."""
         n = x.size
-        support = self.table.support
-        fz = self.frozen
-        fs = self.frozen_state
-        settled = fz is not None and "h" in fs  # False until freeze_state has run
-        H = np.asarray(h_guess, dtype=float)
         compiled = self.backend == "compiled"
-        gather = gather_pairs_compiled if compiled else gather_pairs
-        solve = self.density.solve_compiled if compiled else self.density.solve
-        if not (H.min() > 0 and H.max() < np.inf):  # a nan fails the first test
-            bad = np.flatnonzero(~((H > 0) & np.isfinite(H)))
-            raise SimulationError(
-                f"particles {describe_particles(bad, x)} have a smoothing length that is not a positive"
-                " finite number (an unstable run, or a state beyond floating point)"
-            )
-        for _attempt in range(WIDENINGS + 1):
-            reach = (1.0 + MARGIN) * support * float(H.max())
-            srcs, xs, signs = [], [], []
-            for end, bc in zip(self.ends, (self.left, self.right), strict=True):
-                img = bc.images(end, x, reach)
-                if img is not None and img.source.size:
-                    srcs.append(img.source)
-                    xs.append(img.x)
-                    signs.append(np.full(img.source.size, img.sign))
-            src = np.concatenate(srcs) if srcs else np.empty(0, dtype=np.intp)
-            x_all = np.concatenate([x, *xs, fz.x if fz is not None else _EMPTY])
-            m_all = np.concatenate([self.m, self.m[src], fz.m if fz is not None else _EMPTY])
-            # real targets gather from everything; ghost targets only from real particles
-            equal = self._equal_masses()
-            fused = compiled and self.density.gather_solve_compiled(
-                x_all, n, (1.0 + MARGIN) * support * H, m_all, equal, H, self.table, (1.0 + MARGIN) * H,
-                GHOST_ROOM * (x_all.size - n), self.pair_count + self.pair_count // 16 + 64,
-            )  # fmt: skip
-            if fused:
-                gathered, dens = fused
-                self.pair_count = gathered.count
-            else:
-                gathered = None
-                pairs = gather(x, x_all, (1.0 + MARGIN) * support * H, skip_self=True)
-                m_j = m_all[0] if equal else m_all[pairs.j]
-                dens = solve(pairs.i, pairs.r, m_j, self.m, H, self.table, rho, (1.0 + MARGIN) * H)
-            if dens.outgrown is not None and dens.outgrown.any():
-                outgrown = dens.outgrown
-                H = np.where(outgrown, 2.0 * H, np.maximum(H, dens.h))
-                continue
-            if fused or np.all(dens.h <= H * (1.0 + MARGIN)):  # the fused pass caps h there itself
-                break
-            outgrown = dens.h > H * (1.0 + MARGIN)
-            H = np.maximum(H, dens.h)
-        else:
-            raise SimulationError(
-                f"particles {describe_particles(np.flatnonzero(outgrown), x)} find no neighbours within"
-                f" {2**WIDENINGS} times their smoothing length: they have separated from the rest"
-                " (an unstable run, or a flow expanding into vacuum)"
-            )
+        H = np.asarray(h_guess, dtype=float)
+        _check_smoothing(H, x)
+        nb = self._neighbours(x, H, rho)
+        dens, src, sign, m_all, equal = nb.dens, nb.src, nb.sign, nb.m_all, nb.equal
 
         physics = self.physics
         h, rho_r, omega_r = dens.h, dens.rho, dens.omega
         # a physics may have a compiled form of its per-particle formulas (the same operations)
         derive = physics.derive_compiled if compiled else physics.derive
         derived_r = derive(rho_r, evolved)
-        sign = np.concatenate(signs) if signs else _EMPTY
-        if fz is not None:
-            if not settled:  # the first evaluation: the end particles' values
-                k = fs["end"]
-                fs_rho, fs_h, fs_om = rho_r[k], h[k], omega_r[k]
-                fs_derived = physics.derive(fs_rho, fz.evolved)
-            else:
-                fs_rho, fs_h, fs_om, fs_derived = fs["rho"], fs["h"], fs["omega"], fs["derived"]
-            f_v, f_evolved = fz.v, fz.evolved
-        else:
-            fs_rho = fs_h = fs_om = f_v = _EMPTY
-            fs_derived, f_evolved = {}, {}
+        fs_rho, fs_h, fs_om, fs_derived, f_v, f_evolved = self._frozen_values(rho_r, h, omega_r)
 
         def extend(real: np.ndarray, frozen: np.ndarray) -> np.ndarray:
             return np.concatenate([real, real[src], frozen])
@@ -346,22 +286,127 @@ class MovingSystem(System):
         evolved_all = {k: extend(np.asarray(a), f_evolved.get(k, _EMPTY)) for k, a in evolved.items()}
         v_all = np.concatenate([v, sign * v[src], f_v])
 
-        # ghost targets: the kernel at their own h, for the terms their kernel brings to real particles
-        if gathered is not None:  # appended to the fused pass's arrays, in the order of the branch below
+        i, j, xij, dw = self._all_pairs(nb, x, h_all)
+        c_all = derived_all["c"]
+        inter = Interactions.build(
+            n, i, j, xij, dw, self.table.sigma, m_all, h_all, c_all, v_all, equal=equal, backend=self.backend
+        )
+        particles = Particles(
+            n, m_all, h_all, rho_all, om_all, v_all, derived_all, evolved_all,
+            x=nb.x_all, ghost_source=src, ghost_sign=sign,
+        )  # fmt: skip
+        # a physics with loops of its own for the compiled path overrides forces_compiled
+        forces = physics.forces_compiled(inter, particles) if compiled else physics.forces(inter, particles)
+        acc = forces.acceleration
+        dt_cfl, k_cfl, tf_min, k_f = self._step_limits(forces, inter, i, j, xij, h_all, c_all, v_all, h)
+        return Evaluation(
+            rho_r, h, omega_r, derived_r, acc, inter, forces, 1.0 / omega_r,
+            float(dt_cfl), float(np.sqrt(tf_min)), int(k_cfl) if k_cfl < n else -1, int(k_f),
+            src, sign, f_v, dens.iterations, i.size,
+        )  # fmt: skip
+
+    def _with_ghosts(
+        self, x: np.ndarray, reach: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The ends' ghosts within ``reach``: their sources and signs, and the positions and masses
+        of the real particles, the ghosts and the frozen ones, in that order."""
+        fz = self.frozen
+        srcs, xs, signs = [], [], []
+        for end, bc in zip(self.ends, (self.left, self.right), strict=True):
+            img = bc.images(end, x, reach)
+            if img is not None and img.source.size:
+                srcs.append(img.source)
+                xs.append(img.x)
+                signs.append(np.full(img.source.size, img.sign))
+        src = np.concatenate(srcs) if srcs else np.empty(0, dtype=np.intp)
+        sign = np.concatenate(signs) if signs else _EMPTY
+        x_all = np.concatenate([x, *xs, fz.x if fz is not None else _EMPTY])
+        m_all = np.concatenate([self.m, self.m[src], fz.m if fz is not None else _EMPTY])
+        return src, sign, x_all, m_all
+
+    def _neighbours(self, x: np.ndarray, H: np.ndarray, rho: np.ndarray | None) -> _Neighbours:
+        """The density and the pairs it was summed over, widening the search until every
+        particle's smoothing length fits in it (at most ``WIDENINGS`` times)."""
+        n = x.size
+        support = self.table.support
+        compiled = self.backend == "compiled"
+        gather = gather_pairs_compiled if compiled else gather_pairs
+        solve = self.density.solve_compiled if compiled else self.density.solve
+        for _attempt in range(WIDENINGS + 1):
+            src, sign, x_all, m_all = self._with_ghosts(x, (1.0 + MARGIN) * support * float(H.max()))
+            # real targets gather from everything; ghost targets only from real particles
+            equal = self._equal_masses()
+            fused = compiled and self.density.gather_solve_compiled(
+                x_all, n, (1.0 + MARGIN) * support * H, m_all, equal, H, self.table, (1.0 + MARGIN) * H,
+                GHOST_ROOM * (x_all.size - n), self.pair_count + self.pair_count // 16 + 64,
+            )  # fmt: skip
+            if fused:
+                gathered, dens = fused
+                self.pair_count = gathered.count
+                pairs = None
+            else:
+                gathered = None
+                pairs = gather(x, x_all, (1.0 + MARGIN) * support * H, skip_self=True)
+                m_j = m_all[0] if equal else m_all[pairs.j]
+                dens = solve(pairs.i, pairs.r, m_j, self.m, H, self.table, rho, (1.0 + MARGIN) * H)
+            if dens.outgrown is not None and dens.outgrown.any():
+                outgrown = dens.outgrown
+                H = np.where(outgrown, 2.0 * H, np.maximum(H, dens.h))
+                continue
+            if fused or np.all(dens.h <= H * (1.0 + MARGIN)):  # the fused pass caps h there itself
+                return _Neighbours(src, sign, x_all, m_all, equal, dens, gathered, pairs)
+            outgrown = dens.h > H * (1.0 + MARGIN)
+            H = np.maximum(H, dens.h)
+        raise SimulationError(
+            f"particles {describe_particles(np.flatnonzero(outgrown), x)} find no neighbours within"
+            f" {2**WIDENINGS} times their smoothing length: they have separated from the rest"
+            " (an unstable run, or a flow expanding into vacuum)"
+        )
+
+    def _frozen_values(
+        self, rho_r: np.ndarray, h: np.ndarray, omega_r: np.ndarray
+    ) -> tuple[
+        np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray], np.ndarray, Mapping[str, np.ndarray]
+    ]:
+        """The frozen particles' density, smoothing length, omega, derived fields, velocity and
+        evolved fields (empty without frozen particles)."""
+        fz = self.frozen
+        fs = self.frozen_state
+        if fz is None:
+            return _EMPTY, _EMPTY, _EMPTY, {}, _EMPTY, {}
+        if "h" not in fs:  # the first evaluation (before freeze_state has run): the end particles' values
+            k = fs["end"]
+            fs_rho, fs_h, fs_om = rho_r[k], h[k], omega_r[k]
+            fs_derived = self.physics.derive(fs_rho, fz.evolved)
+        else:
+            fs_rho, fs_h, fs_om, fs_derived = fs["rho"], fs["h"], fs["omega"], fs["derived"]
+        return fs_rho, fs_h, fs_om, fs_derived, fz.v, fz.evolved
+
+    def _all_pairs(
+        self, nb: _Neighbours, x: np.ndarray, h_all: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The pairs ``i, j, x_ij, dW`` of the real targets, then of the ghost targets: the kernel
+        at their own h, for the terms their kernel brings to real particles."""
+        n = x.size
+        support = self.table.support
+        x_all = nb.x_all
+        if nb.gathered is not None:  # appended to the fused pass's arrays, in the order of the branch below
             from .compiled import ghost_pairs
 
-            g = gathered
+            g = nb.gathered
             i, j, xij, dw = ghost_pairs(
                 g.i, g.j, g.x, g.dw, g.count, n, g.s, g.order, x_all[n:],
                 (1.0 + MARGIN) * support * h_all[n:], h_all[n:], *self.table.compiled_args,
             )  # fmt: skip
-        else:
-            i, j, xij, dw = pairs.i, pairs.j, pairs.x, dens.dw
-        if gathered is None and x_all.size > n:
+            return i, j, xij, dw
+        assert nb.pairs is not None
+        i, j, xij, dw = nb.pairs.i, nb.pairs.j, nb.pairs.x, nb.dens.dw
+        if x_all.size > n:
+            gather = gather_pairs_compiled if self.backend == "compiled" else gather_pairs
             gp = gather(x_all[n:], x, (1.0 + MARGIN) * support * h_all[n:])
             if len(gp):
                 i_g = gp.i + n
-                if compiled:
+                if self.backend == "compiled":
                     from .compiled import ghost_kernel
 
                     dw_g = ghost_kernel(i_g, gp.r, h_all, *self.table.compiled_args)
@@ -369,40 +414,40 @@ class MovingSystem(System):
                     _, dw_g = self.table(gp.r / h_all[i_g])
                 i, j = np.concatenate([i, i_g]), np.concatenate([j, gp.j])
                 xij, dw = np.concatenate([xij, gp.x]), np.concatenate([dw, dw_g])
-        c_all = derived_all["c"]
-        inter = Interactions.build(
-            n, i, j, xij, dw, self.table.sigma, m_all, h_all, c_all, v_all, equal=equal, backend=self.backend
-        )
-        particles = Particles(
-            n, m_all, h_all, rho_all, om_all, v_all, derived_all, evolved_all,
-            x=x_all, ghost_source=src, ghost_sign=sign,
-        )  # fmt: skip
-        # a physics with loops of its own for the compiled path overrides forces_compiled
-        forces = physics.forces_compiled(inter, particles) if compiled else physics.forces(inter, particles)
-        acc = forces.acceleration
+        return i, j, xij, dw
 
-        # time step: h_i / ((c_i + c_j) / 2 + max(-w, 0)), smallest over the pairs (Monaghan 1992, 10.3)
+    def _step_limits(
+        self,
+        forces: Forces,
+        inter: Interactions,
+        i: np.ndarray,
+        j: np.ndarray,
+        xij: np.ndarray,
+        h_all: np.ndarray,
+        c_all: np.ndarray,
+        v_all: np.ndarray,
+        h: np.ndarray,
+    ) -> tuple[float, int, float, int]:
+        """The smallest CFL step ``h_i / ((c_i + c_j) / 2 + max(-w, 0))`` over the pairs (Monaghan
+        1992, 10.3) and the pair's target, the smallest ``h / |a|`` and its particle."""
+        acc = forces.acceleration
+        compiled = self.backend == "compiled"
         limits = forces.limits if compiled else None
         if limits is not None:  # the compiled force loop took them in its pass over the pairs
-            dt_cfl, k_cfl, tf_min, k_f = limits
-        elif compiled:
+            return limits
+        if compiled:
             from .compiled import step_limits
 
-            dt_cfl, k_cfl, tf_min, k_f = step_limits(i, j, xij, h_all, c_all, v_all, h, acc)
-        else:
-            with np.errstate(divide="ignore"):
-                tcfl = h_all[i] / (0.5 * inter.c_sum - inter.w_app)
-                tf = h / np.abs(acc)
-            k_cfl = int(np.argmin(tcfl)) if tcfl.size else -1
-            dt_cfl = float(tcfl[k_cfl]) if tcfl.size else np.inf
-            k_f = int(np.argmin(tf))
-            k_cfl = int(i[k_cfl]) if k_cfl >= 0 else -1
-            tf_min = tf[k_f]
-        return Evaluation(
-            rho_r, h, omega_r, derived_r, acc, inter, forces, 1.0 / omega_r,
-            float(dt_cfl), float(np.sqrt(tf_min)), int(k_cfl) if k_cfl < n else -1, int(k_f),
-            src, sign, f_v, dens.iterations, i.size,
-        )  # fmt: skip
+            return step_limits(i, j, xij, h_all, c_all, v_all, h, acc)
+        with np.errstate(divide="ignore"):
+            tcfl = h_all[i] / (0.5 * inter.c_sum - inter.w_app)
+            tf = h / np.abs(acc)
+        k_cfl = int(np.argmin(tcfl)) if tcfl.size else -1
+        dt_cfl = float(tcfl[k_cfl]) if tcfl.size else np.inf
+        k_f = int(np.argmin(tf))
+        k_cfl = int(i[k_cfl]) if k_cfl >= 0 else -1
+        tf_min = tf[k_f]
+        return dt_cfl, k_cfl, tf_min, k_f
 
     def _equal_masses(self) -> bool:
         """Whether all particles, buffers included, have one mass (ghosts copy theirs), kept per masses."""
@@ -421,6 +466,30 @@ class MovingSystem(System):
             img = bc.images(end, x, reach)
             count += 0 if img is None else img.source.size
         return count
+
+
+class _Neighbours(NamedTuple):
+    """What :meth:`MovingSystem._neighbours` found: ghosts, all particles' positions and masses,
+    the density, and the pairs (``gathered`` from the fused compiled pass, else ``pairs``)."""
+
+    src: np.ndarray
+    sign: np.ndarray
+    x_all: np.ndarray
+    m_all: np.ndarray
+    equal: bool
+    dens: Any
+    gathered: Any
+    pairs: Any
+
+
+def _check_smoothing(H: np.ndarray, x: np.ndarray) -> None:
+    """Refuse smoothing lengths that are not positive finite numbers."""
+    if not (H.min() > 0 and H.max() < np.inf):  # a nan fails the first test
+        bad = np.flatnonzero(~((H > 0) & np.isfinite(H)))
+        raise SimulationError(
+            f"particles {describe_particles(bad, x)} have a smoothing length that is not a positive"
+            " finite number (an unstable run, or a state beyond floating point)"
+        )
 
 
 def describe_particles(index: np.ndarray, x: np.ndarray, limit: int = 8) -> str:
