@@ -95,17 +95,50 @@ def run(
         case, saved, history = _resumed(case, overrides, resume, history)
         if "--resume" not in command:  # the history says where the run went on from
             command = f"{command} --resume {resume}"
-    elif case is None:
+    else:
+        case = _loaded(case, overrides)
+    refusal = _checked_before(case, output, resume, saved)
+    prepared = _prepared(case)
+    restart = None if refusal is not None else Restart(saved.state if saved is not None else None)
+    times: list[float] = [] if saved is None else [float(t) for t in saved.times]
+    states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
+    kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
+    try:
+        _advance(case, prepared, progress, restart, saved is not None, kept, times, states, checkpoint_every)
+        # built with signals held: building imports xarray and its back-ends on first use, and an
+        # import a signal cuts short leaves them half-loaded (the partial result could not be made)
+        with signals.deferred():
+            ds = case.to_dataset(np.array(times), states)
+            ds = results.finalise(ds, case, command=command, history=history)
+    except (Exception, KeyboardInterrupt) as caught:
+        cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
+        raise kept.stopped(cause, times, states) from cause
+    if output is not None:
+        _write(ds, output, kept, times, states)
+    return ds
+
+
+def _loaded(case: str | Path | Mapping[str, Any] | Model | None, overrides: Any) -> Model:
+    """The case ``run()`` was given, loaded (with its overrides) unless it is a loaded case."""
+    if case is None:
         raise ParameterError("run() needs a case: a bundled case name, a TOML path or a document")
-    elif isinstance(case, str | Path | Mapping):
-        case = load_case(case, overrides)
-    elif not isinstance(case, Model):
+    if isinstance(case, str | Path | Mapping):
+        return load_case(case, overrides)
+    if not isinstance(case, Model):
         raise ParameterError(
             f"run() takes a bundled case name, a TOML path, a case document (dict) or a loaded case,"
             f" got {type(case).__name__} {case!r:.60}"
         )
-    elif overrides:
+    if overrides:
         raise SPH1DError("overrides go with a case name, path or document, not a loaded case")
+    return case
+
+
+def _checked_before(
+    case: Model, output: str | Path | None, resume: str | Path | None, saved: restart_mod.Saved | None
+) -> str | None:
+    """Check what can be before the run: the model is registered, the output writable, a resumed
+    run's model restartable. Returns why the run cannot save its state (None if it can)."""
     _check_registered(case)
     if output is not None:
         source = Path(case.source)
@@ -116,53 +149,64 @@ def run(
     refusal = case.restart_refusal()
     if saved is not None and refusal is not None:
         raise RestartError(f"{resume}: cannot be resumed: {refusal}")
-    # assembly and the integrator's checks (needs, stability, step count): a refusal here is an
-    # input error, raised as it is, before anything has run
+    return refusal
+
+
+def _prepared(case: Model) -> Any:
+    """Assembly and the integrator's checks (needs, stability, step count): a refusal here is an
+    input error, raised as it is, before anything has run."""
     try:
-        prepared = case.prepare()
+        return case.prepare()
     except (SPH1DError, KeyboardInterrupt):
         raise
     except Exception as exc:
         raise CaseError(f"{case.source}: the case cannot be set up: {type(exc).__name__}: {exc}") from exc
-    restart = None if refusal is not None else Restart(saved.state if saved is not None else None)
-    times: list[float] = [] if saved is None else [float(t) for t in saved.times]
-    states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
-    kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
+
+
+def _advance(
+    case: Model,
+    prepared: Any,
+    progress: Callable[[float], None] | None,
+    restart: Restart | None,
+    resuming: bool,
+    kept: _Kept,
+    times: list[float],
+    states: list[dict[str, np.ndarray]],
+    checkpoint_every: float | None,
+) -> None:
+    """The time loop: append each output time and state to ``times`` and ``states``, keep the
+    state to go on from, and write a checkpoint every ``checkpoint_every`` seconds."""
+    output = kept.output
     last_saved = time.monotonic()
+    extra = {} if restart is None else {"restart": restart}
+    steps = case.simulate(progress, prepared, **extra)
+    for t, state in steps:
+        _check_state(t, state)
+        if restart is not None:
+            recorded = _recorded(restart, len(times) + 1, resuming, case)
+        times.append(t)
+        states.append(state)
+        if restart is not None:
+            kept.state = recorded  # the state at this output time, once the output passed
+        due = checkpoint_every is not None and time.monotonic() - last_saved >= checkpoint_every
+        if due and output is not None and kept.state is not None and len(times) < len(case.times):
+            with signals.deferred():  # a signal waits for the checkpoint (its imports too)
+                kept.save(times, states, "running")
+            last_saved = time.monotonic()
+
+
+def _write(
+    ds: xr.Dataset, output: str | Path, kept: _Kept, times: list[float], states: list[dict[str, np.ndarray]]
+) -> None:
+    """Write a completed run's result, and remove its ``NAME.partial.nc``."""
     try:
-        extra = {} if restart is None else {"restart": restart}
-        steps = case.simulate(progress, prepared, **extra)
-        for t, state in steps:
-            _check_state(t, state)
-            if restart is not None:
-                recorded = _recorded(restart, len(times) + 1, saved is not None, case)
-            times.append(t)
-            states.append(state)
-            if restart is not None:
-                kept.state = recorded  # the state at this output time, once the output passed
-            due = checkpoint_every is not None and time.monotonic() - last_saved >= checkpoint_every
-            if due and output is not None and kept.state is not None and len(times) < len(case.times):
-                with signals.deferred():  # a signal waits for the checkpoint (its imports too)
-                    kept.save(times, states, "running")
-                last_saved = time.monotonic()
-        # built with signals held: building imports xarray and its back-ends on first use, and an
-        # import a signal cuts short leaves them half-loaded (the partial result could not be made)
-        with signals.deferred():
-            ds = case.to_dataset(np.array(times), states)
-            ds = results.finalise(ds, case, command=command, history=history)
-    except (Exception, KeyboardInterrupt) as caught:
-        cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
-        raise kept.stopped(cause, times, states) from cause
-    if output is not None:
-        try:
-            results.write(ds, output)
-        except SPH1DError as exc:
-            message = f"the run completed but its result could not be written: {exc}"
-            raise RunStoppedError(message, ds) from exc
-        except KeyboardInterrupt as exc:  # during the write: the output is as it was, the run is kept
-            raise kept.stopped(exc, times, states) from exc
-        files.remove(results.partial_path(output))  # superseded by the complete result
-    return ds
+        results.write(ds, output)
+    except SPH1DError as exc:
+        message = f"the run completed but its result could not be written: {exc}"
+        raise RunStoppedError(message, ds) from exc
+    except KeyboardInterrupt as exc:  # during the write: the output is as it was, the run is kept
+        raise kept.stopped(exc, times, states) from exc
+    files.remove(results.partial_path(output))  # superseded by the complete result
 
 
 def _recorded(restart: Restart, index: int, resuming: bool, case: Model) -> dict[str, Any] | None:
