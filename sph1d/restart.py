@@ -288,47 +288,11 @@ def read(path: str | Path) -> Saved:
     try:
         with signals.deferred(), netCDF4.Dataset(p, "r") as nc:
             if GROUP not in nc.groups:
-                attrs_ = nc.ncattrs()
-                if "sph1d_case" not in attrs_:
-                    raise RestartError(f"{p}: not an sph1d result (it has no 'sph1d_case' attribute)")
-                status = nc.getncattr("sph1d_status") if "sph1d_status" in attrs_ else "?"
-                if "sph1d_kind" in attrs_ and str(nc.getncattr("sph1d_kind")) == "sweep":
-                    raise RestartError(
-                        f"{p}: a sweep's result, not a stopped run; run the sweep's command again to"
-                        " finish what is missing (its store keeps what is done)"
-                    )
-                if REFUSAL in attrs_:
-                    raise RestartError(
-                        f"{p}: cannot be resumed: {nc.getncattr(REFUSAL)}; run it again from the start"
-                        f" with 'sph1d run {p}'"
-                    )
-                raise RestartError(
-                    f"{p}: holds no saved state to resume from (status {status!r}): it is a complete"
-                    " result, or a partial one written by a model or integrator that does not save its"
-                    " state, or by an sph1d without restarts; run it again from the start with"
-                    f" 'sph1d run {p}'"
-                )
+                raise _no_state(p, nc)
             g = nc.groups[GROUP]
-            if int(g.getncattr("format")) != FORMAT:
-                raise RestartError(
-                    f"{p}: its saved state has layout {g.getncattr('format')}, this sph1d reads {FORMAT}"
-                )
-            if "checksum" in g.ncattrs() and str(g.getncattr("checksum")) != _digest(g):
-                raise RestartError(
-                    f"{p}: its saved state is damaged (its checksum does not match what it holds);"
-                    f" run it again from the start with 'sph1d run {p}'"
-                )
+            _check_group(p, g)
             times = np.asarray(_get(g.variables["output.time"]), dtype=float)
-            if "ragged" in g.ncattrs():
-                outputs = [
-                    {f: np.array(_get(g.variables[f"output.{k}.{f}"]))
-                     for f in str(g.getncattr(f"fields_{k}")).split(",") if f}
-                    for k in range(times.size)
-                ]  # fmt: skip
-            else:
-                fields = [f for f in str(g.getncattr("fields")).split(",") if f]
-                stacked = {f: _get(g.variables[f"output.{f}"]) for f in fields}
-                outputs = [{f: np.array(stacked[f][k]) for f in fields} for k in range(times.size)]
+            outputs = _read_outputs(g, times.size)
             state = {
                 name[len("state.") :]: _get(var)
                 for name, var in g.variables.items()
@@ -348,6 +312,57 @@ def read(path: str | Path) -> Saved:
         raise ResultError(
             f"{p}: not a partial result sph1d can resume ({type(exc).__name__}: {exc})"
         ) from None
+
+
+def _no_state(p: Path, nc: Any) -> RestartError:
+    """Why a file with no saved state cannot be resumed: not an sph1d result, a sweep's, a model's
+    refusal, or a complete result."""
+    attrs_ = nc.ncattrs()
+    if "sph1d_case" not in attrs_:
+        return RestartError(f"{p}: not an sph1d result (it has no 'sph1d_case' attribute)")
+    status = nc.getncattr("sph1d_status") if "sph1d_status" in attrs_ else "?"
+    if "sph1d_kind" in attrs_ and str(nc.getncattr("sph1d_kind")) == "sweep":
+        return RestartError(
+            f"{p}: a sweep's result, not a stopped run; run the sweep's command again to"
+            " finish what is missing (its store keeps what is done)"
+        )
+    if REFUSAL in attrs_:
+        return RestartError(
+            f"{p}: cannot be resumed: {nc.getncattr(REFUSAL)}; run it again from the start"
+            f" with 'sph1d run {p}'"
+        )
+    return RestartError(
+        f"{p}: holds no saved state to resume from (status {status!r}): it is a complete"
+        " result, or a partial one written by a model or integrator that does not save its"
+        " state, or by an sph1d without restarts; run it again from the start with"
+        f" 'sph1d run {p}'"
+    )
+
+
+def _check_group(p: Path, g: Any) -> None:
+    """Refuse a saved state of another layout, or one whose checksum does not match."""
+    if int(g.getncattr("format")) != FORMAT:
+        raise RestartError(
+            f"{p}: its saved state has layout {g.getncattr('format')}, this sph1d reads {FORMAT}"
+        )
+    if "checksum" in g.ncattrs() and str(g.getncattr("checksum")) != _digest(g):
+        raise RestartError(
+            f"{p}: its saved state is damaged (its checksum does not match what it holds);"
+            f" run it again from the start with 'sph1d run {p}'"
+        )
+
+
+def _read_outputs(g: Any, count: int) -> list[dict[str, np.ndarray]]:
+    """The ``count`` outputs kept: stacked, or each apart when their fields or sizes differ."""
+    if "ragged" in g.ncattrs():
+        return [
+            {f: np.array(_get(g.variables[f"output.{k}.{f}"]))
+             for f in str(g.getncattr(f"fields_{k}")).split(",") if f}
+            for k in range(count)
+        ]  # fmt: skip
+    fields = [f for f in str(g.getncattr("fields")).split(",") if f]
+    stacked = {f: _get(g.variables[f"output.{f}"]) for f in fields}
+    return [{f: np.array(stacked[f][k]) for f in fields} for k in range(count)]
 
 
 def check_versions(s: Saved, where: str | Path) -> None:
