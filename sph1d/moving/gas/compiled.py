@@ -54,6 +54,70 @@ def ideal_gas(rho: np.ndarray, u: np.ndarray, gamma: float) -> tuple[np.ndarray,
 
 
 @inlined
+def _pressure_terms(n_all: int, p: np.ndarray, omega: np.ndarray, rho: np.ndarray) -> np.ndarray:
+    """``P / (Omega rho**2)`` of every particle."""
+    coef = np.empty(n_all)
+    for a in range(n_all):
+        coef[a] = p[a] / (omega[a] * rho[a] * rho[a])
+    return coef
+
+
+@inlined
+def _sign(xk: float) -> float:
+    """``np.sign(xk)`` (a nan stays nan)."""
+    return 1.0 if xk > 0 else (-1.0 if xk < 0 else (0.0 if xk == 0 else xk))
+
+
+@inlined
+def _cfl_run_end(h: np.ndarray, prev: int, top: float, best: float, at: int, nan: bool) -> tuple[float, int]:
+    """The CFL limit once target ``prev``'s run of pairs ends: ``h_prev / top`` if the smallest yet."""
+    if prev >= 0 and not nan:
+        t = h[prev] / top
+        if t < best or at < 0:
+            best, at = t, prev
+    return best, at
+
+
+@inlined
+def _cfl_pair(d: float, a: int, best: float, at: int, top: float) -> tuple[bool, float, int, float]:
+    """One pair's ``d = 0.5 (c_i + c_j) - w_app`` in the CFL limit: ``(nan, best, at, top)``,
+    ``top`` the largest of the run, the first nan the result."""
+    if d != d:
+        return True, d, a, top
+    if d > top:
+        top = d
+    return False, best, at, top
+
+
+@inlined
+def _viscous_pi(
+    c_sum: float, wa: float, inv_rhobar: float, alpha: float, beta: float, switched: bool,
+    half_inv_alpha: float, alpha_all: np.ndarray, a: int, b: Any,
+) -> float:  # fmt: skip
+    """The signal-velocity viscosity's ``Pi_ij`` (scaled by the switch's alphas if ``switched``)."""
+    vsig = c_sum - beta * wa
+    pi = (-0.5 * alpha) * vsig * wa * inv_rhobar
+    if switched:
+        pi = pi * (half_inv_alpha * (alpha_all[a] + alpha_all[b]))
+    return pi
+
+
+@inlined
+def _force_limit(h: np.ndarray, acc: np.ndarray, n: int) -> tuple[float, int]:
+    """The smallest ``h / |a|`` over the real particles and its particle (the first nan if any)."""
+    best_f = np.inf
+    at_f = 0
+    for a in range(n):
+        t = h[a] / abs(acc[a])
+        if t != t:
+            best_f, at_f = t, a
+            break
+        if t < best_f or a == 0:
+            best_f, at_f = t, a
+    return best_f, at_f
+
+
+@inlined
 def _forces_body(
     i: np.ndarray, j: np.ndarray, x: np.ndarray, dw: np.ndarray, n: int, sigma: float, m: np.ndarray,
     h: np.ndarray, rho: np.ndarray, omega: np.ndarray, p: np.ndarray, c: np.ndarray, u: np.ndarray,
@@ -69,11 +133,8 @@ def _forces_body(
     ``alpha_all`` (with ``switched``): each particle's alpha, which scales ``Pi_ij`` by
     ``half_inv_alpha (alpha_i + alpha_j)`` (:func:`sph1d.moving.gas.switches.switched_forces`).
     """
-    n_all = m.size
     npairs = i.size
-    coef = np.empty(n_all)
-    for a in range(n_all):
-        coef[a] = p[a] / (omega[a] * rho[a] * rho[a])
+    coef = _pressure_terms(m.size, p, omega, rho)
     mg = np.empty(npairs)
     qpi = np.empty(npairs if viscous else 0)
     cown = np.empty(npairs if conductive else 0)
@@ -95,10 +156,7 @@ def _forces_body(
         if a != prev:
             if 0 <= prev < n:
                 onto_i[prev] += run
-            if prev >= 0 and not nan:
-                t = h[prev] / top
-                if t < best or at < 0:
-                    best, at = t, prev
+            best, at = _cfl_run_end(h, prev, top, best, at, nan)
             top = -np.inf
             run = 0.0
             prev = a
@@ -113,8 +171,7 @@ def _forces_body(
         b = j[k]
         bu = np.uint64(b)  # an index known to be >= 0: no test for negative indices
         gw = dw[k] * (m0 * fac) if equal else dw[k] * fac * m[bu]
-        xk = x[k]
-        s = 1.0 if xk > 0 else (-1.0 if xk < 0 else (0.0 if xk == 0 else xk))
+        s = _sign(x[k])
         mgk = s * gw
         mg[k] = mgk
         inv_rhobar = 2.0 / (rho_a + rho[bu])
@@ -122,17 +179,11 @@ def _forces_body(
         if wa >= 0.0:
             wa = 0.0
         if not nan:
-            d = 0.5 * (c_a + c[bu]) - wa
-            if d != d:
-                nan = True
-                best, at = d, a
-            elif d > top:
-                top = d
+            nan, best, at, top = _cfl_pair(0.5 * (c_a + c[bu]) - wa, a, best, at, top)
         if viscous:
-            vsig = (c_a + c[bu]) - beta * wa
-            pi = (-0.5 * alpha) * vsig * wa * inv_rhobar
-            if switched:
-                pi = pi * (half_inv_alpha * (alpha_all[a] + alpha_all[bu]))
+            pi = _viscous_pi(
+                c_a + c[bu], wa, inv_rhobar, alpha, beta, switched, half_inv_alpha, alpha_all, a, bu
+            )
             a_pair = mgk * (coef_a + 0.5 * pi)
             qpi[k] = 0.25 * pi
         else:
@@ -145,22 +196,11 @@ def _forces_body(
             cown[k] = (0.5 * kappa) * gw * (u_a - u[bu])
     if 0 <= prev < n:
         onto_i[prev] += run
-    if prev >= 0 and not nan:
-        t = h[prev] / top
-        if t < best or at < 0:
-            best, at = t, prev
+    best, at = _cfl_run_end(h, prev, top, best, at, nan)
     if nan:
         best = np.nan
     acc = onto_j - onto_i
-    best_f = np.inf
-    at_f = 0
-    for a in range(n):
-        t = h[a] / abs(acc[a])
-        if t != t:
-            best_f, at_f = t, a
-            break
-        if t < best_f or a == 0:
-            best_f, at_f = t, a
+    best_f, at_f = _force_limit(h, acc, n)
     return acc, coef[:n].copy(), mg, qpi, cown, best, at, best_f, at_f
 
 
