@@ -307,6 +307,112 @@ def ghost_kernel(
 BLOCK = 128
 
 
+@inlined
+def _newton_step(
+    s0: float, s1: float, ma: float, w0: float, ia: float, ha: float, sigma: float, eta: float
+) -> tuple[float, float, float]:
+    """One particle's Newton step on ``h = eta m / rho_sum(h)`` from its pair sums ``s0 = sum m_j W``
+    and ``s1 = sum m_j q W'`` (self term ``m w0`` added here), ``ia = 1 / ha``: ``(rho_sum,
+    drho/dh, h_new)``, ``h_new`` clipped to ``[h / 2, 2 h]``."""
+    sa = s0 + ma * w0
+    rho_a = sigma * ia * sa
+    d_a = -sigma * ia * ia * (sa + s1)
+    target = eta * ma * ia
+    fprime = d_a + target * ia
+    hn = ha - (rho_a - target) / fprime if fprime > 0 else eta * ma / rho_a
+    # np.clip(h_new, 0.5 h, 2 h) = minimum(maximum(h_new, 0.5 h), 2 h), nan kept
+    lo = 0.5 * ha
+    hi = 2.0 * ha
+    if hn < lo:
+        hn = lo
+    if hn > hi:
+        hn = hi
+    return rho_a, d_a, hn
+
+
+@inlined
+def _omega(h: np.ndarray, rho: np.ndarray, drho_dh: np.ndarray) -> np.ndarray:
+    """The grad-h term ``Omega = 1 + h / rho drho/dh`` of every particle."""
+    n = h.size
+    omega = np.empty(n)
+    for a in range(n):
+        omega[a] = 1.0 + h[a] / rho[a] * drho_dh[a]
+    return omega
+
+
+@inlined
+def _mark_stuck(h_raw: np.ndarray, h: np.ndarray, h_max: np.ndarray, stuck: np.ndarray) -> bool:
+    """Mark the particles whose step goes beyond their cap while they are at it; whether any is."""
+    any_stuck = False
+    for a in range(h.size):
+        if h_raw[a] > h_max[a] and h[a] >= h_max[a] * (1.0 - 1e-12):
+            stuck[a] = True
+            any_stuck = True
+    return any_stuck
+
+
+@inlined
+def _ascending(tx: np.ndarray, n: int) -> bool:
+    """Whether the first ``n`` targets are in ascending position (a NaN is not)."""
+    for a in range(1, n):  # noqa: SIM110 (a loop numba compiles, not a generator)
+        if not tx[a] >= tx[a - 1]:  # a NaN fails it too
+            return False
+    return True
+
+
+@inlined
+def _moved_window(s: np.ndarray, ns: int, xa: float, ra: float, first: int, stop: int) -> tuple[int, int]:
+    """The window ``first:stop`` of the sorted sources within ``ra`` of ``xa``, moved from the last
+    target's (by a step or two at most)."""
+    v = xa - ra  # first: the first source with s > x - R
+    while first > 0 and s[first - 1] > v:
+        first -= 1
+    while first < ns and not s[first] > v:
+        first += 1
+    v = xa + ra  # stop: the first source with s >= x + R
+    while stop > 0 and not s[stop - 1] < v:
+        stop -= 1
+    while stop < ns and s[stop] < v:
+        stop += 1
+    return first, stop
+
+
+@inlined
+def _gather_window(
+    a: int, xa: float, ra: float, first: int, stop: int, s: np.ndarray, order: np.ndarray,
+    i: np.ndarray, j: np.ndarray, x: np.ndarray, k: int,
+) -> int:  # fmt: skip
+    """Append target ``a``'s pairs from its window (``|x| < ra``, itself skipped) at ``k``; the new count."""
+    for mm in range(np.uint64(first), np.uint64(stop)):  # unsigned: no negative-index tests
+        b = order[mm]
+        d = xa - s[mm]
+        if abs(d) < ra and b != a:
+            i[k] = a
+            j[k] = b
+            x[k] = d
+            k += 1
+    return k
+
+
+@inlined
+def _window_sums(
+    start: int, end: int, j: np.ndarray, x: np.ndarray, m0: float, m_all: np.ndarray, equal: bool,
+    ia: float, dw: np.ndarray, ca: np.ndarray, cb: np.ndarray, cc: np.ndarray, cd: np.ndarray,
+    last: int, support: float, exact_end: bool, npu: float,
+) -> tuple[float, float]:  # fmt: skip
+    """A target's sums ``sum m_j W`` and ``sum m_j q W'`` over its pairs ``start:end`` (``dw`` kept)."""
+    s0 = 0.0
+    s1 = 0.0
+    for kk in range(np.uint64(start), np.uint64(end)):
+        mk = m0 if equal else m_all[np.uint64(j[kk])]
+        q = abs(x[kk]) * ia
+        wk, dwk = _table(q, ca, cb, cc, cd, last, support, exact_end, npu)
+        dw[kk] = dwk
+        s0 += mk * wk
+        s1 += mk * q * dwk
+    return s0, s1
+
+
 @jit
 def summation(
     i: np.ndarray, r: np.ndarray, m_j: np.ndarray, m: np.ndarray, h_guess: np.ndarray,
@@ -365,31 +471,14 @@ def summation(
         for a in range(n):
             if not active[a]:
                 continue
-            sa = s0[a] + m[a] * w0
-            ia = inv_h[a]
-            rho_sum[a] = sigma * ia * sa
-            drho_dh[a] = -sigma * ia * ia * (sa + s1[a])
-            target = eta * m[a] * ia
-            fprime = drho_dh[a] + target * ia
-            ha = h[a]
-            hn = ha - (rho_sum[a] - target) / fprime if fprime > 0 else eta * m[a] / rho_sum[a]
-            # np.clip(h_new, 0.5 h, 2 h) = minimum(maximum(h_new, 0.5 h), 2 h), nan kept
-            lo = 0.5 * ha
-            hi = 2.0 * ha
-            if hn < lo:
-                hn = lo
-            if hn > hi:
-                hn = hi
+            rho_sum[a], drho_dh[a], hn = _newton_step(s0[a], s1[a], m[a], w0, inv_h[a], h[a], sigma, eta)
             h_raw[a] = hn
             if capped and hn > h_max[a]:
                 hn = h_max[a]
             h_new[a] = hn
         if capped:
             # every particle, converged ones too (a converged h at its cap is stuck, as in numpy)
-            for a in range(n):
-                if h_raw[a] > h_max[a] and h[a] >= h_max[a] * (1.0 - 1e-12):
-                    stuck[a] = True
-                    any_stuck = True
+            any_stuck = _mark_stuck(h_raw, h, h_max, stuck)
         if any_stuck:
             return rho_sum, h, np.ones(n), w, dw, it, 1, stuck, change
         still = False
@@ -403,10 +492,7 @@ def summation(
                 else:
                     active[a] = False
         if not still:
-            omega = np.empty(n)
-            for a in range(n):
-                omega[a] = 1.0 + h[a] / rho_sum[a] * drho_dh[a]
-            return rho_sum, h, omega, w, dw, it, 0, stuck, change
+            return rho_sum, h, _omega(h, rho_sum, drho_dh), w, dw, it, 0, stuck, change
         # only the pairs of the particles that moved on are re-evaluated
         for k in range(npairs):
             a = i[k]
@@ -476,21 +562,7 @@ def summation_grouped(
                 dw[k] = dwk
                 s0 += mk * wk
                 s1 += mk * q * dwk
-            ma = m[a]
-            sa = s0 + ma * w0
-            rho_a = sigma * ia * sa
-            d_a = -sigma * ia * ia * (sa + s1)
-            rho_sum[a] = rho_a
-            drho_dh[a] = d_a
-            target = eta * ma * ia
-            fprime = d_a + target * ia
-            hn = ha - (rho_a - target) / fprime if fprime > 0 else eta * ma / rho_a
-            lo = 0.5 * ha
-            hi = 2.0 * ha
-            if hn < lo:
-                hn = lo
-            if hn > hi:
-                hn = hi
+            rho_sum[a], drho_dh[a], hn = _newton_step(s0, s1, m[a], w0, ia, ha, sigma, eta)
             if capped and hn > h_max[a]:
                 if ha >= h_max[a] * (1.0 - 1e-12):
                     stuck[a] = True
@@ -509,10 +581,7 @@ def summation_grouped(
                 kept += 1
         count = kept
         if count == 0:
-            omega = np.empty(n)
-            for a in range(n):
-                omega[a] = 1.0 + h[a] / rho_sum[a] * drho_dh[a]
-            return rho_sum, h, omega, w, dw, it, 0, stuck, change
+            return rho_sum, h, _omega(h, rho_sum, drho_dh), w, dw, it, 0, stuck, change
     return rho_sum, h, np.ones(n), w, dw, max_iterations, 2, stuck, change
 
 
@@ -547,11 +616,7 @@ def gather_summation(
     """
     ns = s.size
     n = h_guess.size
-    ascending = guess >= 0
-    for a in range(1, n if ascending else 0):
-        if not tx[a] >= tx[a - 1]:  # a NaN fails it too
-            ascending = False
-            break
+    ascending = guess >= 0 and _ascending(tx, n)
     if ascending:
         lo = hi = np.empty(0, dtype=np.intp)
         total = guess
@@ -585,30 +650,14 @@ def gather_summation(
             xa = tx[a]
             ra = radius[a]
             if ascending:  # this target's window: the last target's, moved (by a step or two at most)
-                v = xa - ra  # first: the first source with s > x - R
-                while first > 0 and s[first - 1] > v:
-                    first -= 1
-                while first < ns and not s[first] > v:
-                    first += 1
-                v = xa + ra  # stop: the first source with s >= x + R
-                while stop > 0 and not s[stop - 1] < v:
-                    stop -= 1
-                while stop < ns and s[stop] < v:
-                    stop += 1
+                first, stop = _moved_window(s, ns, xa, ra, first, stop)
                 if k + (stop - first) + extra > cap:  # more pairs than the guess: the caller asks again
                     return i, j, x, dw, k, rho, h, omega, iterations, 4
             else:
                 first = lo[a]
                 stop = hi[a]
             ptr[a] = k
-            for mm in range(np.uint64(first), np.uint64(stop)):  # unsigned: no negative-index tests
-                b = order[mm]
-                d = xa - s[mm]
-                if abs(d) < ra and b != a:
-                    i[k] = a
-                    j[k] = b
-                    x[k] = d
-                    k += 1
+            k = _gather_window(a, xa, ra, first, stop, s, order, i, j, x, k)
             h_cur[a] = h_guess[a]
         ptr[a1] = k
         # the sweeps of summation_grouped over this block's particles (independent, so they overlap)
@@ -620,28 +669,11 @@ def gather_summation(
                 au = np.uint64(active[idx])  # unsigned: no negative-index tests
                 ha = h_cur[au]
                 ia = 1.0 / ha
-                s0 = 0.0
-                s1 = 0.0
-                for kk in range(np.uint64(ptr[au]), np.uint64(ptr[au + 1])):
-                    mk = m0 if equal else m_all[np.uint64(j[kk])]
-                    q = abs(x[kk]) * ia
-                    wk, dwk = _table(q, ca, cb, cc, cd, last, support, exact_end, npu)
-                    dw[kk] = dwk
-                    s0 += mk * wk
-                    s1 += mk * q * dwk
-                ma = m_all[au]
-                sa = s0 + ma * w0
-                rho_a = sigma * ia * sa
-                d_a = -sigma * ia * ia * (sa + s1)
-                rho_it[au] = rho_a
-                d_it[au] = d_a
-                target = eta * ma * ia
-                fprime = d_a + target * ia
-                hn = ha - (rho_a - target) / fprime if fprime > 0 else eta * ma / rho_a
-                if hn < 0.5 * ha:
-                    hn = 0.5 * ha
-                if hn > 2.0 * ha:
-                    hn = 2.0 * ha
+                s0, s1 = _window_sums(
+                    ptr[au], ptr[au + 1], j, x, m0, m_all, equal, ia, dw, ca, cb, cc, cd, last, support,
+                    exact_end, npu,
+                )  # fmt: skip
+                rho_it[au], d_it[au], hn = _newton_step(s0, s1, m_all[au], w0, ia, ha, sigma, eta)
                 if capped and hn > h_max[au]:
                     if ha >= h_max[au] * (1.0 - 1e-12):
                         status = 1
