@@ -287,3 +287,22 @@ def test_every_bundled_species_case_names_an_exact_solution():
     for name in ("dustybox", "dustywave", "dustyshock"):
         doc, _ = read_case(name)
         assert doc["model"]["name"] == "species" and "exact" in doc, name
+
+
+def test_a_convergence_study_of_a_species_case_measures_each_species(capsys, tmp_path):
+    out = tmp_path / "study.nc"
+    code = cli.main(
+        ["convergence", "dustywave", "--particles", "32,64", "--set", "output.time=[0.5]", "-o", str(out)]
+    )
+    text = capsys.readouterr().out
+    assert code == 0 and "species gas:" in text and "species dust:" in text
+    st = sph1d.open_result(out)
+    assert st["particles"].values.tolist() == [32, 64]
+    assert 1.7 <= float(st["gas_order_velocity"][-1, -1]) <= 2.3  # second order (module notes)
+
+
+def test_a_study_of_a_species_case_without_an_exact_solution_is_refused_before_it_runs(capsys):
+    doc, _ = read_case("dustybox")
+    del doc["exact"]
+    with pytest.raises(CaseError, match="names none"):
+        sph1d.convergence.convergence(doc, [16, 32])

@@ -59,9 +59,13 @@ def species_part(ds: Any, name: str) -> Any:
 
 
 def check_result(ds: Any) -> None:
-    """Refuse a species result whose parts their own models cannot read."""
-    from ...model import model_of
+    """Refuse a species result (or study) whose parts their own models cannot read."""
+    from ...model import is_study, model_of
 
+    if is_study(ds):
+        if "particles" not in ds.coords or not any("_l1_" in str(v) for v in ds.data_vars):
+            raise ResultError("this species convergence study has no 'particles' coordinate or no L1 errors")
+        return
     for name in names_of(ds):
         part = species_part(ds, name)
         model_of(part).check_result(part)
@@ -154,6 +158,46 @@ def l1_norms(ds: Any) -> Any:
         norms = model_of(part).norms(part)
         parts.append(norms.rename({v: f"{name}_{v}" for v in norms.data_vars}))
     return xr.merge(parts)
+
+
+def study(runs: Sequence[tuple[Any, Any]]) -> Any:
+    """Each species' convergence study (its own model's), named ``<species>_...``, on ``particles``.
+
+    ``particles`` is the first species' count (the others scale with it, ``at_resolution``).
+    """
+    import xarray as xr
+
+    from ... import results
+    from ...model import model_of
+
+    case0 = runs[0][0]
+    names = list(case0.names)
+    counts = np.array([int(case.species[0].model.particles) for case, _ in runs])
+    parts = []
+    for name in names:
+        own = [(case.member(name), species_part(ds, name)) for case, ds in runs]
+        st = model_of(own[0][1]).study(own).assign_coords(particles=("particles", counts))
+        renamed = st.rename({v: f"{name}_{v}" for v in st.data_vars})
+        renamed.attrs = {"window": st.attrs.get("window", [])}
+        parts.append(renamed)
+    out = xr.merge(parts, combine_attrs="drop_conflicts")
+    results.finalise(out, case0, command="sph1d convergence")
+    out.attrs["sph1d_kind"] = "species_convergence"
+    out.attrs["sph1d_species"] = ",".join(names)
+    return out
+
+
+def study_table(st: Any) -> str:
+    """Each species' L1 errors and observed orders at the last output time."""
+    from ..analysis import convergence_table
+
+    blocks = []
+    for name in names_of(st):
+        prefix = f"{name}_"
+        own = st[[v for v in st.data_vars if str(v).startswith(prefix)]]
+        own = own.rename({v: str(v)[len(prefix) :] for v in own.data_vars})
+        blocks.append(f"species {name}:\n{convergence_table(own)}")
+    return "\n".join(blocks)
 
 
 def max_error(ds: Any, name: str, field: str, time: int = -1) -> float:

@@ -432,3 +432,19 @@ class SpeciesModel(Model):
         from .plotting import profile_figure
 
         return profile_figure(ds, **kwargs)
+
+    def check_study(self) -> None:
+        """A study needs an exact solution to measure against: the case's ``[exact]``."""
+        if self.solution is None:
+            raise CaseError(
+                f"{self.source}: a convergence study measures errors against the exact solution, and this"
+                " species case names none ([exact] name = ...)"
+            )
+
+    @classmethod
+    def study(cls, runs: Any) -> Any:
+        return _analysis.study(runs)
+
+    @classmethod
+    def study_table(cls, study: Any) -> str:
+        return _analysis.study_table(study)
