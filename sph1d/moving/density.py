@@ -182,6 +182,15 @@ class SummationDensity(DensityEstimate):
     tolerance: float = attrs.field(default=1e-6, converter=float, validator=_positive)
     max_iterations: int = attrs.field(default=30, validator=_iterations)
 
+    #: whether :meth:`gather_solve_compiled`'s fused pass computes this class's Newton iteration:
+    #: False for a subclass that defines a :meth:`solve_compiled` of its own (set when it is defined)
+    FUSED: ClassVar[bool] = True
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "solve_compiled" in vars(cls):
+            cls.FUSED = False
+
     def solve(self, i, r, m_j, m, h_guess, table, rho=None, h_max=None):
         n = m.size
         h = np.array(h_guess, dtype=float)
@@ -232,7 +241,7 @@ class SummationDensity(DensityEstimate):
         calling :meth:`solve_compiled`; a particle stuck at its cap or not converging sends the
         pairs to :meth:`solve_compiled`, whose sweeps over all particles decide what is reported.
         """
-        if type(self).solve_compiled is not SummationDensity.solve_compiled:
+        if not self.FUSED:
             return None  # a subclass with a loop of its own: the engine gathers, then calls it
         from .compiled import gather_summation, sorted_sources
 

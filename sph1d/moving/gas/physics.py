@@ -67,6 +67,19 @@ class GasPhysics(MovingPhysics):
         "conductivity": (forces.conductivities, ()),
     }
 
+    #: whether the compiled loops compute this class's own formulas: a subclass that redefines
+    #: derive (forces) without a derive_compiled (forces_compiled) of its own gets numpy's loops,
+    #: never a wrong formula (set when the class is defined)
+    COMPILED_DERIVE: ClassVar[bool] = True
+    COMPILED_FORCES: ClassVar[bool] = True
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "derive" in vars(cls) and "derive_compiled" not in vars(cls):
+            cls.COMPILED_DERIVE = False
+        if "forces" in vars(cls) and "forces_compiled" not in vars(cls):
+            cls.COMPILED_FORCES = False
+
     # -- the case ----------------------------------------------------------------------------
     @classmethod
     def from_document(cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float) -> GasPhysics:
@@ -180,7 +193,7 @@ class GasPhysics(MovingPhysics):
     def derive_compiled(self, rho: np.ndarray, evolved: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """:meth:`derive` in one compiled loop for the ideal gas (the same operations); numpy otherwise."""
         # another equation of state, or a subclass with formulas of its own: numpy's loops
-        if type(self.eos) is not eos_mod.IdealGas or type(self).derive is not GasPhysics.derive:
+        if type(self.eos) is not eos_mod.IdealGas or not self.COMPILED_DERIVE:
             return self.derive(rho, evolved)
         from .compiled import ideal_gas
 
@@ -197,7 +210,7 @@ class GasPhysics(MovingPhysics):
 
         # each formula has its own loops; a component without them (another solver or limiter, a
         # subclass that may change the formula) takes the numpy loops, never a wrong formula
-        if type(self).forces is not GasPhysics.forces:
+        if not self.COMPILED_FORCES:
             return self.forces(pairs, particles)
         if type(self.scheme) is gsph.GSPH:
             from . import gsph_compiled
