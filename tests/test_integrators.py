@@ -411,20 +411,23 @@ def test_an_explicit_step_above_the_limit_is_refused_with_the_limit():
         I.create("rk4", dt=0.6 * scale).solve(system, np.zeros(25), [1.0])
 
 
-def test_a_growing_mode_is_stopped_or_refused():
+def test_a_growing_mode_is_refused_or_stopped():
     A = sp.csr_matrix(np.diag([50.0, -1.0]))  # a growing mode (not a diffusion operator)
     system = LinearSystem(A, np.zeros(2), 1.0, 1.0)
-    # euler multiplies the mode by 1 + 50 dt = 1.05 per step: past the growth bound
+    # every integrator refuses the linear operator before it runs, naming the eigenvalue
+    for name in ALL:
+        with pytest.raises(ParameterError, match=r"growing mode, an eigenvalue 50 s-1"):
+            I.create(name, **({"dt": 1e-3} if name in FIXED_STEP else {})).solve(system, np.ones(2), [20.0])
+    # the same equations as a nonlinear system (no A to check): the loop's growth check stops
+    # euler, which multiplies the mode by 1 + 50 dt = 1.05 per step, past the growth bound
     # 1e6 x max|y0| at the first step k with 1.05^k > 1e6, k = 284 (was: overflow, much later)
+    rhs = NonlinearSystem(lambda t, y: A @ y, None, None, n=2, h=1.0, diffusivity=1.0)
     with pytest.raises(
         SimulationError, match=r"grew beyond 1e\+06 times its data .* at step 284 \(t = 0\.284 s\)"
     ):
-        final(I.create("euler", dt=1e-3), system, np.ones(2), [20.0])
-    # an implicit integrator damps the mode instead: refused before it runs, naming the eigenvalue
-    with pytest.raises(ParameterError, match=r"growing mode, an eigenvalue 50 s-1"):
-        I.create("backward_euler", dt=1e-3).solve(system, np.ones(2), [20.0])
+        final(I.create("euler", dt=1e-3), rhs, np.ones(2), [20.0])
     with pytest.raises(ParameterError, match="non-finite"):
-        I.create("rk4").solve(system, np.array([1.0, np.nan]), [1.0])
+        I.create("rk4", dt=1e-3).solve(rhs, np.array([1.0, np.nan]), [1.0])
 
 
 def test_non_finite_values_are_detected():

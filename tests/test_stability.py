@@ -54,10 +54,23 @@ def rightmost_dense(A) -> complex:
 # -- the growing-mode guard --------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["exponential", "crank_nicolson", "backward_euler", "steady"])
+def fixed_particle_integrators() -> list[str]:
+    """Every registered integrator that runs fixed-particle systems (a new one is covered as it registers)."""
+    from sph1d.integrators import base
+
+    return [n for n in I.names() if "moving" not in base.declared_needs(I.get(n))]
+
+
+def test_the_registry_lists_the_fixed_particle_integrators():
+    builtin = {"euler", "rk2", "ssprk3", "rk4", "backward_euler", "crank_nicolson"}
+    assert builtin | {"exponential", "steady", "bdf", "radau"} <= set(fixed_particle_integrators())
+
+
+@pytest.mark.parametrize("name", fixed_particle_integrators())
 def test_the_motivating_case_is_refused_with_its_eigenvalue(name):
     # direct W'' Laplacian, quartic kernel, h = 1.5 dy, mirror ghosts, N = 40: eigenvalue +48.74 s-1.
-    # The exponential integrator used to print a bounded, converged-looking 1.49 V_m for it.
+    # The exponential integrator used to print a bounded, converged-looking 1.49 V_m for it, and
+    # rk4, bdf and the others ran it to 1.30e4 V_m at t* = 1, exit 0 (issue 21).
     case, system, y0 = case_system(GROWING)
     lam = rightmost_dense(system.A)
     assert lam.real == pytest.approx(48.74, abs=0.01)
@@ -66,12 +79,59 @@ def test_the_motivating_case_is_refused_with_its_eigenvalue(name):
     msg = str(info.value)
     assert f"integrator {name!r}: the operator has a growing mode, an eigenvalue {lam.real:.6g} s-1" in msg
     assert "try a different Laplacian" in msg and "kernel or smoothing ratio" in msg
-    assert system.describe in msg
-    with pytest.raises(ParameterError, match="growing mode"):  # solve checks too
-        I.create(name).solve(system, y0, case.times)
+    assert system.describe in msg and "\n" not in msg
+    with pytest.raises(ParameterError, match="growing mode"):  # solve checks too, before a step
+        next(iter(I.create(name).solve(system, y0, case.times)))
 
 
-def test_the_motivating_case_with_rk4_stops_at_the_growth_with_step_time_and_particle():
+@pytest.mark.parametrize("name", fixed_particle_integrators())
+def test_a_run_of_the_motivating_case_is_refused_before_it_starts(name):
+    # through the runner (the model's prepare): a ParameterError, not a partial result
+    import sph1d
+
+    overrides = [*GROWING, "output.t_star=[0.1, 0.25, 0.5, 1.0]", f"integrator.name={name!r}"]
+    with pytest.raises(ParameterError, match=rf"integrator {name!r}: the operator has a growing mode"):
+        sph1d.run("channel_flow", overrides)
+
+
+def test_the_model_refuses_a_growing_mode_for_an_integrator_that_does_not_check():
+    # an integrator plugin whose check skips require() is still refused by the model's prepare
+    from sph1d.integrators import base
+
+    calls = []
+
+    class Lax(I.Integrator):
+        def check(self, system, y0, times):
+            calls.append("check")
+
+    case = load_case("channel_flow", GROWING)
+    object.__setattr__(case, "integrator", Lax())  # past the case reader, which takes registered names
+    with pytest.raises(ParameterError, match="'Lax': the operator has a growing mode"):
+        case.prepare()
+    assert calls == []
+    assert base.check_operator(Lax(), object()) is None  # a system without capabilities is not checked
+
+
+def test_the_cli_refuses_the_motivating_case_in_one_line_with_exit_2(capsys, tmp_path):
+    from sph1d.cli import main
+
+    out = tmp_path / "growing.nc"
+    args = ["run", "channel_flow", "-o", str(out)]
+    for o in [*GROWING, "output.t_star=[0.1, 0.25, 0.5, 1.0]"]:
+        args += ["--set", o]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("sph1d: error: "), err
+    err = err.replace("sph1d: error: ", "")
+    assert err.startswith("integrator 'rk4': the operator has a growing mode, an eigenvalue 48.74")
+    assert "laplacian direct (correction none), kernel quartic, smoothing_ratio 1.5, 40 particles" in err
+    assert not out.exists() and not list(tmp_path.iterdir())  # nothing ran, nothing was written
+
+
+def test_with_the_check_switched_off_rk4_stops_at_the_growth_with_step_time_and_particle(monkeypatch):
+    # the loop's growth check is the second line of defence (for a nonlinear system, or a mode
+    # under the tolerance): with the tolerance raised above 48.74 / 1307, the run gets to it
+    monkeypatch.setattr(guard, "TOL", 1.0)
     case, system, y0 = case_system(GROWING)
     it = I.create("rk4", dt_factor=0.1)
     out = []
@@ -379,8 +439,9 @@ def test_an_undecided_operator_is_refused_not_passed(monkeypatch):
     monkeypatch.setattr(guard, "DENSE_FALLBACK", 300)
     _, system, y0 = case_system([*FATEHI, "domain.particles=400"])
     assert guard.rightmost(system) == (None, guard.UNDECIDED)
-    with pytest.raises(ParameterError, match=r"could not be decided .* use an explicit integrator or bdf"):
-        I.create("exponential").check(system, y0, [1.0])
+    for name in ("exponential", "rk4", "bdf"):  # every integrator: none runs an operator that may grow
+        with pytest.raises(ParameterError, match=r"could not be decided .* no integrator runs an operator"):
+            I.create(name).check(system, y0, [1.0])
     # below DENSE_FALLBACK the dense eigenvalues decide instead
     monkeypatch.setattr(guard, "DENSE_FALLBACK", 600)
     _, system, y0 = case_system([*FATEHI, "domain.particles=401"])

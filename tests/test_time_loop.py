@@ -11,7 +11,7 @@ import scipy.sparse as sp
 from sph1d import integrators as I  # noqa: N812
 from sph1d.case import load_case
 from sph1d.errors import ParameterError, SimulationError
-from sph1d.integrators import base, loop
+from sph1d.integrators import base, guard, loop
 from sph1d.system import CAPABILITIES, LinearSystem, NonlinearSystem, System
 
 FIXED = (
@@ -141,9 +141,14 @@ def two_field_system(omega: float | None = None) -> LinearSystem:
 
 
 @pytest.mark.parametrize("path", ["fast", "general", "bdf"])
-def test_growth_names_step_time_particle_and_field(path):
+def test_growth_names_step_time_particle_and_field(path, monkeypatch):
     # y_w1 = e^(5 t) passes 1e6 at t = ln(1e6) / 5 = 2.763 s; euler with dt = 1e-3 multiplies
-    # it by 1.005 per step: the first step past the bound is ceil(ln 1e6 / ln 1.005) = 2770
+    # it by 1.005 per step: the first step past the bound is ceil(ln 1e6 / ln 1.005) = 2770.
+    # Every integrator refuses this operator before the run; the loop's growth check behind that
+    # refusal is reached with the check's tolerance raised above 5 / ||A|| (5 s-1 / 5 s-1)
+    with pytest.raises(ParameterError, match=r"growing mode, an eigenvalue 5 s-1"):
+        I.create("euler", dt=1e-3).check(two_field_system(), np.ones(6), [5.0])
+    monkeypatch.setattr(guard, "TOL", 1.0)
     system = two_field_system(omega=1.0 if path == "general" else None)
     y0 = np.ones(6)
     if path == "bdf":
@@ -174,8 +179,10 @@ def test_a_keyboard_interrupt_propagates_and_the_earlier_outputs_are_kept():
     assert kept == [0.1, 0.2]
 
 
-def test_the_runner_keeps_what_was_yielded_when_the_growth_check_stops_a_run():
+def test_the_runner_keeps_what_was_yielded_when_the_growth_check_stops_a_run(monkeypatch):
     import sph1d
+
+    monkeypatch.setattr(guard, "TOL", 1.0)  # past the check before the run, which refuses this case
     from sph1d.runner import RunStoppedError
 
     overrides = [

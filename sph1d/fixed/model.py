@@ -32,6 +32,7 @@ import numpy as np
 from .. import integrators, kernels
 from ..case import TINY, Reader, component_table, for_engine
 from ..errors import CaseError, SPH1DError
+from ..integrators.base import check_operator
 from ..model import Model, integrator_refusal, register
 from ..registry import Registry, parameters
 from . import analysis as _analysis
@@ -302,10 +303,16 @@ class FixedModel(Model):
         return np.asarray(v0, dtype=float)
 
     def prepare(self) -> Any:
-        """Assemble, and let the integrator refuse what it cannot advance (before anything runs)."""
+        """Assemble, and let the integrator refuse what it cannot advance (before anything runs).
+
+        An operator with a growing mode is refused here whatever the integrator
+        (:func:`sph1d.integrators.base.check_operator`), an integrator plugin whose
+        ``check`` does not call :meth:`~sph1d.integrators.Integrator.require` included.
+        """
         disc = self.discretise()
         v0 = self.initial_state(disc.y)
         self._check_exact(disc.y)
+        check_operator(self.integrator, disc.system)
         check = getattr(self.integrator, "check", None)
         if check is not None:
             check(disc.system, v0, self.times)

@@ -20,7 +20,6 @@ first only moves the refusal earlier.
 from __future__ import annotations
 
 import math
-import weakref
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, ClassVar
 
@@ -30,6 +29,11 @@ import numpy as np
 from ..errors import ParameterError
 from ..registry import Registry
 from ..system import CAPABILITIES, LinearSystem, System, missing
+from .guard import check_no_growing_mode
+from .shared import SAME_STEP as SAME_STEP  # re-exported: the integrator modules import these from base
+from .shared import cached as cached
+from .shared import label
+from .shared import same_step as same_step
 
 registry: Registry[Integrator] = Registry("integrator", "sph1d.integrators")
 register = registry.register
@@ -40,10 +44,6 @@ get = registry.get
 Progress = Callable[[float], None]
 #: output times as integrators take them: any sequence of floats, or an array
 Times = Sequence[float] | np.ndarray
-
-#: Relative difference below which two step sizes count as the same one (a few
-#: ulps: output times from ``linspace`` give intervals that differ in the last bits).
-SAME_STEP = 8.0 * np.finfo(float).eps
 
 
 def linear_solver_name(instance: Any, attribute: attrs.Attribute, value: str) -> None:
@@ -83,14 +83,18 @@ class Integrator:
         return f"it needs {what}, which this system does not declare"
 
     def require(self, system: Any, y0: Any = None) -> None:
-        """Raise :class:`ParameterError` when :meth:`unmet` gives a reason, listing the integrators that fit.
+        """Raise :class:`ParameterError` when :meth:`unmet` gives a reason, listing the integrators that fit,
+        or when the system's operator has a growing mode (:func:`check_operator`).
 
         ``y0`` (unchecked; None if unknown) lets a nonlinear system's rates be judged at the initial state.
+        Every built-in integrator calls this first in ``check`` and in ``solve``, so no integrator
+        advances an operator with a growing mode.
         """
         state = as_state(y0)
         reason = self.unmet(system, state)
         if reason is not None:
             raise refusal(self, system, reason, state)
+        check_operator(self, system)
 
     def check(self, system: Any, y0: Any, times: Times) -> None:
         """Raise :class:`ParameterError` before the run when this integrator cannot give the right answer.
@@ -108,12 +112,6 @@ class Integrator:
 
 
 registry.base = Integrator
-
-
-def label(integrator: Any) -> str:
-    """The registered name of an integrator (for messages)."""
-    cls = integrator if isinstance(integrator, type) else type(integrator)
-    return getattr(cls, "registered_name", cls.__name__)
 
 
 def as_state(y0: Any) -> np.ndarray | None:
@@ -173,6 +171,21 @@ def refusal(integrator: Any, system: Any, reason: str, y0: np.ndarray | None = N
     )
 
 
+def check_operator(integrator: Any, system: Any) -> None:
+    """Refuse (:class:`ParameterError`) a linear system whose operator has a growing mode, for any integrator.
+
+    An eigenvalue of ``A`` with a positive real part makes the semi-discrete solution grow whatever
+    the time integration (:mod:`.guard`): the exponential and implicit integrators would hide it,
+    the explicit and adaptive ones report the growth as output until the loop's growth check stops
+    them far too late. A nonlinear or moving system is not checked here (it has no ``A``). The
+    verdict is cached per system, so a second call costs nothing.
+    """
+    has = getattr(system, "has", None)
+    if has is None or not has("linear"):
+        return
+    check_no_growing_mode(integrator, system)
+
+
 def output_times(times: Times) -> np.ndarray:
     """The output times as a float array, checked: finite, ``>= 0``, non-decreasing."""
     t = np.atleast_1d(np.asarray(times, dtype=float))
@@ -230,11 +243,6 @@ def check_step_count(integrator: Any, times: np.ndarray, dt_max: float, max_step
         )
 
 
-def same_step(a: float | None, b: float) -> bool:
-    """True when two step sizes agree to a few ulps (so one factorisation serves both)."""
-    return a is not None and bool(abs(a - b) <= SAME_STEP * max(abs(a), abs(b)))
-
-
 def advective_rate(system: Any, y: np.ndarray | None) -> float:
     """The advective spectral radius at ``(0, y)``: a linear system's declared ``advective``, else
     ``rates(0, y).advective`` (0 for a system that declares no rates, or a nonlinear one without ``y``).
@@ -269,17 +277,3 @@ def require_autonomous(integrator: Any, system: LinearSystem) -> None:
 def check_inputs(system: System, y0: np.ndarray, times: Times) -> tuple[np.ndarray, np.ndarray]:
     """The output times and the initial state, checked (:func:`output_times`, :func:`initial_state`)."""
     return output_times(times), initial_state(system, y0)
-
-
-# Quantities derived from an assembled system (its spectral radius, steady
-# state, banded form) are cached per system object: a LinearSystem is frozen
-# and its matrix is not modified after assembly.
-_CACHE: weakref.WeakKeyDictionary[System, dict[Any, Any]] = weakref.WeakKeyDictionary()
-
-
-def cached(system: System, key: Any, compute: Callable[[], Any]) -> Any:
-    """``compute()`` once per ``(system, key)``; later calls return the stored value."""
-    store = _CACHE.setdefault(system, {})
-    if key not in store:
-        store[key] = compute()
-    return store[key]

@@ -75,8 +75,8 @@ from .spectrum import (
 )
 
 _LINEAR_HINT = (
-    "the operator may have a growing mode (an eigenvalue with a positive real part; the exponential"
-    " integrator checks for one and names it)"
+    "the operator may have a growing mode too weak for the check before the run (Re lambda <= 1e-6"
+    " ||A||), or the source may make the solution grow"
 )
 _NONLINEAR_HINT = "the solution of these equations may blow up, or the step may be too large for the state"
 _LIMITS: dict[type, float | None] = {}

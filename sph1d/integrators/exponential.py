@@ -70,7 +70,6 @@ from .base import (
     linear_solver_name,
     register,
 )
-from .guard import check_no_growing_mode
 from .linalg import FactorCache, LinearSolver
 
 #: products with A per unit of tau ||A||_1 that expm_multiply takes, about (m* = 55, theta_55 ~ 5)
@@ -160,7 +159,6 @@ class Exponential(Integrator):
                     f" takes about {products:.3g} products, more than the {MAX_STEPS:.0e} a run may take;"
                     " use crank_nicolson or bdf"
                 )
-        check_no_growing_mode(self, system)
         return times, v
 
     def check(self, system: Any, y0: np.ndarray, times: Times) -> None:

@@ -1,16 +1,22 @@
-"""The stability guard: refuse an operator with a growing mode before an exponential, implicit, steady run.
+"""The stability guard: refuse an operator with a growing mode before any integrator runs it.
 
 A diffusion operator has no eigenvalue with a positive real part; some SPH
 discretisations do (the direct second-derivative Laplacian with the quartic
 kernel at h = 1.5 dy and mirror ghosts: +48.7 s-1 at N = 40; Fatehi-Manzari
 with the kernel-gradient correction and no ghosts: hundreds of s-1). Their
 semi-discrete solution grows like ``exp(Re(lambda) t)`` whatever the time
-integration. An explicit run shows it (the growth check of
-:mod:`.loop` stops it); the exponential integrator does not: its rational
-approximation of ``exp`` is accurate on the negative real axis only and gives
-a bounded, converged-looking and wrong answer; an implicit or steady solve
-damps or ignores the mode. So those integrators check the operator first
-(:func:`check_no_growing_mode`) and refuse it with the eigenvalue.
+integration, so no integrator can give the right answer: the exponential
+integrator's rational approximation of ``exp`` is accurate on the negative real
+axis only and gives a bounded, converged-looking and wrong answer; an implicit
+or steady solve damps or ignores the mode; an explicit or adaptive run follows
+the growth, and the growth check of :mod:`.loop` (1e6 times the data) stops it
+only long after it has reported wrong outputs (the case above with rk4: 1.3e4
+V_m at t* = 1, exit 0). So every integrator refuses such an operator before the
+run: :meth:`sph1d.integrators.Integrator.require`, which every built-in
+integrator's ``check`` and ``solve`` call first, runs
+:func:`check_no_growing_mode` on a linear system (through
+:func:`sph1d.integrators.base.check_operator`), and the fixed model's
+``prepare`` runs it too, for an integrator plugin whose ``check`` does not.
 
 **The estimate of the rightmost eigenvalue**, cheapest certificate first:
 
@@ -62,7 +68,7 @@ import scipy.sparse as sp
 
 from ..errors import ParameterError
 from ..system import LinearSystem
-from .base import cached, label
+from .shared import cached, label
 from .spectrum import norm_bound
 
 TOL = 1e-6
@@ -170,22 +176,28 @@ def rightmost(system: LinearSystem) -> tuple[complex | None, str]:
 
 
 def check_no_growing_mode(integrator: Any, system: LinearSystem) -> None:
-    """Refuse (:class:`ParameterError`) an operator with an eigenvalue ``Re lambda > TOL ||A||``."""
+    """Refuse (:class:`ParameterError`) an operator with an eigenvalue ``Re lambda > TOL ||A||``.
+
+    Also refused: an operator above :data:`DENSE_FALLBACK` particles on which no estimate decided.
+    The message is one line naming the integrator, the eigenvalue, how it was found and the
+    operator, kernel, smoothing ratio and boundaries (``system.describe``). Cached per system.
+    """
     lam, how = rightmost(system)
     norm = norm_bound(system.A)
+    what = str(getattr(system, "describe", "") or "")
     if how == UNDECIDED:
         raise ParameterError(
             f"integrator {label(integrator)!r}: whether the operator has a growing mode could not be"
             f" decided (Gershgorin's bound {gershgorin_right(system.A):.4g} s-1 is positive and ARPACK did"
-            f" not converge at N = {system.A.shape[0]}); use an explicit integrator or bdf, whose growth"
-            " check stops a growing run"
+            f" not converge at N = {system.A.shape[0]}{'; ' + what if what else ''}), and no integrator runs"
+            " an operator that may grow; try another particle count, or a Laplacian, ghost rule or kernel"
+            " whose Gershgorin discs lie in the left half-plane"
         )
     if lam is None:
         return
     if not lam.real > TOL * norm:
         return
     imag = f" {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.4g}i" if abs(lam.imag) > 1e-9 * norm else ""
-    what = str(getattr(system, "describe", "") or "")
     raise ParameterError(
         f"integrator {label(integrator)!r}: the operator has a growing mode, an eigenvalue"
         f" {lam.real:.6g}{imag} s-1 with a positive real part (found by {how}; ||A|| = {norm:.4g} s-1),"

@@ -55,7 +55,6 @@ from .base import (
     linear_solver_name,
     register,
 )
-from .guard import check_no_growing_mode
 from .linalg import FactorCache, LinearSolver, factorise, steady_state
 from .spectrum import norm_bound
 
@@ -112,8 +111,6 @@ class ImplicitIntegrator(Integrator):
         times, y = check_inputs(system, y0, times)
         dt_max = self.time_step(system, y)
         check_step_count(self, times, dt_max)
-        if system.has("linear"):
-            check_no_growing_mode(self, system)
         return times, y, dt_max
 
     def check(self, system: Any, y0: np.ndarray, times: Times) -> None:
@@ -302,7 +299,6 @@ class Steady(Integrator):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         self.require(system, y0)
         times, y = check_inputs(system, y0, times)
-        check_no_growing_mode(self, system)
         try:  # the solve is the run; it is cached per system, so solve does not repeat it
             vs = steady_state(system, self.linear_solver)
         except SimulationError as exc:

@@ -22,7 +22,7 @@ import scipy.sparse as sp
 
 from ..errors import SimulationError
 from ..system import LinearSystem
-from .base import cached, same_step
+from .shared import cached, same_step
 
 #: Largest ``kl + ku`` for which the banded LU is preferred to SuperLU.
 MAX_BAND = 32

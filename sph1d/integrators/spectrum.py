@@ -48,7 +48,7 @@ import numpy as np
 
 from ..spectrum import ARNOLDI_STEPS, FULL_KRYLOV, MARGIN, arnoldi_radius, norm_bound, spectral_radius
 from ..system import LinearSystem
-from .base import cached
+from .shared import cached
 
 __all__ = [
     "ARNOLDI_STEPS",
