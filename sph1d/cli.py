@@ -231,10 +231,8 @@ def _stopped(exc: Exception) -> int:
 
 def _resume(args: argparse.Namespace) -> int:
     """``sph1d run --resume NAME.partial.nc``: continue a stopped run (to ``NAME.nc`` by default)."""
-    from .case import load_case
-    from .casefile import parse_case
     from .restart import read
-    from .runner import RunStoppedError, run
+    from .runner import RunStoppedError, run, saved_case
 
     resume = str(args.resume)
     if args.set and args.case is None:
@@ -251,7 +249,7 @@ def _resume(args: argparse.Namespace) -> int:
                 " give it one with -o NAME.nc"
             )
         output = resume[: -len(".partial.nc")] + ".nc"
-    case = load_case(parse_case(saved.case, f"{resume} (its saved case)"), source=saved.source)
+    case = saved_case(saved, resume)
     progress = _Progress(float(case.times[-1]), not args.quiet)
     start = time.perf_counter()
     try:

@@ -52,8 +52,9 @@ if TYPE_CHECKING:
 
 #: the netCDF group of a partial result that holds the saved state
 GROUP = "sph1d_restart"
-#: the layout of that group (raised when it changes)
-FORMAT = 1
+#: the layout of that group (raised when it changes; 2: the checksum covers the group's attributes
+#: and the history too, and is required)
+FORMAT = 2
 #: the state's entry that counts the output times done; every state has it
 INDEX = "loop.index"
 #: the state's entry of the last output time done
@@ -210,18 +211,32 @@ def _get(var: Any) -> Any:
     return a
 
 
-def _digest(group: Any) -> str:
-    """SHA-256 of every variable of a saved state as stored (names, attributes, bytes), in name order.
+#: group attributes the checksum leaves out: itself, and the versions (checked apart, each with its
+#: own message, since another numpy or scipy is a warning rather than a refusal)
+UNSIGNED = ("checksum",)
 
-    The group's own attributes (case, versions) are left out: they are checked apart, each with
-    its own message.
 
-    Written beside the state and checked when it is read: a damaged file is refused instead of
-    resumed with wrong numbers (netCDF itself checks no data).
+def _signed_attributes(group: Any) -> list[str]:
+    return sorted(a for a in group.ncattrs() if a not in UNSIGNED and not a.endswith("_version"))
+
+
+def _digest(group: Any, history: str = "") -> str:
+    """SHA-256 of a saved state as stored: the group's attributes and every variable, in name order.
+
+    The attributes are those the resume reads (the case, its source, the model, the layout, the
+    output fields), all but the checksum and the versions (:data:`UNSIGNED`: they are checked
+    apart, each with its own message); ``history`` is the partial result's CF history, which the
+    resumed run extends. The variables are covered with their names, attributes and bytes.
+
+    Written beside the state and checked when it is read: a damaged or edited file is refused
+    instead of resumed with wrong numbers or with another case (netCDF itself checks no data).
     """
     import hashlib
 
     h = hashlib.sha256()
+    for a in _signed_attributes(group):
+        h.update(f"attribute {a}={group.getncattr(a)!r}\n".encode())
+    h.update(f"history={history!r}\n".encode())
     for name in sorted(group.variables):
         var = group.variables[name]
         var.set_auto_maskandscale(False)
@@ -266,7 +281,7 @@ def write(path: str | Path, s: Saved) -> None:
         for k, v in s.state.items():
             _put(g, f"state.{k}", v)
         nc.sync()
-        g.checksum = _digest(g)
+        g.checksum = _digest(g, str(nc.getncattr("history")) if "history" in nc.ncattrs() else "")
 
 
 #: the attribute of a partial result that says why it holds no saved state (the model's refusal)
@@ -313,10 +328,17 @@ def read(path: str | Path) -> Saved:
                 raise RestartError(
                     f"{p}: its saved state has layout {g.getncattr('format')}, this sph1d reads {FORMAT}"
                 )
-            if "checksum" in g.ncattrs() and str(g.getncattr("checksum")) != _digest(g):
+            history = str(nc.getncattr("history")) if "history" in nc.ncattrs() else ""
+            if "checksum" not in g.ncattrs():
                 raise RestartError(
-                    f"{p}: its saved state is damaged (its checksum does not match what it holds);"
-                    f" run it again from the start with 'sph1d run {p}'"
+                    f"{p}: its saved state has no checksum (removed, or the file was not written by"
+                    f" sph1d), so it cannot be known to be the state of its case; run it again from the"
+                    f" start with 'sph1d run {p}'"
+                )
+            if str(g.getncattr("checksum")) != _digest(g, history):
+                raise RestartError(
+                    f"{p}: its saved state is damaged or was edited (its checksum does not match the"
+                    f" case and numbers it holds); run it again from the start with 'sph1d run {p}'"
                 )
             times = np.asarray(_get(g.variables["output.time"]), dtype=float)
             if "ragged" in g.ncattrs():
@@ -335,7 +357,6 @@ def read(path: str | Path) -> Saved:
                 if name.startswith("state.")
             }
             libs = {a[: -len("_version")]: str(g.getncattr(a)) for a in g.ncattrs() if a.endswith("_version")}
-            history = str(nc.getncattr("history")) if "history" in nc.ncattrs() else ""
             return Saved(
                 str(g.getncattr("case")), str(g.getncattr("source")), str(g.getncattr("model")), libs,
                 times, outputs, state, history,
@@ -348,6 +369,30 @@ def read(path: str | Path) -> Saved:
         raise ResultError(
             f"{p}: not a partial result sph1d can resume ({type(exc).__name__}: {exc})"
         ) from None
+
+
+def check_values(s: Saved, where: str | Path) -> None:
+    """Refuse saved numbers no run saves: non-finite output times or outputs, a NaN scalar in the state.
+
+    A run keeps only finite outputs (:func:`sph1d.runner.run` checks each), and a NaN scalar in an
+    integrator's state (a step size, a tolerance such as scipy's ``newton_tol``) would make the
+    resumed run loop for ever or compute nothing meaningful; an infinity can be a setting
+    (scipy's ``max_step``), and arrays are the integrator's own. Checked on resume, after the
+    checksum, for a file whose checksum was recomputed after an edit.
+    """
+    bad = "" if np.isfinite(s.times).all() else "output.time"
+    for k, o in enumerate(s.outputs):
+        for f, a in o.items():
+            if not bad and np.asarray(a).dtype.kind in "fc" and not np.isfinite(a).all():
+                bad = f"the output {f!r} at output time {k + 1}"
+    for name, v in s.state.items():
+        if not bad and isinstance(v, float | np.floating | complex | np.complexfloating) and np.isnan(v):
+            bad = f"the state entry {name!r}"
+    if bad:
+        raise RestartError(
+            f"{where}: its saved state is damaged: {bad} holds values no run saves (non-finite);"
+            f" run it again from the start with 'sph1d run {where}'"
+        )
 
 
 def check_versions(s: Saved, where: str | Path) -> None:

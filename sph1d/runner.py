@@ -129,10 +129,12 @@ def run(
     states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
     kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
     last_saved = time.monotonic()
+    received = 0  # outputs the integrator handed back in this run
     try:
         extra = {} if restart is None else {"restart": restart}
         steps = case.simulate(progress, prepared, **extra)
         for t, state in steps:
+            received += 1
             _check_state(t, state)
             if restart is not None:
                 recorded = _recorded(restart, len(times) + 1, saved is not None, case)
@@ -152,6 +154,10 @@ def run(
             ds = results.finalise(ds, case, command=command, history=history)
     except (Exception, KeyboardInterrupt) as caught:
         cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
+        if isinstance(cause, RestartError) and saved is not None and not received:
+            # the integrator refused the saved state as it took it up, before computing anything:
+            # an input error (exit 2), and the partial result is left as it was
+            raise RestartError(f"{resume}: {cause}") from None
         raise kept.stopped(cause, times, states) from cause
     if output is not None:
         try:
@@ -191,8 +197,9 @@ def _resumed(
 
     saved = restart_mod.read(resume)
     restart_mod.check_versions(saved, resume)
+    restart_mod.check_values(saved, resume)
     doc = parse_case(saved.case, f"{resume} (its saved case)")
-    resumed = load_case(doc, source=saved.source)
+    resumed = saved_case(saved, resume)
     if dumps(resumed.document()) != saved.case:
         where = restart_mod.describe_differences(parse_case(dumps(resumed.document()), str(resume)), doc)
         raise RestartError(
@@ -211,9 +218,52 @@ def _resumed(
             )
     times = np.asarray(resumed.times, dtype=float)
     k = saved.times.size
-    if k > times.size:
+    if k > times.size or not np.array_equal(saved.times, times[:k]):
         raise RestartError(f"{resume}: its output times {saved.times.tolist()} are not those of its case")
+    _check_outputs_fit(resumed, saved, resume)
     return resumed, saved, saved.history or history
+
+
+def saved_case(saved: restart_mod.Saved, resume: str | Path) -> Model:
+    """The case a partial result was run with, validated as any case is (a :class:`RestartError` if not).
+
+    A saved case that does not validate (a NaN parameter, an unknown component) was not written
+    by a run; it is refused with the file's name rather than resumed or run.
+    """
+    from .casefile import parse_case
+
+    doc = parse_case(saved.case, f"{resume} (its saved case)")
+    try:
+        return load_case(doc, source=saved.source)
+    except RestartError:
+        raise
+    except SPH1DError as exc:
+        raise RestartError(f"{resume}: its saved case does not validate: {exc}") from None
+
+
+def _check_outputs_fit(case: Model, saved: restart_mod.Saved, resume: str | Path) -> None:
+    """Refuse saved outputs that are not those of ``case``: other fields, or another particle count.
+
+    The outputs are laid out as the result will hold them (``case.to_dataset``), so whatever would
+    fail when the resumed run builds its result fails here, before the run, as a
+    :class:`RestartError` naming the file (and the saved state's own vectors are checked against
+    the system by the time loop, :func:`sph1d.integrators.loop.run`).
+    """
+    if not saved.outputs:
+        return
+    try:  # the model knows its fields and particles; each output must give all of them
+        with signals.deferred():
+            case.to_dataset(np.asarray(saved.times, dtype=float), saved.outputs)
+    except (KeyboardInterrupt, RestartError):
+        raise
+    except Exception as exc:
+        held = sorted({f"{f} ({np.size(a)} values each)" for o in saved.outputs for f, a in o.items()})
+        raise RestartError(
+            f"{resume}: its saved outputs do not fit its case ({case.source}: {type(exc).__name__}: {exc});"
+            f" they hold {', '.join(held[:4]) + (' ...' if len(held) > 4 else '') if held else 'no fields'}:"
+            " the file was edited or damaged;"
+            f" run it again from the start with 'sph1d run {resume}'"
+        ) from None
 
 
 class _Kept:

@@ -533,3 +533,170 @@ def test_a_partial_whose_saved_numbers_were_damaged_is_refused(stopped, which):
         var[...] = data
     with pytest.raises(sph1d.errors.RestartError, match="saved state is damaged"):
         sph1d.run(resume=stopped)
+
+
+# -- edited partial results: the checksum covers the case, and what it cannot catch is refused too --
+
+
+def _edit(path: Path, change, rehash: bool = False) -> None:
+    """Apply ``change(group)`` to the saved state; ``rehash``: recompute the checksum as sph1d would."""
+    with netCDF4.Dataset(path, "a") as nc:
+        g = nc.groups[restart.GROUP]
+        change(g)
+        if rehash:
+            g.checksum = restart._digest(g, str(nc.getncattr("history")))
+
+
+def _replace_in_case(old: str, new: str):
+    def change(g) -> None:
+        assert old in g.case
+        g.case = g.case.replace(old, new)
+
+    return change
+
+
+@pytest.mark.parametrize(
+    ("attribute", "change"),
+    [
+        ("case", _replace_in_case("dt_factor = 0.1", "dt_factor = 0.0505")),  # resumed to a mix before
+        ("case", _replace_in_case("particles = 25", "particles = 32")),
+        ("source", lambda g: g.setncattr("source", "elsewhere.toml")),
+        ("fields", lambda g: g.setncattr("fields", "")),
+        ("model", lambda g: g.setncattr("model", "gas")),
+    ],
+)
+def test_an_edited_attribute_of_the_saved_state_is_refused(stopped, attribute, change):
+    _edit(stopped, change)
+    with pytest.raises(RestartError, match=r"its saved state is damaged or was edited \(its checksum"):
+        sph1d.run(resume=stopped)
+
+
+def test_an_edited_history_is_refused(stopped):
+    with netCDF4.Dataset(stopped, "a") as nc:
+        nc.setncattr("history", nc.getncattr("history") + "\nanother run")
+    with pytest.raises(RestartError, match="damaged or was edited"):
+        sph1d.run(resume=stopped)
+
+
+def test_a_saved_state_without_its_checksum_is_refused(tmp_path):
+    # a bdf state: with its checksum deleted, a NaN newton_tol hung and an rtol x 1.001 resumed
+    out = tmp_path / "b.nc"
+    overrides = ["integrator.name='bdf'"]
+    with pytest.raises(RunStoppedError):
+        sph1d.run(
+            "channel_flow",
+            overrides,
+            output=out,
+            progress=stop_after(sph1d.load_case("channel_flow").times, 2),
+        )
+    partial = results.partial_path(out)
+
+    def nan_newton_tol(g) -> None:
+        g.delncattr("checksum")
+        g.variables["state.stepper.scipy.newton_tol"][...] = np.nan
+
+    _edit(partial, nan_newton_tol)
+    with pytest.raises(RestartError, match=r"has no checksum .* run it again from the start"):
+        sph1d.run(resume=partial)
+
+
+def test_a_nan_scalar_of_the_state_is_refused_even_with_a_recomputed_checksum(tmp_path):
+    out = tmp_path / "b.nc"
+    with pytest.raises(RunStoppedError):
+        sph1d.run(
+            "channel_flow", ["integrator.name='bdf'"], output=out,
+            progress=stop_after(sph1d.load_case("channel_flow").times, 2),
+        )  # fmt: skip
+    partial = results.partial_path(out)
+    _edit(
+        partial, lambda g: g.variables["state.stepper.scipy.newton_tol"].__setitem__(..., np.nan), rehash=True
+    )
+    start = time.monotonic()
+    with pytest.raises(RestartError, match=r"damaged: the state entry 'stepper.scipy.newton_tol'"):
+        sph1d.run(resume=partial)
+    assert time.monotonic() - start < 30  # refused, not hung
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (
+            _replace_in_case("particles = 25", "particles = 32"),
+            r"saved outputs do not fit its case .*velocity \(25",
+        ),
+        (lambda g: g.setncattr("fields", ""), r"saved outputs do not fit its case .*they hold no fields"),
+        (
+            _replace_in_case("dt_factor = 0.1", "dt_factor = nan"),
+            r"saved case does not validate: .*dt_factor",
+        ),
+        (
+            lambda g: g.variables["state.stepper.y"].__setitem__(0, np.nan),
+            r"saved state holds non-finite values",
+        ),
+        (
+            lambda g: g.variables["output.velocity"].__setitem__((0, 3), np.inf),
+            r"damaged: the output 'velocity'",
+        ),
+    ],
+)
+def test_a_state_that_does_not_fit_its_case_is_refused_even_with_a_recomputed_checksum(
+    stopped, change, message
+):
+    # before: a raw ValueError (matmul: dimension mismatch) or KeyError: 'velocity' from the first step
+    before = stopped.read_bytes()
+    _edit(stopped, change, rehash=True)
+    edited = stopped.read_bytes()
+    assert edited != before
+    with pytest.raises(RestartError, match=message):
+        sph1d.run(resume=stopped, output=stopped.parent / "r.nc")
+    assert stopped.read_bytes() == edited  # left as it was: no partial rewritten
+    proc = _sph1d("run", "--resume", str(stopped), "-q", cwd=stopped.parent)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 2, err
+    assert len(err.splitlines()) == 1 and err.startswith("sph1d: error: ") and "Traceback" not in err, err
+
+
+def test_a_saved_vector_of_another_size_is_refused_by_the_time_loop(stopped):
+    from sph1d.restart import Restart
+
+    saved = restart.read(stopped)
+    case = sph1d.load_case("channel_flow")
+    disc, v0 = case.prepare()
+    start = {**saved.state, "stepper.y": saved.state["stepper.y"][:-1]}
+    # rk4's fast path holds the state as its difference from the steady state: the sizes clash there
+    with pytest.raises(RestartError, match=r"does not fit integrator 'rk4' .*ValueError: operands could not"):
+        list(case.integrator.solve(disc.system, v0, case.times, restart=Restart(start)))
+    # a stepper that takes the vector as it is (rk4's stage formulas, for a moving wall): the loop
+    # compares its size with the system's
+    out = stopped.parent / "s.nc"
+    stokes = sph1d.load_case("stokes_film", ["integrator.name='rk4'"])
+    with pytest.raises(RunStoppedError):
+        sph1d.run(stokes, output=out, progress=stop_after(stokes.times, 1))
+    state = restart.read(results.partial_path(out)).state
+    disc_s, v0_s = stokes.prepare()
+    n = v0_s.size
+    short = {**state, "stepper.y": state["stepper.y"][:-1]}
+    with pytest.raises(RestartError, match=rf"the saved state holds {n - 1} values, and this system {n}"):
+        list(stokes.integrator.solve(disc_s.system, v0_s, stokes.times, restart=Restart(short)))
+    lacking = {k: v for k, v in saved.state.items() if k != "stepper.t0"}  # another layout
+    with pytest.raises(RestartError, match=r"does not fit integrator 'rk4' on this case \(KeyError"):
+        list(case.integrator.solve(disc.system, v0, case.times, restart=Restart(lacking)))
+
+
+def test_a_moving_state_of_another_particle_count_is_refused(tmp_path):
+    from sph1d.restart import Restart
+
+    out = tmp_path / "sod.nc"
+    sod = sph1d.load_case("sod", SOD)
+    with pytest.raises(RunStoppedError):
+        sph1d.run(sod, output=out, progress=stop_after(sod.times, 1))
+    state = restart.read(results.partial_path(out)).state
+    short = {**state, "moving.v": state["moving.v"][:-1]}
+    with pytest.raises(RestartError, match=r"not one of this case's 200 particles: moving.v \(199\)"):
+        next(iter(sod.simulate(None, None, restart=Restart(short))))
+    bad = {**state, "moving.ids": np.array([3, 2, 1])}
+    with pytest.raises(RestartError, match=r"moving.ids\) are not ascending indices of this case's 200"):
+        next(iter(sod.simulate(None, None, restart=Restart(bad))))
+    damaged = {**state, "moving.x": np.where(np.arange(200) == 7, np.nan, state["moving.x"])}
+    with pytest.raises(RestartError, match=r"non-finite values, which no run saves, in moving.x"):
+        next(iter(sod.simulate(None, None, restart=Restart(damaged))))

@@ -335,8 +335,22 @@ def run(
         first = restart.begin(targets)
         restart.require("loop.guard_source")
         state = restart.start
-        stepper.resume({k[len("stepper.") :]: v for k, v in state.items() if k.startswith("stepper.")})
-        guard.source = float(state["loop.guard_source"])
+        try:
+            stepper.resume({k[len("stepper.") :]: v for k, v in state.items() if k.startswith("stepper.")})
+            guard.source = float(state["loop.guard_source"])
+            resumed = np.asarray(stepper.state())
+        except (KeyError, ValueError, TypeError, IndexError) as exc:  # entries of another layout or size
+            raise RestartError(
+                f"the saved state does not fit integrator {label(integrator)!r} on this case"
+                f" ({type(exc).__name__}: {exc})"
+            ) from None
+        if resumed.shape != (system.size,):  # a state saved for another particle count or other fields
+            raise RestartError(
+                f"the saved state holds {resumed.size} values, and this system {system.size}"
+                f" ({len(system.fields)} field(s) of {system.n} particles): it is not this case's state"
+            )
+        if not np.isfinite(resumed).all():  # every state at an output time passed the guard
+            raise RestartError("the saved state holds non-finite values, which no run saves: it is damaged")
     for index in range(first, len(targets)):
         target = targets[index]
         while True:

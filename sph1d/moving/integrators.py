@@ -41,13 +41,13 @@ the usual kick.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any, ClassVar
 
 import attrs
 import numpy as np
 
-from ..errors import CaseError, ParameterError, SimulationError
+from ..errors import CaseError, ParameterError, RestartError, SimulationError
 from ..integrators import Integrator, registry
 from ..integrators.base import label
 from ..restart import INDEX, TIME, Restart
@@ -273,6 +273,7 @@ class MovingIntegrator(Integrator):
             {k: arr(f"moving.evolved.{k}") for k in fields}, arr("moving.rho"), arr("moving.h"),
         )  # fmt: skip
         ids = st.get("moving.ids")
+        _check_saved_particles(system, st, fields)
         if ids is not None:  # particles left through an open end: the system keeps the others
             ids = np.array(ids, dtype=np.intp)
             keep = np.zeros(system.m.size, dtype=bool)
@@ -506,3 +507,38 @@ class PredictorCorrector(MovingIntegrator):
             ev1.h.copy(),
         )
         return new, None  # the next step evaluates at the corrected state
+
+
+def _check_saved_particles(system: MovingSystem, st: Mapping[str, Any], fields: tuple[str, ...]) -> None:
+    """Refuse (:class:`RestartError`) a saved state whose particles are not this system's.
+
+    ``moving.ids`` (None while every particle is in the tube) must be ascending indices of this
+    system's particles, and every saved particle array must hold one value per particle kept:
+    a state saved for another particle count would fail inside the first step otherwise.
+    """
+    total = system.m.size
+    ids = st.get("moving.ids")
+    if ids is not None:
+        a = np.asarray(ids)
+        if not (a.ndim == 1 and a.dtype.kind in "iu" and (a.size == 0 or (a[0] >= 0 and a[-1] < total))
+                and bool(np.all(np.diff(a) > 0))):  # fmt: skip
+            raise RestartError(
+                f"the saved state's particle indices (moving.ids) are not ascending indices of this"
+                f" case's {total} particles"
+            )
+        total = a.size
+    keys = ["moving.x", "moving.v", "moving.h", "moving.eval.x", "moving.eval.v", "moving.eval.h"]
+    keys += [f"moving.{w}evolved.{k}" for w in ("", "eval.") for k in fields]
+    keys += [k for k in ("moving.rho", "moving.eval.rho") if st.get(k) is not None]
+    wrong = [
+        f"{k} ({np.size(st[k]) if k in st else 'no'})"
+        for k in keys
+        if k not in st or np.shape(st[k]) != (total,)
+    ]
+    if wrong:
+        raise RestartError(
+            f"the saved state is not one of this case's {total} particles: {', '.join(wrong[:4])} values"
+        )
+    damaged = [k for k in keys if not np.isfinite(np.asarray(st[k], dtype=float)).all()]
+    if damaged:
+        raise RestartError(f"the saved state holds non-finite values, which no run saves, in {damaged[0]}")
