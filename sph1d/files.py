@@ -111,7 +111,9 @@ def atomic_path(path: str | Path, suffix: str = ".tmp") -> Iterator[str]:
     umask), or keeps the mode of the file it replaces; on any exception the
     temporary file is removed and ``path`` is untouched. SIGINT and SIGTERM are held
     while the block runs (:func:`sph1d.signals.deferred`): one that arrives removes the
-    temporary file instead of renaming it, and is raised when the block ends.
+    temporary file instead of renaming it, and is raised when the block ends; but while a run
+    is already stopping (:func:`sph1d.signals.stopping`: the write of its partial result) the
+    file is completed and renamed, so a second Ctrl-C does not lose it.
     """
     p = check_writable(path)
     mode = stat.S_IMODE(p.stat().st_mode) if is_file(p) else 0o666 & ~_umask()
@@ -127,7 +129,7 @@ def atomic_path(path: str | Path, suffix: str = ".tmp") -> Iterator[str]:
         os.close(fd)
         try:
             yield tmp
-            if pending():
+            if pending() and not signals.stopping():  # a run already stopping keeps what it writes
                 Path(tmp).unlink(missing_ok=True)
             else:
                 os.chmod(tmp, mode)

@@ -125,50 +125,55 @@ def run(
     except Exception as exc:
         raise CaseError(f"{case.source}: the case cannot be set up: {type(exc).__name__}: {exc}") from exc
     restart = None if refusal is not None else Restart(saved.state if saved is not None else None)
-    times: list[float] = [] if saved is None else [float(t) for t in saved.times]
-    states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
-    kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
-    last_saved = time.monotonic()
-    received = 0  # outputs the integrator handed back in this run
-    try:
-        extra = {} if restart is None else {"restart": restart}
-        steps = case.simulate(progress, prepared, **extra)
-        for t, state in steps:
-            received += 1
-            _check_state(t, state)
-            if restart is not None:
-                recorded = _recorded(restart, len(times) + 1, saved is not None, case)
-            times.append(t)
-            states.append(state)
-            if restart is not None:
-                kept.state = recorded  # the state at this output time, once the output passed
-            due = checkpoint_every is not None and time.monotonic() - last_saved >= checkpoint_every
-            if due and output is not None and kept.state is not None and len(times) < len(case.times):
-                with signals.deferred():  # a signal waits for the checkpoint (its imports too)
-                    kept.save(times, states, "running")
-                last_saved = time.monotonic()
-        # built with signals held: building imports xarray and its back-ends on first use, and an
-        # import a signal cuts short leaves them half-loaded (the partial result could not be made)
-        with signals.deferred():
-            ds = case.to_dataset(np.array(times), states)
-            ds = results.finalise(ds, case, command=command, history=history)
-    except (Exception, KeyboardInterrupt) as caught:
-        cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
-        if isinstance(cause, RestartError) and saved is not None and not received:
-            # the integrator refused the saved state as it took it up, before computing anything:
-            # an input error (exit 2), and the partial result is left as it was
-            raise RestartError(f"{resume}: {cause}") from None
-        raise kept.stopped(cause, times, states) from cause
-    if output is not None:
+    # one stop per run: once a signal (or a failure) stops it, a second signal waits until the
+    # partial result is written (signals.one_stop), instead of cutting that write short
+    with signals.one_stop() as stop:
+        times: list[float] = [] if saved is None else [float(t) for t in saved.times]
+        states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
+        kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
+        last_saved = time.monotonic()
+        received = 0  # outputs the integrator handed back in this run
         try:
-            results.write(ds, output)
-        except SPH1DError as exc:
-            message = f"the run completed but its result could not be written: {exc}"
-            raise RunStoppedError(message, ds) from exc
-        except KeyboardInterrupt as exc:  # during the write: the output is as it was, the run is kept
-            raise kept.stopped(exc, times, states) from exc
-        files.remove(results.partial_path(output))  # superseded by the complete result
-    return ds
+            extra = {} if restart is None else {"restart": restart}
+            steps = case.simulate(progress, prepared, **extra)
+            for t, state in steps:
+                received += 1
+                _check_state(t, state)
+                if restart is not None:
+                    recorded = _recorded(restart, len(times) + 1, saved is not None, case)
+                times.append(t)
+                states.append(state)
+                if restart is not None:
+                    kept.state = recorded  # the state at this output time, once the output passed
+                due = checkpoint_every is not None and time.monotonic() - last_saved >= checkpoint_every
+                if due and output is not None and kept.state is not None and len(times) < len(case.times):
+                    with signals.deferred():  # a signal waits for the checkpoint (its imports too)
+                        kept.save(times, states, "running")
+                    last_saved = time.monotonic()
+            # built with signals held: building imports xarray and its back-ends on first use, and an
+            # import a signal cuts short leaves them half-loaded (the partial result could not be made)
+            with signals.deferred():
+                ds = case.to_dataset(np.array(times), states)
+                ds = results.finalise(ds, case, command=command, history=history)
+        except (Exception, KeyboardInterrupt) as caught:
+            cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
+            if isinstance(cause, RestartError) and saved is not None and not received:
+                # the integrator refused the saved state as it took it up, before computing anything:
+                # an input error (exit 2), and the partial result is left as it was
+                raise RestartError(f"{resume}: {cause}") from None
+            stop.begin()  # from here on a second signal waits: the partial result is written whole
+            raise kept.stopped(cause, times, states) from cause
+        if output is not None:
+            try:
+                results.write(ds, output)
+            except SPH1DError as exc:
+                message = f"the run completed but its result could not be written: {exc}"
+                raise RunStoppedError(message, ds) from exc
+            except KeyboardInterrupt as exc:  # during the write: the output is as it was, the run is kept
+                stop.begin()
+                raise kept.stopped(exc, times, states) from exc
+            files.remove(results.partial_path(output))  # superseded by the complete result
+        return ds
 
 
 def _recorded(restart: Restart, index: int, resuming: bool, case: Model) -> dict[str, Any] | None:

@@ -19,8 +19,18 @@ writer asks ``pending()`` before it renames its temporary file over the
 destination, so an interrupted write removes its temporary file and leaves the
 destination as it was (:func:`sph1d.files.atomic_path`).
 
+**One stop per run.** The first signal stops a run; a second one (Ctrl-C
+pressed twice, a scheduler's SIGTERM after a user's SIGINT) must not cut short
+the partial result that stop is writing, or everything computed is lost.
+:func:`one_stop` (around a run, :func:`sph1d.runner.run`) lets the first
+signal act as it would, and from then on, or from :meth:`Stop.begin` for a run
+stopping because it failed, holds later ones until the block ends, where they
+are dropped: they asked for the stop that is under way. While a stop is under
+way (:func:`stopping`), :func:`sph1d.files.atomic_path` completes a write
+instead of cancelling it on a held signal.
+
 Signal handlers belong to the main thread: in any other thread (a dask worker
-thread, a notebook's background job) both functions do nothing.
+thread, a notebook's background job) these functions do nothing.
 """
 
 from __future__ import annotations
@@ -128,3 +138,63 @@ def deferred() -> Iterator[Callable[[], bool]]:
                 signal.signal(s, h)
         if held:
             signal.raise_signal(held[0])
+
+
+class Stop:
+    """The state of :func:`one_stop`: whether the run is stopping, and the signals held since."""
+
+    def __init__(self) -> None:
+        self.under_way = False
+        self.held: list[int] = []
+
+    def begin(self) -> None:
+        """The run is stopping (a failure, or a signal): later signals are held until the block ends."""
+        self.under_way = True
+
+
+_STOPS: list[Stop] = []
+
+
+def stopping() -> bool:
+    """True inside :func:`one_stop` once its run is stopping (a signal arrived, or ``begin()``)."""
+    return bool(_STOPS) and _STOPS[-1].under_way
+
+
+@contextmanager
+def one_stop() -> Iterator[Stop]:
+    """A run's block: its first SIGINT or SIGTERM acts as usual, later ones are held and dropped.
+
+    See the module notes (one stop per run).
+
+    Only signals with a Python handler (the command line's :func:`handled`, or Python's own
+    SIGINT handler) are wrapped: a signal left to the system's default action, or ignored,
+    stays so. Yields the :class:`Stop`, whose :meth:`~Stop.begin` marks a stop that no signal
+    began (a failure). Outside the main thread it does nothing (``stopping()`` stays False).
+    """
+    stop = Stop()
+    if not _main_thread():
+        yield stop
+        return
+    previous = {s: signal.getsignal(s) for s in SIGNALS}
+
+    def wrap(handler: Callable[[int, Any], Any]) -> Callable[[int, Any], Any]:
+        def first_stops(signum: int, frame: Any) -> Any:
+            if stop.under_way:  # a stop is being written: this signal asks for what is happening
+                stop.held.append(signum)
+                return None
+            stop.under_way = True
+            return handler(signum, frame)
+
+        return first_stops
+
+    for s, h in previous.items():
+        if callable(h):
+            signal.signal(s, wrap(h))
+    _STOPS.append(stop)
+    try:
+        yield stop
+    finally:
+        _STOPS.remove(stop)
+        for s, h in previous.items():
+            if callable(h):
+                signal.signal(s, h)

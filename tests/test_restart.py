@@ -373,6 +373,27 @@ def test_deferred_holds_a_signal_until_the_block_ends():
     assert reached == [True]
 
 
+def test_one_stop_lets_the_first_signal_act_and_holds_the_next():
+    with signals.one_stop() as stop:
+        assert not signals.stopping()
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        assert signals.stopping()
+        os.kill(os.getpid(), signal.SIGINT)  # held: the stop is under way
+        time.sleep(0.05)
+        assert stop.held == [signal.SIGINT]
+    assert not signals.stopping()
+    with pytest.raises(KeyboardInterrupt):  # Python's own handler is back
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+    with signals.one_stop() as stop:  # a failure begins the stop: the first signal is held too
+        stop.begin()
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        assert stop.held == [signal.SIGINT]
+
+
 def _sph1d(*args: str, env: dict | None = None, cwd: Path) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "sph1d", *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -700,3 +721,43 @@ def test_a_moving_state_of_another_particle_count_is_refused(tmp_path):
     damaged = {**state, "moving.x": np.where(np.arange(200) == 7, np.nan, state["moving.x"])}
     with pytest.raises(RestartError, match=r"non-finite values, which no run saves, in moving.x"):
         next(iter(sod.simulate(None, None, restart=Restart(damaged))))
+
+
+def _run_until_progress(tmp_path: Path, env: dict | None = None) -> tuple[subprocess.Popen, str]:
+    """``sph1d run`` of a run of some 6 s, returned once its progress line shows (2 s into the run)."""
+    overrides = ["--set", "domain.particles=100", "--set", "integrator.dt_factor=0.03"]
+    proc = _sph1d("run", "channel_flow", *overrides, "-o", "r.nc", env=env, cwd=tmp_path)
+    seen = ""
+    while "t = " not in seen:
+        char = proc.stderr.read(1)
+        assert char, f"the run ended before its progress line: {seen!r}"
+        seen += char
+    return proc, seen
+
+
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_second_signal_while_the_partial_is_written_still_leaves_it(tmp_path, sig, status):
+    # the partial's write pauses 2 s (the tests' hook): the second signal arrives inside it, which
+    # before cancelled the write and lost every output computed
+    proc, seen = _run_until_progress(tmp_path, env={results.PAUSE_HOOK: "2"})
+    proc.send_signal(sig)
+    _wait_for(lambda: any(p.name.startswith(".r.partial.nc.") for p in tmp_path.iterdir()), proc)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    err = seen + err
+    assert proc.returncode == status, err
+    assert "Traceback" not in err and "sph1d run --resume r.partial.nc" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.partial.nc"]  # whole, no temporary file
+    kept = sph1d.open_result(tmp_path / "r.partial.nc")
+    assert kept.attrs["sph1d_status"] == "interrupted" and kept.sizes["time"] >= 1
+    restart.read(tmp_path / "r.partial.nc")  # its saved state passes the checksum
+
+
+def test_two_signals_back_to_back_leave_the_partial(tmp_path):
+    proc, seen = _run_until_progress(tmp_path)
+    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, seen + err
+    assert "sph1d run --resume r.partial.nc" in err and "Traceback" not in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.partial.nc"]
