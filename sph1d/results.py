@@ -108,7 +108,68 @@ def write(ds: xr.Dataset, path: str | Path, *, restart: Saved | None = None) -> 
             from . import restart as restart_mod
 
             restart_mod.write(tmp, restart)
+        sign(tmp)
     return Path(path)
+
+
+#: the global attribute of a result file that holds the SHA-256 of its numbers (:func:`sign`)
+CHECKSUM = "sph1d_checksum"
+
+
+def _numbers_digest(nc: Any) -> str:
+    """SHA-256 of every numeric variable of a netCDF file's root group, as stored, in name order.
+
+    Each variable's name, dtype, shape and bytes, read raw (no mask, no scaling); text
+    variables and attributes are left out, so that a title changed with xarray and saved again
+    still passes, while a changed or damaged number does not.
+    """
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in sorted(nc.variables):
+        var = nc.variables[name]
+        if var.dtype is str or np.dtype(var.dtype).kind not in "biufc":
+            continue
+        var.set_auto_maskandscale(False)
+        data = np.ascontiguousarray(var[...]) if var.size else np.zeros(0, dtype=var.dtype)
+        h.update(f"{name}:{data.dtype.str}:{data.shape}\n".encode())
+        h.update(data.tobytes())
+    return h.hexdigest()
+
+
+def sign(path: str | Path) -> None:
+    """Store the SHA-256 of the numbers of the netCDF file at ``path`` in its :data:`CHECKSUM` attribute.
+
+    netCDF checks no data: bytes damaged inside a variable read back as other numbers (nan,
+    inf, 1e306), and a table of them would pass for a result. :func:`open_result` compares the
+    checksum and refuses a file whose numbers no longer match.
+    """
+    import netCDF4
+
+    with netCDF4.Dataset(path, "a") as nc:
+        nc.setncattr(CHECKSUM, _numbers_digest(nc))
+
+
+def verify(path: str | Path) -> None:
+    """Refuse (:class:`ResultError`) a result whose numbers do not match its :data:`CHECKSUM`.
+
+    A file without the attribute (written by an older sph1d, or saved again by other means) is
+    not checked here; the model's layout check still refuses one without finite numbers.
+    """
+    import netCDF4
+
+    from . import signals
+
+    with signals.deferred(), netCDF4.Dataset(path, "r") as nc:
+        if CHECKSUM not in nc.ncattrs():
+            return
+        stored, actual = str(nc.getncattr(CHECKSUM)), _numbers_digest(nc)
+    if stored != actual:
+        raise ResultError(
+            f"{path}: the file is damaged: its numbers do not match the checksum sph1d wrote with them"
+            f" ({CHECKSUM}); run its case again (if you changed the numbers yourself, delete the"
+            f" {CHECKSUM} attribute)"
+        )
 
 
 def open_result(path: str | Path) -> xr.Dataset:
@@ -139,6 +200,14 @@ def open_result(path: str | Path) -> xr.Dataset:
         check_layout(ds)
     except ResultError as exc:
         raise ResultError(f"{p}: {exc}") from None
+    try:
+        verify(p)
+    except ResultError:
+        raise
+    except Exception as exc:  # xarray read it, the netCDF library does not: damaged all the same
+        raise ResultError(f"{p}: the file is damaged ({type(exc).__name__}: {exc})") from None
+    # the checksum is the file's, not the data's: a Dataset changed and saved again must not carry it
+    ds.attrs.pop(CHECKSUM, None)
     return ds
 
 

@@ -331,3 +331,70 @@ def test_a_signal_inside_compiled_code_is_an_interruption_not_a_failure(monkeypa
     assert isinstance(info.value.__cause__, KeyboardInterrupt)
     plain = SystemError("not a signal")
     assert signals.unwrap(plain) is plain
+
+
+# -- damaged result files -----------------------------------------------------------------------
+
+
+def _damage(path: Path, out: Path, data: bytes, at: int = 0) -> None:
+    """A copy of ``path`` with ``data`` written over the velocity's stored values, ``at`` bytes in."""
+    with xr.open_dataset(path) as ds:
+        values = ds.velocity.values.tobytes()
+    raw = bytearray(path.read_bytes())
+    start = raw.find(values[:32])
+    assert start > 0 and raw.find(values[:32], start + 1) < 0  # the one place the values are stored
+    raw[start + at : start + at + len(data)] = data
+    out.write_bytes(bytes(raw))
+
+
+def test_info_on_a_result_with_random_bytes_in_a_variable_says_it_is_damaged(tmp_path):
+    # before: a table of nan/inf (5.6e275, inf) and exit 0
+    path = tmp_path / "r.nc"
+    sph1d.run("channel_flow", output=path)
+    assert _cli("info", str(path)).returncode == 0
+    bad = tmp_path / "bad.nc"
+    _damage(path, bad, np.random.default_rng(21).integers(0, 256, 200, dtype=np.uint8).tobytes(), at=300)
+    # (these bytes read as values beyond 1e154, which the layout check finds before the checksum)
+    message = _one_line_error(_cli("info", str(bad)))
+    assert f"{bad}: the file is damaged: its variable 'velocity' holds" in message
+    with pytest.raises(ResultError, match="the file is damaged"):
+        sph1d.open_result(bad)
+    # one changed number, an ordinary one, is caught as well
+    one = tmp_path / "one.nc"
+    _damage(path, one, np.float64(0.25).tobytes(), at=8 * 30)
+    message = _one_line_error(_cli("info", str(one)))
+    assert f"{one}: the file is damaged: its numbers do not match the checksum sph1d wrote" in message
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, 1e300])
+def test_a_damaged_result_without_its_checksum_is_refused_by_its_values(tmp_path, result, value):
+    # an older sph1d wrote no checksum: a value no run keeps still says damaged
+    import netCDF4
+
+    bad = tmp_path / "bad.nc"
+    _damage(result, bad, np.float64(value).tobytes(), at=8 * 3)
+    with netCDF4.Dataset(bad, "a") as nc:
+        nc.delncattr(sph1d.results.CHECKSUM)
+    message = _one_line_error(_cli("info", str(bad)))
+    assert "the file is damaged: its variable 'velocity' holds 1 value(s) no run keeps" in message
+    assert "at output time 1, particle 3" in message
+
+
+def test_the_checksum_is_the_files_not_the_datasets(tmp_path, result):
+    ds = sph1d.open_result(result)
+    assert sph1d.results.CHECKSUM not in ds.attrs  # a Dataset changed and saved again does not carry it
+    with xr.open_dataset(result) as raw:
+        assert len(raw.attrs[sph1d.results.CHECKSUM]) == 64
+        changed = raw.load()
+    # the numbers changed and saved with xarray, the checksum kept: refused, saying what to do
+    changed["velocity"] = changed.velocity * 2
+    path = tmp_path / "changed.nc"
+    changed.to_netcdf(path)
+    with pytest.raises(ResultError, match="if you changed the numbers yourself, delete the sph1d_checksum"):
+        sph1d.open_result(path)
+    # a new title, the numbers as they were: still sph1d's result
+    with xr.open_dataset(result) as raw:
+        retitled = raw.load().assign_attrs(title="mine")
+    path = tmp_path / "retitled.nc"
+    retitled.to_netcdf(path)
+    assert sph1d.open_result(path).attrs["title"] == "mine"

@@ -150,6 +150,21 @@ def check_result(ds: Any) -> None:
             numbers(key, ("time", "particle"), "variable")
             if not np.isfinite(ds[key].values).any():
                 raise ResultError(f"its variable {key!r} holds no finite numbers")
+    for key, v in ds.data_vars.items():  # a run keeps only finite states (sph1d.runner checks each)
+        if str(key).endswith("_exact") or tuple(v.dims) != ("time", "particle") or v.dtype.kind not in "fc":
+            continue
+        a = v.values
+        with np.errstate(over="ignore", invalid="ignore"):
+            # non-finite, or so large that its error norms overflow (|v| > 1e154): the growth check
+            # stops a run at 1e6 times its data, so neither is a number a run keeps
+            bad = np.argwhere(~np.isfinite(a * a))
+        if bad.size:
+            k, j = (int(i) for i in bad[0])
+            raise ResultError(
+                f"the file is damaged: its variable {str(key)!r} holds {bad.shape[0]} value(s) no run"
+                f" keeps (non-finite, or beyond 1e154 in magnitude: {a[k, j]:.4g} at output time {k + 1},"
+                f" particle {j})"
+            )
 
 
 def _require_run(ds: Any, what: str) -> None:
