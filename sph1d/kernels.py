@@ -185,6 +185,8 @@ q = Poly.q()
 class CubicSpline(PiecewisePolynomialKernel):
     """Cubic B-spline M4, support 2h (Monaghan & Lattanzio 1985; the paper's eq. 6)."""
 
+    references: ClassVar[str] = "Monaghan J.J. & Lattanzio J.C. 1985, Astron. Astrophys. 149:135"
+
     sigma = Fr(2, 3)
     continuity = 2
     pieces = ((Fr(1), 1 - Fr(3, 2) * q**2 + Fr(3, 4) * q**3), (Fr(2), (2 - q) ** 3 / 4))
@@ -223,6 +225,8 @@ class QuinticSpline(PiecewisePolynomialKernel):
 class WendlandC2(PiecewisePolynomialKernel):
     """Wendland C2 in its 1D form phi_{2,1}, support 2h (Wendland 1995)."""
 
+    references: ClassVar[str] = "Wendland H. 1995, Adv. Comput. Math. 4:389"
+
     sigma = Fr(5, 8)
     continuity = 2
     pieces = ((Fr(2), (1 - q / 2) ** 3 * (1 + Fr(3, 2) * q)),)
@@ -233,6 +237,8 @@ class WendlandC2(PiecewisePolynomialKernel):
 class WendlandC4(PiecewisePolynomialKernel):
     """Wendland C4 in its 1D form phi_{3,2}, support 2h (Wendland 1995)."""
 
+    references: ClassVar[str] = "Wendland H. 1995, Adv. Comput. Math. 4:389"
+
     sigma = Fr(3, 4)
     continuity = 4
     pieces = ((Fr(2), (1 - q / 2) ** 5 * (1 + Fr(5, 2) * q + 2 * q**2)),)
@@ -242,6 +248,8 @@ class WendlandC4(PiecewisePolynomialKernel):
 @attrs.frozen
 class WendlandC6(PiecewisePolynomialKernel):
     """Wendland C6 in its 1D form phi_{4,3}, support 2h (Wendland 1995)."""
+
+    references: ClassVar[str] = "Wendland H. 1995, Adv. Comput. Math. 4:389"
 
     sigma = Fr(55, 64)
     continuity = 6

@@ -80,6 +80,23 @@ class Model:
         """Each component by its role (``kernel``, ``boundary_bottom``, ...), for provenance."""
         raise NotImplementedError
 
+    #: what the model's own equations cite (CF ``references``), before those of its components
+    REFERENCES: ClassVar[str] = ""
+
+    def references(self) -> str:
+        """What a result of this case cites: the model's :data:`REFERENCES`, then its components'.
+
+        A component (physics, problem, operator, scheme, ...) cites its own source in a
+        ``references`` attribute (text, ``"; "`` between works; a property when it depends on the
+        parameters, as a dam break on a dry or a wet bed). Each work is listed once, in order.
+        """
+        works: list[str] = []
+        cited = (getattr(c, "references", "") for c in self.components().values())
+        for text in (type(self).REFERENCES, *cited):
+            if isinstance(text, str):
+                works += [w.strip() for w in text.split(";") if w.strip() and w.strip() not in works]
+        return "; ".join(works)
+
     def at_resolution(self, particles: int) -> Model:
         """The same case with ``particles`` particles (``[domain] particles``), re-validated."""
         import attrs

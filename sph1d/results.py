@@ -34,10 +34,6 @@ CONVENTIONS = "CF-1.10"
 #: a test hook: seconds :func:`write` waits with its temporary file written, before renaming it
 #: (the tests send a signal then, to check that it neither hangs nor leaves the file behind)
 PAUSE_HOOK = "SPH1D_TEST_WRITE_PAUSE"
-REFERENCES = (
-    "Pinto W.T. & Vasco J.R.G., Simulation of a free surface laminar flow using the SPH method; "
-    "Brookshaw L. 1985, Proc. Astron. Soc. Aust. 6:207; Bonet J. & Lok T.-S.L. 1999, CMAME 180:97"
-)
 
 
 def _now() -> str:
@@ -53,6 +49,13 @@ def _attr_value(v: Any) -> Any:
     if isinstance(v, list | tuple) and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v):
         return np.asarray(v, dtype=float)
     return str(v)
+
+
+def _references(case: Any) -> str:
+    """The case's references (:meth:`sph1d.model.Model.references`; a plugin model may lack it)."""
+    references = getattr(case, "references", None)
+    text = references() if callable(references) else ""
+    return text if isinstance(text, str) else ""
 
 
 def finalise(
@@ -73,7 +76,7 @@ def finalise(
             "title": case.title,
             "source": f"sph1d {__version__}",
             "history": (history + "\n" if history else "") + f"{_now()}: {command} ({case.source})",
-            "references": REFERENCES,
+            "references": _references(case),
             "comment": str(getattr(case, "comment", "")),
             "featureType": "trajectory",
             "sph1d_version": __version__,

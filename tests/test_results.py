@@ -217,3 +217,43 @@ def test_accessor_on_a_gas_result_gives_its_l1_norms():
     norms = ds.sph1d.norms()
     assert "l1_density" in norms and float(norms["l1_density"][0]) > 0
     assert "L1" in ds.sph1d.error_table()
+
+
+# -- references: each result cites its own physics ----------------------------------------------
+
+CITES = {
+    "channel_flow": ("Pinto W.T. & Vasco J.R.G.", "Brookshaw L. 1985"),
+    "channel_flow_corrected": ("Pinto W.T.", "Bonet J. & Lok T.-S.L. 1999"),
+    "burgers": ("Cole J.D. 1951", "Hopf E. 1950"),
+    "heat_neumann": ("Fatehi R. & Manzari M.T. 2011",),
+    "sod": ("Sod G.A. 1978", "Toro E.F. 2009", "Price D.J. 2012", "Monaghan J.J. 1997"),
+    "sod_gsph": ("Sod G.A. 1978", "Inutsuka S. 2002", "Toro E.F. 2009"),
+    "sod_switch": ("Cullen L. & Dehnen W. 2010",),
+    "toro_3": ("Toro E.F. 2009",),
+    "noh": ("Noh W.F. 1987",),
+    "woodward_colella": ("Woodward P. & Colella P. 1984",),
+    "shu_osher": ("Shu C.-W. & Osher S. 1989",),
+    "dam_break_dry": ("Ritter A. 1892", "Rodriguez-Paz M. & Bonet J. 2005", "SWASHES"),
+    "dam_break_wet": ("Stoker J.J. 1957", "SWASHES"),
+    "thacker": ("Thacker W.C. 1981",),
+}
+FILM = ("Pinto", "Brookshaw")
+
+
+@pytest.mark.parametrize("name", sph1d.casefile.bundled_cases())
+def test_every_bundled_case_cites_its_own_physics(name):
+    refs = sph1d.load_case(name).references()
+    assert refs and len(set(refs.split("; "))) == len(refs.split("; ")), refs  # each work once
+    for work in CITES.get(name, ()):
+        assert work in refs, (name, refs)
+    model = type(sph1d.load_case(name)).registered_name
+    if model != "fixed":  # before: every result cited the channel-flow paper
+        assert not any(w in refs for w in FILM), (name, refs)
+    if "Sod G.A." in refs:
+        assert name.startswith("sod") or name == "toro_1", name  # only Sod's states cite Sod
+
+
+def test_a_gas_result_cites_the_gas_references():
+    ds = sph1d.run("sod", ["domain.particles=100", "output.time=[0.02]"])
+    assert ds.attrs["references"] == sph1d.load_case("sod").references()
+    assert "Sod G.A. 1978" in ds.attrs["references"] and "Pinto" not in ds.attrs["references"]

@@ -64,6 +64,8 @@ class KernelGradient(Correction):
     (M_i = 1 + 29/1296 for the cubic at h = 1.2 dy): the paper's second run.
     """
 
+    references: ClassVar[str] = "Bonet J. & Lok T.-S.L. 1999, Comput. Methods Appl. Mech. Eng. 180:97"
+
     def factors(self, stencil: Stencil) -> np.ndarray:
         return 1.0 / stencil.grad_moment
 

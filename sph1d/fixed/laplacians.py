@@ -92,6 +92,8 @@ class Brookshaw(Laplacian):
     values are tabulated in docs/components.md).
     """
 
+    references: ClassVar[str] = "Brookshaw L. 1985, Proc. Astron. Soc. Aust. 6:207"
+
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
         p = stencil.others
         return pair_matrix(stencil, p.i, p.j, _brookshaw_weights(stencil), difference=True)
@@ -118,6 +120,8 @@ class Morris(Laplacian):
     one reproduces, and its bias").
     """
 
+    references: ClassVar[str] = "Morris J.P., Fox P.J. & Zhu Y. 1997, J. Comput. Phys. 136:214"
+
     eta2_factor: float = attrs.field(default=0.01, converter=float, validator=_nonnegative_finite)
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
@@ -143,6 +147,8 @@ class EspanolRevenga(Laplacian):
     ``2 (1 + 29/1296) / (1 + 7/3888)`` for the cubic at h = 1.2 dy
     (Source: Espanol & Revenga 2003, Phys. Rev. E 67:026705, its scalar 1D part).
     """
+
+    references: ClassVar[str] = "Espanol P. & Revenga M. 2003, Phys. Rev. E 67:026705"
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
         p = stencil.others
@@ -183,6 +189,8 @@ class Schwaiger(Laplacian):
     Use it with the correction ``none``: it is normalised already.
     """
 
+    references: ClassVar[str] = "Schwaiger H.F. 2008, Int. J. Numer. Meth. Eng. 75:647"
+
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
         N, _ = _numerator(stencil)
         return (sp.diags_array(1.0 / stencil.grad_moment) @ N).tocsr()
@@ -205,6 +213,8 @@ class FatehiManzari(Laplacian):
     scalar in 1D; this 1D reduction is sph1d's.) Use it with
     the correction ``none``.
     """
+
+    references: ClassVar[str] = "Fatehi R. & Manzari M.T. 2011, Comput. Math. Appl. 61:482"
 
     def matrix(self, stencil: Stencil) -> sp.csr_matrix:
         N, m1 = _numerator(stencil)

@@ -254,6 +254,10 @@ class FilmFlow(Physics):
     Dimensionless time is the paper's ``t* = t sqrt(g / H)``.
     """
 
+    references: ClassVar[str] = (
+        "Pinto W.T. & Vasco J.R.G., Simulation of a free surface laminar flow using the SPH method"
+    )
+
     gravity: float = attrs.field(default=9.81, converter=float, validator=_positive)
     slope: float = attrs.field(default=0.1745, converter=float)
     reynolds: float | None = attrs.field(default=None, converter=_optional_float, validator=_positive)

@@ -145,6 +145,10 @@ class Burgers(_Transport):
     ``max |u| rho(G)``, re-evaluated on the current state).
     """
 
+    references: ClassVar[str] = (
+        "Cole J.D. 1951, Q. Appl. Math. 9:225; Hopf E. 1950, Comm. Pure Appl. Math. 3:201"
+    )
+
     nu: float = attrs.field(default=0.05, converter=float, validator=_positive)
     amplitude: float = attrs.field(default=1.0, converter=float, validator=_finite)
     form: str = attrs.field(default="advective", validator=_form)

@@ -107,6 +107,8 @@ class SignalVelocityViscosity(Viscosity):
     approaching pairs, ``w = (v_a - v_b) sign(x_a - x_b) < 0``.
     """
 
+    references: ClassVar[str] = "Monaghan J.J. 1997, J. Comput. Phys. 136:298"
+
     alpha: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
     beta: float = attrs.field(default=2.0, converter=float, validator=_non_negative)
 
@@ -149,6 +151,8 @@ class PriceConductivity(Conductivity):
 
     alpha_u: strength (1 by default; 0 switches it off).
     """
+
+    references: ClassVar[str] = "Price D.J. 2008, J. Comput. Phys. 227:10040"
 
     alpha_u: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
 

@@ -96,6 +96,11 @@ class GSPH(Scheme):
     riemann: "exact" or "hllc"; reconstruction: "muscl" or "constant"; limiter: "van_leer" or "minmod".
     """
 
+    @property
+    def references(self) -> str:
+        """Godunov SPH, and the Riemann solver it uses per pair."""
+        return "; ".join(("Inutsuka S. 2002, J. Comput. Phys. 179:238", self.solver.references))
+
     riemann: str = attrs.field(default="exact", validator=_solver_name)
     reconstruction: str = attrs.field(default="muscl", validator=_one_of("muscl", "constant"))
     limiter: str = attrs.field(default="van_leer", validator=_one_of(*LIMITERS))

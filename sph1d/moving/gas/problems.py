@@ -42,6 +42,10 @@ names = registry.names
 get = registry.get
 
 
+#: the exact Riemann solution every Riemann problem is measured against
+TORO = "Toro E.F. 2009, Riemann Solvers and Numerical Methods for Fluid Dynamics, 3rd ed., Springer"
+
+
 @attrs.frozen
 class Problem:
     """Base class: ``place``, ``initial``, ``exact``, ``check``, ``default_window``."""
@@ -101,6 +105,15 @@ class RiemannProblem(Problem):
     meet at t = 0. The default window of the error norms is the tube without
     its outer tenths ([-0.4, 0.4] for Sod on [-0.5, 0.5]).
     """
+
+    @property
+    def references(self) -> str:
+        """Sod (1978) for Sod's states, and the exact solution's (Toro 2009) for every problem."""
+        sod = (1.0, 0.0, 1.0, 0.125, 0.0, 0.1)
+        states = (self.left_density, self.left_velocity, self.left_pressure,
+                  self.right_density, self.right_velocity, self.right_pressure)  # fmt: skip
+        works = ["Sod G.A. 1978, J. Comput. Phys. 27:1"] if states == sod else []
+        return "; ".join([*works, TORO])
 
     interface: float = attrs.field(default=0.0, converter=float, validator=_finite)
     left_density: float = attrs.field(default=1.0, converter=float, validator=_finite)

@@ -57,6 +57,8 @@ registry.base = Scheme
 class StandardSPH(Scheme):
     """Grad-h SPH (Price 2012) with the case's artificial viscosity, switch and conductivity."""
 
+    references: ClassVar[str] = "Price D.J. 2012, J. Comput. Phys. 231:759"
+
     def refuse(self, eos, viscosity, conductivity, switch):
         if switch.active and not isinstance(viscosity, forces_mod.SignalVelocityViscosity):
             return "[switch]", "a viscosity switch scales the signal_velocity viscosity; set [viscosity] name"

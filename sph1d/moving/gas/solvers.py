@@ -43,7 +43,7 @@ the problems), so a pair loop of any length costs a fixed number of passes.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import attrs
 import numpy as np
@@ -64,6 +64,9 @@ def _positive_tolerance(instance: Any, attribute: attrs.Attribute, value: float)
 @attrs.frozen
 class RiemannSolver:
     """Base class: :meth:`star` gives ``(p*, u*)`` of arrays of Riemann problems."""
+
+    #: the work the solver follows (cited by the scheme that uses it)
+    references: ClassVar[str] = ""
 
     def star(
         self,
@@ -106,6 +109,10 @@ class ExactSolver(RiemannSolver):
     tolerance: relative change of p* at which the iteration stops (1e-10);
     max_iterations: at most this many Newton steps (50).
     """
+
+    references: ClassVar[str] = (
+        "Toro E.F. 2009, Riemann Solvers and Numerical Methods for Fluid Dynamics, 3rd ed., Springer"
+    )
 
     tolerance: float = attrs.field(default=1e-10, converter=float, validator=_positive_tolerance)
     max_iterations: int = attrs.field(default=50)
@@ -162,6 +169,8 @@ class ExactSolver(RiemannSolver):
 @attrs.frozen
 class HLLCSolver(RiemannSolver):
     """HLLC (Toro, Spruce & Speares 1994): the contact's speed and pressure, pressure-based wave speeds."""
+
+    references: ClassVar[str] = "Toro E.F., Spruce M. & Speares W. 1994, Shock Waves 4:25"
 
     def star(self, rho_l, u_l, p_l, rho_r, u_r, p_r, gamma):
         g = gamma

@@ -94,6 +94,8 @@ class Noh(Problem):
     a reflecting wall there is the problem's mirror plane).
     """
 
+    references: ClassVar[str] = "Noh W.F. 1987, J. Comput. Phys. 72:78"
+
     density: float = attrs.field(default=1.0, converter=float, validator=_positive)
     speed: float = attrs.field(default=1.0, converter=float, validator=_positive)
     pressure: float = attrs.field(default=1e-6, converter=float, validator=_positive)
@@ -225,6 +227,8 @@ def reference(name: str, t: float) -> dict[str, np.ndarray]:
 class WoodwardColella(ReferenceProblem):
     """Woodward & Colella (1984) interacting blast waves on [0, 1] between walls; reference at t = 0.038."""
 
+    references: ClassVar[str] = "Woodward P. & Colella P. 1984, J. Comput. Phys. 54:115"
+
     NAME: ClassVar[str] = "woodward_colella"
     TIMES: ClassVar[tuple[float, ...]] = (0.038,)
     EXTENT: ClassVar[tuple[float, float]] = (0.0, 1.0)
@@ -254,6 +258,8 @@ class ShuOsher(ReferenceProblem):
     The reference covers [-5, 5]; the tube must reach further left (the left end's
     wave runs into the window otherwise) and at least to 5 on the right.
     """
+
+    references: ClassVar[str] = "Shu C.-W. & Osher S. 1989, J. Comput. Phys. 83:32"
 
     NAME: ClassVar[str] = "shu_osher"
     TIMES: ClassVar[tuple[float, ...]] = (1.8,)

@@ -134,6 +134,8 @@ class MorrisMonaghan(_Relaxing):
     alpha_min: floor (0.1); decay: 1 / (tau c / h) (0.1); start: alpha at t = 0 (the viscosity's alpha).
     """
 
+    references: ClassVar[str] = "Morris J.P. & Monaghan J.J. 1997, J. Comput. Phys. 136:41"
+
     alpha_min: float = attrs.field(default=0.1, converter=float, validator=_fraction)
 
     def evaluate(self, pairs, particles, alpha_max, pressure_acc):
@@ -152,6 +154,8 @@ class CullenDehnen(_Relaxing):
 
     alpha_min: floor (0); decay: their l, tau = 2 h / (2 l c) (0.05); start: alpha at t = 0.
     """
+
+    references: ClassVar[str] = "Cullen L. & Dehnen W. 2010, Mon. Not. R. Astron. Soc. 408:669"
 
     decay: float = attrs.field(default=0.05, converter=float, validator=_decay)
 

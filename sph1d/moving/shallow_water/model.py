@@ -155,6 +155,8 @@ class ShallowWaterModel(MovingModel):
     """A shallow-water case: water columns on moving particles over a bed, against an exact solution."""
 
     PHYSICS: ClassVar[type[ShallowWaterPhysics]] = ShallowWaterPhysics
+    #: SPH for the shallow-water equations: depth from a summation density, a bed source
+    REFERENCES: ClassVar[str] = "Rodriguez-Paz M. & Bonet J. 2005, Comput. Struct. 83:1396"
     ORDER: ClassVar[tuple[str, ...]] = (
         "title", "description", "model", "domain", "problem", "bed", "friction", "density", "kernel",
         "viscosity", "boundary", "integrator", "output",

@@ -86,6 +86,10 @@ def mass_quantiles(depth: Any, lo: float, hi: float, n: int) -> Placement:
     return Placement(x0 + np.clip(quad, 0.0, dx), np.full(n, total / n))
 
 
+#: the collection of exact shallow-water solutions the problems follow
+SWASHES = "Delestre O. et al. 2013, Int. J. Numer. Meth. Fluids 72:269 (SWASHES)"
+
+
 @attrs.frozen
 class Problem:
     """Base class: the initial water, the bed it needs, the particles, the exact solution."""
@@ -138,6 +142,15 @@ class DamBreak(Problem):
 
     Stoker's solution on a wet bed, Ritter's on a dry one (SWASHES 4.1.1-4.1.2).
     """
+
+    @property
+    def references(self) -> str:
+        """Ritter's solution on a dry bed, Stoker's on a wet one, as collected by SWASHES."""
+        exact = (
+            "Ritter A. 1892, Z. Ver. Dtsch. Ing. 36:947" if self.right_depth == 0
+            else "Stoker J.J. 1957, Water Waves, Interscience"
+        )  # fmt: skip
+        return f"{exact}; {SWASHES}"
 
     left_depth: float = attrs.field(default=0.005, converter=float, validator=_non_negative)
     right_depth: float = attrs.field(default=0.001, converter=float, validator=_non_negative)
@@ -202,6 +215,8 @@ class DamBreak(Problem):
 @attrs.frozen
 class Thacker(Problem):
     """Thacker's planar surface in the bowl z = h0 ((x - L/2)^2 / a^2 - 1); h0 [m], a [m] (SWASHES 4.2.2)."""
+
+    references: ClassVar[str] = "Thacker W.C. 1981, J. Fluid Mech. 107:499; " + SWASHES
 
     h0: float = attrs.field(default=0.5, converter=float, validator=_positive)
     a: float = attrs.field(default=1.0, converter=float, validator=_positive)
