@@ -95,7 +95,13 @@ def _build(node: ast.AST, depth: int = 0, variable: str = VARIABLE) -> tuple[Cal
         value = node.value
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise _RejectedError(f"{value!r} is not a real number")
-        c = np.float64(value)  # numpy arithmetic: overflow gives inf, never a huge int
+        try:
+            c = np.float64(value)  # numpy arithmetic: overflow gives inf, never a huge int
+        except OverflowError:  # an integer literal beyond the largest float
+            raise _RejectedError(
+                f"the number {str(value)[:12]}... ({len(str(value))} digits) is beyond the largest float"
+                " (1.8e308)"
+            ) from None
         return (lambda t: c), False
     if isinstance(node, ast.Name):
         if node.id == variable:
@@ -144,8 +150,18 @@ class TimeExpression:
     variable: str = VARIABLE
 
     def __call__(self, t: Any) -> Any:
+        """The value at ``t`` (a number or an array of numbers); another argument is a ParameterError."""
+        try:
+            if t is None or isinstance(t, str | bytes):
+                raise TypeError
+            at = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(
+                f"the expression {self.text!r} is evaluated at a number or an array of numbers"
+                f" ({self.variable}), not at {t!r:.60}"
+            ) from None
         with np.errstate(all="ignore"):
-            value = self._fn(np.asarray(t, dtype=float))
+            value = self._fn(at)
         if not np.all(np.isfinite(value)):
             at = np.broadcast_to(np.asarray(t, dtype=float), np.shape(value))
             k = np.flatnonzero(~np.isfinite(np.asarray(value)).ravel())[0] if np.ndim(value) else 0

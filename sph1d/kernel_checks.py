@@ -53,6 +53,7 @@ import numpy as np
 
 from . import kernels
 from .errors import SPH1DError
+from .kernels import IncompleteKernelError
 
 #: Relative tolerance of the numeric-vs-symbolic comparison, as a fraction of
 #: the largest |W|, |W'| or |W''| over the samples: a few hundred ulps, well
@@ -485,6 +486,8 @@ def _safe(name: str, fn: Callable[[], CheckResult]) -> CheckResult:
     """Run one check; an exception (say, a plugin form SymPy cannot handle) is a failure, not a crash."""
     try:
         return fn()
+    except IncompleteKernelError as exc:  # no numeric sigma or shape: that check fails, the others run
+        return CheckResult(name, False, str(exc))
     except SPH1DError:
         raise
     except Exception as exc:

@@ -25,6 +25,7 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
+from .errors import ParameterError
 from .polynomial import Poly
 from .registry import Registry
 from .validators import positive as _positive
@@ -34,6 +35,10 @@ register = registry.register
 create = registry.create
 names = registry.names
 get = registry.get
+
+
+class IncompleteKernelError(ParameterError):
+    """A kernel class asked for a value it cannot give: it defines no ``sigma`` or no shape ``w``."""
 
 
 @attrs.frozen
@@ -68,20 +73,50 @@ class Kernel:
         """Support radius in metres, ``support * h``."""
         return self.support * self.h
 
+    def _incomplete(self, what: str) -> IncompleteKernelError:
+        return IncompleteKernelError(
+            f"{type(self).__qualname__} is not a complete kernel class (it does not define {what});"
+            f" create a registered one: {', '.join(names())}"
+        )
+
+    def _sigma(self) -> float:
+        """``sigma`` as a float; a class without it (the base class) is a ParameterError."""
+        sigma = getattr(type(self), "sigma", None)
+        if sigma is None:
+            raise self._incomplete("sigma, its normalisation")
+        return float(sigma)
+
+    def _shape(self, fn: Any, q: np.ndarray) -> np.ndarray:
+        """``fn(q)`` (``w``, ``dw`` or ``d2w``); one the class does not define is a ParameterError."""
+        try:
+            return fn(q)
+        except NotImplementedError:
+            raise self._incomplete(f"{fn.__name__}(q), its shape") from None
+
+    def _q(self, r: Any) -> np.ndarray:
+        """``|r| / h`` for distances ``r``: a number or an array of numbers (else a ParameterError)."""
+        try:
+            if r is None or isinstance(r, str | bytes):
+                raise TypeError
+            a = np.asarray(r, dtype=float)
+        except (TypeError, ValueError):
+            name = getattr(type(self), "registered_name", type(self).__qualname__)
+            raise ParameterError(
+                f"kernel {name!r}: a distance r is a number or an array of numbers (in m), got {r!r:.60}"
+            ) from None
+        return np.abs(a) / self.h
+
     def W(self, r: Any) -> np.ndarray:
         """Kernel value at distance ``r`` (array or scalar)."""
-        q = np.abs(np.asarray(r, dtype=float)) / self.h
-        return float(self.sigma) / self.h * self.w(q)
+        return self._sigma() / self.h * self._shape(self.w, self._q(r))
 
     def dW(self, r: Any) -> np.ndarray:
         """dW/dr at distance ``r >= 0`` (non-positive for a bell-shaped kernel)."""
-        q = np.abs(np.asarray(r, dtype=float)) / self.h
-        return float(self.sigma) / self.h**2 * self.dw(q)
+        return self._sigma() / self.h**2 * self._shape(self.dw, self._q(r))
 
     def d2W(self, r: Any) -> np.ndarray:
         """d2W/dr2 at distance ``r >= 0``."""
-        q = np.abs(np.asarray(r, dtype=float)) / self.h
-        return float(self.sigma) / self.h**3 * self.d2w(q)
+        return self._sigma() / self.h**3 * self._shape(self.d2w, self._q(r))
 
     def symbolic(self) -> tuple[Any, Any, list[tuple[Any, Any, Any]]]:
         """``(q, sigma, [(lo, hi, w_expr), ...])`` as SymPy objects, for the checks.

@@ -38,6 +38,7 @@ import attrs
 import numpy as np
 import scipy.sparse as sp
 
+from .errors import ParameterError, SPH1DError
 from .spectrum import spectral_radius
 
 #: Every capability a system may declare, with what it means (for messages and docs).
@@ -166,10 +167,20 @@ class LinearSystem(System):
         return out
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        """The right-hand side ``A @ y + b(t)``."""
-        if not self.forcing:
-            return self.A @ y + self.b
-        return self.A @ y + self.b_at(t)
+        """The right-hand side ``A @ y + b(t)``; a ``y`` that is not a state of this system is refused.
+
+        Checked only when the product fails (no cost on the integrators' path): a
+        :class:`~sph1d.errors.ParameterError` naming the expected shape.
+        """
+        try:
+            if not self.forcing:
+                return self.A @ y + self.b
+            return self.A @ y + self.b_at(t)
+        except (TypeError, ValueError) as exc:
+            raised = not_a_state(self, y, exc)
+            if raised is exc:
+                raise
+            raise raised from exc
 
     def jacobian(self, t: float, y: np.ndarray) -> sp.csr_matrix:
         return self.A
@@ -211,7 +222,14 @@ class NonlinearSystem(System):
         return frozenset(caps)
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        return self.rhs_fn(t, y)
+        """``rhs_fn(t, y)``; a ``y`` that is not a state of this system is a ParameterError."""
+        try:
+            return self.rhs_fn(t, y)
+        except (TypeError, ValueError) as exc:
+            raised = not_a_state(self, y, exc)
+            if raised is exc:
+                raise
+            raise raised from exc
 
     def jacobian(self, t: float, y: np.ndarray) -> sp.csr_matrix:
         if self.jacobian_fn is None:
@@ -222,6 +240,25 @@ class NonlinearSystem(System):
         if self.rates_fn is None:
             raise NotImplementedError("this system declares no step limit")
         return self.rates_fn(t, y)
+
+
+def not_a_state(system: System, y: Any, exc: Exception) -> Exception:
+    """The error for a ``y`` that is not a state of ``system`` (``rhs(t, None)``, another size, text).
+
+    ``exc`` itself (an sph1d error, or a failure inside a right-hand side given a proper state)
+    when ``y`` is a float array of the system's shape.
+    """
+    if isinstance(exc, SPH1DError):
+        return exc
+    if isinstance(y, np.ndarray) and y.dtype.kind == "f" and y.shape == (system.size,):
+        return exc
+    shape = getattr(y, "shape", None)
+    got = f"an array of shape {shape}" if shape is not None else f"{type(y).__name__} {y!r:.40}"
+    per = "one value per particle" if len(system.fields) == 1 else f"fields {', '.join(system.fields)}"
+    return ParameterError(
+        f"a state of this system is a float array of shape ({system.size},) ({per}), got {got}"
+        f" ({type(exc).__name__}: {exc})"
+    )
 
 
 #: the measured spectral radius of each linear system's A (a frozen system's A never changes)

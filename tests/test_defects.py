@@ -398,3 +398,56 @@ def test_the_checksum_is_the_files_not_the_datasets(tmp_path, result):
     path = tmp_path / "retitled.nc"
     retitled.to_netcdf(path)
     assert sph1d.open_result(path).attrs["title"] == "mine"
+
+
+# -- the API: sph1d's own errors, in one line, instead of raw exceptions -----------------------
+
+
+def _api_cases():
+    from sph1d import expressions, kernels
+
+    cubic = kernels.create("cubic", h=1)
+    return [
+        # (call, error type, message)
+        (lambda: kernels.create(kernels.Kernel, h=1).W(0.5), ParameterError, "not a complete kernel class"),
+        (lambda: cubic.W("a"), ParameterError, "a distance r is a number or an array of numbers"),
+        (lambda: cubic.dW(None), ParameterError, "a distance r is a number"),
+        (lambda: cubic.d2W(b"x"), ParameterError, "a distance r is a number"),
+        (lambda: expressions.parse("9" * 400), ParameterError, r"400 digits\) is beyond the largest float"),
+        (lambda: expressions.parse("t")("abc"), ParameterError, "at a number or an array of numbers"),
+        (lambda: expressions.parse("sin(t)")(None), ParameterError, "at a number or an array of numbers"),
+        (
+            lambda: sph1d.run("channel_flow", SMALL).sph1d.exact_profile(points=10**9),
+            ResultError,
+            "from 2 to 1,000,000",
+        ),
+        (
+            lambda: sph1d.load_case("channel_flow").discretise().system.rhs(0, None),
+            ParameterError,
+            r"a state of this system is a float array of shape \(25,\)",
+        ),
+        (
+            lambda: sph1d.load_case("burgers").discretise().system.rhs(0, np.zeros(3)),
+            ParameterError,
+            r"shape \(100,\) .*got an array of shape \(3,\)",
+        ),
+    ]
+
+
+@pytest.mark.parametrize("index", range(10))
+def test_api_misuse_raises_sph1ds_errors_in_one_line(index):
+    call, kind, message = _api_cases()[index]
+    with pytest.raises(kind, match=message) as info:
+        call()
+    assert isinstance(info.value, SPH1DError) and "\n" not in str(info.value)
+
+
+def test_the_api_still_takes_what_it_took():
+    from sph1d import expressions, kernels
+
+    cubic = kernels.create("cubic", h=1)
+    assert cubic.W([0.0, 0.5]).shape == (2,) and float(cubic.W(0.5)) == pytest.approx(0.47916666666666663)
+    assert expressions.parse("t")([1, 2]).tolist() == [1.0, 2.0]
+    assert expressions.parse("2*t")(np.float64(0.5)) == 1.0
+    system = sph1d.load_case("channel_flow").discretise().system
+    assert system.rhs(0, np.zeros(25)).shape == (25,)

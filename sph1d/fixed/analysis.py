@@ -271,6 +271,10 @@ def profiles(ds: Any) -> Any:
     return out
 
 
+#: most points of an exact profile (per output time; 10**9 ran out of memory)
+MAX_POINTS = 1_000_000
+
+
 def exact_profile(ds: Any, points: int = 201, *, normalised: bool = True) -> Any:
     """The exact solution on ``points`` heights from bed to top, at each output time of ``ds``.
 
@@ -279,8 +283,11 @@ def exact_profile(ds: Any, points: int = 201, *, normalised: bool = True) -> Any
     """
     import xarray as xr
 
-    if isinstance(points, bool) or not isinstance(points, int | np.integer) or points < 2:
-        raise ResultError(f"points = {points!r}: an exact profile needs a whole number of points >= 2")
+    if isinstance(points, bool) or not isinstance(points, int | np.integer) or not 2 <= points <= MAX_POINTS:
+        raise ResultError(
+            f"points = {points!r}: an exact profile takes a whole number of points from 2 to {MAX_POINTS:,}"
+            " (a figure needs a few hundred)"
+        )
     _require_run(ds, "an exact profile")
     case = _fixed_case(ds)
     ph = case.physics
