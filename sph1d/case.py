@@ -60,6 +60,8 @@ def load_case(
     except SPH1DError as exc:
         raise CaseError(f"{source}: [model] name = {name!r}: {exc}") from None
     dropped = _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
+    if overrides:
+        _mark_title(original, document, cls.COMPONENTS)
     try:
         case = cls.from_document(document, source)
     except (SPH1DError, KeyboardInterrupt):
@@ -78,6 +80,54 @@ def load_case(
             stacklevel=2,
         )
     return case
+
+
+#: the longest note :func:`_mark_title` adds to a title
+TITLE_NOTE = 100
+
+
+def _leaves(table: Any, prefix: str) -> dict[str, Any]:
+    """The dotted keys under ``prefix`` of a (nested) table, and their values."""
+    if not isinstance(table, Mapping):
+        return {prefix: table}
+    out: dict[str, Any] = {}
+    for k, v in table.items():
+        out.update(_leaves(v, f"{prefix}.{k}"))
+    return out
+
+
+def _mark_title(original: Mapping[str, Any], document: dict[str, Any], sections: Mapping[str, Any]) -> None:
+    """Say in the title which components ``--set`` changed: a title names the file's components.
+
+    ``channel_flow --set laplacian.correction=kernel_gradient`` kept the title "... (Brookshaw,
+    no correction)". The title is the file's, so it is kept, followed by
+    ``[--set laplacian.correction=kernel_gradient]``: the component parameters that differ from
+    the file's (the integrator, the domain and the output times are not in titles). A title
+    set with ``--set title=...`` is left as given.
+    """
+    title = document.get("title")
+    if not isinstance(title, str) or title != original.get("title"):
+        return
+
+    def at(doc: Mapping[str, Any], dotted: str) -> Any:
+        node: Any = doc
+        for part in dotted.split("."):
+            node = node.get(part) if isinstance(node, Mapping) else None
+        return node
+
+    changed = []
+    for section in sections:
+        if section == "integrator":
+            continue
+        before, after = _leaves(at(original, section), section), _leaves(at(document, section), section)
+        for key, value in after.items():
+            if key not in before or before[key] != value:
+                changed.append(f"{key}={value}")
+    if changed:
+        note = ", ".join(changed)
+        if len(note) > TITLE_NOTE:
+            note = note[: TITLE_NOTE - 3] + "..."
+        document["title"] = f"{title} [--set {note}]"
 
 
 def _drop_stale_parameters(

@@ -22,7 +22,7 @@ from typing import Any
 from . import __version__
 from .arguments import one_line as _line
 from .arguments import printable as _safe
-from .errors import ParameterError, ResultError, SPH1DError
+from .errors import CaseError, ParameterError, ResultError, SPH1DError
 
 
 def _registries() -> dict[str, Any]:
@@ -89,9 +89,7 @@ def cmd_list(args: argparse.Namespace) -> int:
                 if params:
                     print(_safe(f"  {'':<22}   parameters: {params}"))
     if args.kind is None:
-        print("cases (bundled):")
-        for name in sorted(bundled_cases()):
-            print(f"  {_safe(name)}")
+        _list_cases(bundled_cases())
     return 0
 
 
@@ -115,15 +113,37 @@ def _parameters(cls: type) -> str:
 
 
 def _list_cases(cases: dict[str, Any]) -> None:
+    """Each bundled case: its name, its model (``fixed`` when the file names none) and its title."""
     import tomllib
+
+    from .model import DEFAULT
 
     print("cases (bundled):")
     for name in sorted(cases):
         try:
-            title = tomllib.loads(cases[name].read_text(encoding="utf-8")).get("title", "")
+            doc = tomllib.loads(cases[name].read_text(encoding="utf-8"))
         except (OSError, tomllib.TOMLDecodeError):  # pragma: no cover - shipped files parse
-            title = "?"
-        print(f"  {name:<26} {_safe(title)}")
+            doc = {}
+        title = doc.get("title", "?")
+        section = doc.get("model", {})
+        model = section.get("name", DEFAULT) if isinstance(section, dict) else "?"
+        print(_safe(f"  {name:<22} {model:<14} {title}"))
+    print("  ('sph1d show NAME > my.toml' starts a case file of your own from one)")
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """``sph1d show CASE``: a bundled case file as it is, to start a case of one's own."""
+    from .casefile import bundled_cases, read_case
+
+    cases = bundled_cases()
+    if args.case not in cases:
+        read_case(args.case)  # an unknown name: its error, with the bundled names and the closest one
+        raise CaseError(
+            f"{args.case!r}: 'sph1d show' prints a bundled case (by name: {', '.join(sorted(cases))});"
+            " a case file of your own is already a file"
+        )
+    sys.stdout.write(cases[args.case].read_text(encoding="utf-8"))
+    return 0
 
 
 class _Progress:
@@ -590,6 +610,10 @@ def build_parser() -> argparse.ArgumentParser:
         "kind", nargs="?", help="only this kind of component (e.g. kernel, laplacians, integrator)"
     )
     s.set_defaults(func=cmd_list)
+
+    s = sub.add_parser("show", help="print a bundled case file ('sph1d show channel_flow > my.toml')")
+    s.add_argument("case", help="a bundled case name (see 'sph1d list cases')")
+    s.set_defaults(func=cmd_show)
 
     s = sub.add_parser("run", help="run a case and print its error against the exact solution")
     s.add_argument(

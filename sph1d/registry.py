@@ -265,6 +265,7 @@ class Registry(Generic[T]):
                 f"{self.kind} {_name_of(cls)!r} has no parameter {', '.join(map(repr, unknown))};"
                 f" its parameters are: {', '.join(allowed) or '(none)'}"
             )
+        _check_conversions(self.kind, cls, params)
         try:
             return cls(**params) if instance is None else attrs.evolve(instance, **params)
         except (TypeError, ValueError, ArithmeticError) as exc:
@@ -272,6 +273,39 @@ class Registry(Generic[T]):
         except Exception as exc:  # a plugin's constructor failing in its own way
             raise ParameterError(
                 f"{self.kind} {_name_of(cls)!r} could not be created: {type(exc).__name__}: {exc}"
+            ) from None
+
+
+#: what a parameter's converter reads, for the message when it cannot read a value
+_EXPECTS = {float: "a number", int: "a whole number", str: "text", "optional_float": "a number"}
+
+
+def _check_conversions(kind: str, cls: type, params: dict[str, Any]) -> None:
+    """Refuse a parameter value its field's converter cannot read, naming the key, the value and the type.
+
+    ``--set integrator.dt_factor=fast`` came back as "could not convert string to float:
+    'fast'", which names neither the parameter nor what it takes. Only the plain converters
+    (``float``, ``int``, ``optional_float``) are tried here; the others are left to the
+    constructor, whose message is then its own.
+    """
+    if not attrs.has(cls):
+        return
+    fields = {f.alias or f.name: f for f in attrs.fields(cls)}
+    for key, value in params.items():
+        f = fields.get(key)
+        conv = getattr(f, "converter", None)
+        expects = _EXPECTS.get(conv) or _EXPECTS.get(getattr(conv, "__name__", ""))
+        if expects is None or conv is str:
+            continue
+        try:
+            conv(value)  # type: ignore[misc]
+        except (TypeError, ValueError, ArithmeticError):
+            default = getattr(f, "default", attrs.NOTHING)
+            given = f"; its default is {default!r}" if default not in (attrs.NOTHING, None) else ""
+            optional = " (or leave it out)" if conv is not int and conv is not float else ""
+            raise ParameterError(
+                f"{kind} {_name_of(cls)!r}: {key} = {value!r} is not {expects}; {key} takes"
+                f" {expects}{optional}{given}"
             ) from None
 
 

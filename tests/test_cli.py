@@ -390,3 +390,63 @@ def test_info_shows_a_component_origin_that_is_an_array(small_result, tmp_path, 
     path = _mutated(small_result, tmp_path, lambda ds: ds.assign_attrs(kernel_origin=np.array([1.0, 2.0])))
     assert main(["info", str(path)]) == 0
     assert "kernel: cubic" in capsys.readouterr().out
+
+
+# -- starting a case of one's own: show, list, and what --set says ------------------------------
+
+
+def test_show_prints_a_bundled_case_that_runs_as_a_file(capsys, tmp_path):
+    import sph1d
+    from sph1d.casefile import bundled_cases
+
+    assert main(["show", "channel_flow"]) == 0
+    text = capsys.readouterr().out
+    assert text == bundled_cases()["channel_flow"].read_text(encoding="utf-8")
+    mine = tmp_path / "my.toml"
+    mine.write_text(text)  # 'sph1d show channel_flow > my.toml' starts a new case
+    assert sph1d.load_case(mine).document() == sph1d.load_case("channel_flow").document()
+
+
+def test_show_of_an_unknown_case_names_the_closest_one(capsys):
+    assert main(["show", "chanel_flow"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "did you mean 'channel_flow'?" in err
+
+
+@pytest.mark.parametrize("argv", [["list"], ["list", "cases"]])
+def test_list_gives_each_case_its_model_and_title(capsys, argv):
+    import tomllib
+
+    from sph1d.casefile import bundled_cases
+
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    lines = lines[lines.index("cases (bundled):") + 1 :]  # (the components come first)
+    for name, path in bundled_cases().items():
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        model = doc.get("model", {}).get("name", "fixed")
+        line = next(line for line in lines if line.split()[:1] == [name])
+        assert line.split()[1] == model and line.rstrip().endswith(doc["title"]), line
+
+
+def test_a_value_a_parameter_cannot_read_names_the_key_the_value_and_the_type(capsys):
+    # before: "could not convert string to float: 'fast'"
+    assert main(["run", "channel_flow", "--set", "integrator.dt_factor=fast"]) == 2
+    err = capsys.readouterr().err
+    assert "integrator 'rk4': dt_factor = 'fast' is not a number; dt_factor takes a number" in err
+    assert main(["run", "channel_flow", "--set", "physics.gravity='x'"]) == 2
+    err = capsys.readouterr().err
+    assert "gravity = 'x' is not a number; gravity takes a number; its default is 9.81" in err
+
+
+def test_the_title_says_which_components_set_changed():
+    import sph1d
+
+    base = sph1d.load_case("channel_flow").title
+    assert base.endswith("(Brookshaw, no correction)")
+    changed = sph1d.load_case("channel_flow", ["laplacian.correction='kernel_gradient'"]).title
+    assert changed == f"{base} [--set laplacian.correction=kernel_gradient]"
+    # the domain, the output times and the integrator are not what titles name
+    assert sph1d.load_case("channel_flow", ["domain.particles=50", "integrator.name='bdf'"]).title == base
+    mine = sph1d.load_case("channel_flow", ["laplacian.correction='kernel_gradient'", "title='mine'"]).title
+    assert mine == "mine"
