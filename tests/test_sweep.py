@@ -371,3 +371,120 @@ def test_a_warning_of_the_case_is_said_once_per_command(tmp_path, capsys):
     assert cli.main(["sweep", str(spec), "-o", str(tmp_path / "w.nc"), "--workers", "0"]) == 0
     err = capsys.readouterr().err
     assert err.count("sph1d: warning: dropped the case file's integrator.dt_factor") == 1, err
+
+
+# -- a store that could not keep a run: refused before any run is computed ----------------------
+
+SMALL_SWEEP = """\
+case = "channel_flow"
+[sweep]
+"domain.particles" = [10, 12]
+[set]
+"output.t_star" = [0.5]
+"integrator.name" = "exponential"
+"""
+
+
+@pytest.fixture
+def computed(monkeypatch):
+    """The runs computed in this process (a refusal must come before the first)."""
+    from sph1d.sweep import engine
+
+    seen = []
+    original = engine._serial
+
+    def counting(pending, store):
+        seen.extend(r.key for r in pending)
+        return original(pending, store)
+
+    monkeypatch.setattr(engine, "_serial", counting)
+    return seen
+
+
+def _refused(tmp_path, capsys, store, message, computed):
+    spec = _write(tmp_path / "s.toml", SMALL_SWEEP)
+    code, out, err = _cli(
+        ["sweep", spec, "-o", tmp_path / "X.nc", "--store", store, "--workers", "0", "-q"], capsys
+    )
+    lines = [line for line in err.splitlines() if not line.startswith("sph1d: warning:")]
+    assert code == 2 and out == "" and len(lines) == 1 and lines[0].startswith("sph1d: error: "), err
+    assert message in lines[0], err
+    assert computed == [] and not (tmp_path / "X.nc").exists()
+
+
+def test_the_output_as_store_and_an_empty_store_name_are_refused(tmp_path, capsys, computed):
+    # before: every run computed, then a failure; and "" used the current folder
+    _refused(tmp_path, capsys, tmp_path / "X.nc", "is the output file", computed)
+    _refused(tmp_path, capsys, "", "store '': a store is a folder name", computed)
+    with pytest.raises(sph1d.errors.ResultError, match="a store is a folder name"):
+        Store("")
+
+
+def test_a_store_that_is_a_link_to_nothing_is_refused(tmp_path, capsys, computed):
+    (tmp_path / "dangling").symlink_to(tmp_path / "no" / "such" / "folder")
+    _refused(tmp_path, capsys, tmp_path / "dangling", "is a link to nothing", computed)
+
+
+def test_an_unwritable_store_is_refused_before_computing(tmp_path, capsys, computed, monkeypatch):
+    # os.access stands in for a read-only folder (the tests may run as root, who writes anyway)
+    store = tmp_path / "ro"
+    store.mkdir()
+    real = os.access
+    monkeypatch.setattr(
+        os, "access", lambda p, mode, **kw: False if Path(p) == store else real(p, mode, **kw)
+    )
+    _refused(tmp_path, capsys, store, "is not writable, and 2 run(s) are to be computed", computed)
+
+
+def _entry_of_first_run(tmp_path) -> tuple[Path, Path]:
+    store = tmp_path / "s.store"
+    spec = parse_spec(SMALL_SWEEP, "s.toml")
+    _, runs = expand(spec)
+    return store, store / f"{runs[0].key}.nc"
+
+
+@pytest.mark.parametrize("kind", ["a directory", "a FIFO", "a device", "a link to nothing", "a link loop"])
+def test_a_store_entry_that_is_not_a_regular_file_is_refused_before_computing(
+    tmp_path, capsys, computed, kind
+):
+    # before: the run was computed, then the sweep exited 2 and threw it away, on every rerun
+    store, entry = _entry_of_first_run(tmp_path)
+    store.mkdir()
+    if kind == "a directory":
+        entry.mkdir()
+    elif kind == "a FIFO":
+        os.mkfifo(entry)
+    elif kind == "a device":
+        entry.symlink_to("/dev/null")
+    elif kind == "a link to nothing":
+        entry.symlink_to(store / "nowhere.nc")
+    else:
+        entry.symlink_to(entry.name)
+    _refused(tmp_path, capsys, store, f"store entry {str(entry)!r} is {kind}, not a regular file", computed)
+
+
+def test_a_store_whose_runs_are_all_complete_is_read_even_if_read_only(tmp_path, capsys, monkeypatch):
+    spec = _write(tmp_path / "s.toml", SMALL_SWEEP)
+    store = tmp_path / "s.store"
+    argv = ["sweep", spec, "-o", tmp_path / "X.nc", "--store", store, "--workers", "0", "-q"]
+    assert _cli(argv, capsys)[0] == 0
+    real = os.access
+    monkeypatch.setattr(
+        os, "access", lambda p, mode, **kw: False if Path(p) == store else real(p, mode, **kw)
+    )
+    code, out, err = _cli(argv, capsys)
+    assert code == 0 and "2 from the store, 0 computed" in out, err
+
+
+def test_a_200000_value_sweep_list_is_refused_quickly(tmp_path, capsys):
+    # before: minutes in a quadratic duplicate check, then the run-count refusal
+    values = ", ".join(str(v) for v in range(200_000))
+    spec = _write(tmp_path / "big.toml", f'case = "channel_flow"\n[sweep]\n"domain.particles" = [{values}]\n')
+    start = time.monotonic()
+    code, _, err = _cli(["sweep", spec, "-o", tmp_path / "o.nc", "--workers", "0"], capsys)
+    assert code == 2 and "200000 values, more runs than the 100000 a sweep may have" in err, err
+    assert time.monotonic() - start < 30  # reading the TOML itself takes a second or two
+    # and a long list with one repeat is found in linear time
+    values = ", ".join(str(v) for v in range(50_000)) + ", 7"
+    with pytest.raises(sph1d.errors.CaseError, match="the value 7 is repeated"):
+        parse_spec(f'case = "channel_flow"\n[sweep]\n"domain.particles" = [{values}]\n', "big.toml")

@@ -162,12 +162,14 @@ def sweep(
         spec = read_spec(spec)
     if output is not None:
         results.check_writable(output, inputs=(spec.source,))
-    root = Path(store) if store is not None else default_store(output) if output is not None else None
+    root = store if store is not None else default_store(output) if output is not None else None
     st = Store(root) if root is not None else None
     if st is not None:
-        st.check()
+        st.check(output=output)
     base, runs = expand(spec)
     known = complete_in(st, runs)
+    if st is not None:  # a run the store could not keep is refused before any is computed
+        st.check_writable([r.key for r in runs if r.key not in known])
     prepare_all(runs, known, spec.source)
     if scheduler is not None:
         check_scheduler(scheduler)
@@ -218,6 +220,8 @@ def iterate(
     if st is not None:
         st.check()
     known = complete_in(st, runs)
+    if st is not None:
+        st.check_writable([r.key for r in runs if r.key not in known])
     if workers != 0 or scheduler is not None:
         prepare_all(runs, known, what)
     if scheduler is not None:

@@ -36,6 +36,7 @@ import itertools
 import math
 import re
 import tomllib
+from collections import Counter
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -230,7 +231,8 @@ def _zip_axes(table: dict[str, Any], source: str, axes: list[Axis]) -> None:
             sizes = ", ".join(f"{_show_key(k)} has {len(c)}" for k, c in zip(group, columns, strict=True))
             raise CaseError(f"{source}: {where}: the lists of a zip must have one length; {sizes}")
         points = [tuple(_show(v) for v in p) for p in zip(*columns, strict=True)]
-        twice = next((p for p in points if points.count(p) > 1), None)
+        counts = Counter(points)
+        twice = next((p for p in points if counts[p] > 1), None)
         if twice is not None:
             raise CaseError(f"{source}: {where}: the values {', '.join(twice)} come twice; each point once")
         axes.append(Axis(name, tuple(group), tuple(zip(*columns, strict=True)), zipped=True))
@@ -264,10 +266,15 @@ def _values(values: Any, where: str, source: str, *, unique: bool = True) -> lis
         raise CaseError(f"{source}: {where} = {_show(values)}: expected a list of values, one per run")
     if not values:
         raise CaseError(f"{source}: {where} = []: an empty list (nothing to run); give at least one value")
-    seen = [_show(v) for v in values]
-    repeated = sorted({s for s in seen if seen.count(s) > 1})
-    if repeated and unique:
-        raise CaseError(f"{source}: {where}: the value {repeated[0]} is repeated; each value once")
+    if len(values) > MAX_RUNS:  # refused before anything is done per value
+        raise CaseError(
+            f"{source}: {where}: {len(values)} values, more runs than the {MAX_RUNS} a sweep may have"
+        )
+    if unique:
+        counts = Counter(_show(v) for v in values)  # linear: a list of 200,000 values took minutes
+        repeated = sorted(s for s, n in counts.items() if n > 1)
+        if repeated:
+            raise CaseError(f"{source}: {where}: the value {repeated[0]} is repeated; each value once")
     return list(values)
 
 

@@ -40,6 +40,18 @@ if TYPE_CHECKING:
 KEY_ATTRIBUTE = "sph1d_store_key"
 
 
+def _same_path(a: Path, b: Path) -> bool:
+    """Whether two names are one file or folder (resolved, so ``./x`` and ``x`` are one)."""
+    import os
+
+    try:
+        if os.path.lexists(a) and os.path.lexists(b):
+            return os.path.samefile(a, b)
+        return a.resolve() == b.resolve()
+    except (OSError, ValueError, RuntimeError):
+        return False
+
+
 def key_of(document: dict[str, Any]) -> str:
     """The store key of a resolved case: SHA-256 of its canonical JSON and the sph1d version (32 hex).
 
@@ -61,11 +73,47 @@ def _canonical(value: Any) -> Any:
     return value
 
 
+def _folder_name(value: Any) -> Path:
+    """A store's folder as a Path; an empty name (which Path takes for the current folder) is refused."""
+    if not isinstance(value, str | Path) or not str(value):
+        raise ResultError(
+            f"store {value!r}: a store is a folder name; give one (the default is OUT.store beside OUT.nc)"
+        )
+    return Path(value)
+
+
+def _kind(path: Path) -> str:
+    """What is at ``path``, for messages: a folder, a link to nothing, a link loop, a device, ..."""
+    import errno
+    import os
+    import stat
+
+    try:
+        mode = os.lstat(path).st_mode
+    except OSError:
+        return "missing"
+    if stat.S_ISLNK(mode):
+        try:
+            os.stat(path)
+        except OSError as exc:
+            return "a link loop" if exc.errno == errno.ELOOP else "a link to nothing"
+        mode = os.stat(path).st_mode
+    if stat.S_ISREG(mode):
+        return "file"
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "a socket" if stat.S_ISSOCK(mode) else "not a regular file"
+
+
 @attrs.frozen
 class Store:
     """A folder of runs keyed by :func:`key_of` (created on first write)."""
 
-    root: Path = attrs.field(converter=Path)
+    root: Path = attrs.field(converter=_folder_name)
 
     def path(self, key: str) -> Path:
         return self.root / f"{key}.nc"
@@ -76,13 +124,22 @@ class Store:
     def failure(self, key: str) -> Path:
         return self.root / f"{key}.failed.txt"
 
-    def check(self) -> None:
-        """Refuse a store that cannot be a folder (before anything runs)."""
+    def check(self, *, output: str | Path | None = None) -> None:
+        """Refuse a store that cannot be a folder (before anything runs), or that is the output file."""
+        import os
+
         from ..files import probe
 
         what, why = probe(self.root)
         if what == "bad":
             raise ResultError(f"store {str(self.root)!r}: cannot be used: {why}")
+        if output is not None and _same_path(self.root, Path(output)):
+            raise ResultError(
+                f"store {str(self.root)!r} is the output file {str(output)!r}; the store is a folder of"
+                " runs beside it: give it its own name (the default is OUT.store)"
+            )
+        if what == "missing" and os.path.lexists(self.root):
+            raise ResultError(f"store {str(self.root)!r} is {_kind(self.root)}; give a folder")
         if what not in ("dir", "missing"):
             raise ResultError(f"store {str(self.root)!r} exists and is not a directory; give a folder")
         parent, _ = probe(self.root.parent if str(self.root.parent) else Path("."))
@@ -90,6 +147,45 @@ class Store:
             raise ResultError(
                 f"store {str(self.root)!r}: its folder {str(self.root.parent)!r} does not exist"
             )
+
+    def check_writable(self, keys: list[str]) -> None:
+        """Refuse, before they are computed, runs the store could not keep (:class:`ResultError`).
+
+        The folder must be writable (or creatable), and each of these runs' entries that exists
+        must be a regular file sph1d may replace: a folder, FIFO, device, link to nothing or link
+        loop under a run's name was computed, then refused, on every rerun. The folder is listed
+        once, so this is linear in the number of runs.
+        """
+        import os
+
+        if not keys:
+            return
+        folder = self.root if self.root.is_dir() else self.root.parent if str(self.root.parent) else Path(".")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            what = "store" if folder == self.root else "folder of the store"
+            raise ResultError(
+                f"{what} {str(folder)!r} is not writable, and {len(keys)} run(s) are to be computed"
+                " into it; give a store you may write to (--store DIR)"
+            )
+        if folder != self.root:
+            return  # created on first write: no entries yet
+        names = {n: k for k in keys for n in (f"{k}.nc", f"{k}.partial.nc", f"{k}.failed.txt")}
+        with os.scandir(self.root) as entries:
+            for entry in entries:
+                if entry.name not in names:
+                    continue
+                path = Path(entry.path)
+                kind = _kind(path)
+                if kind != "file":
+                    raise ResultError(
+                        f"store entry {str(path)!r} is {kind}, not a regular file, so run {names[entry.name]}"
+                        " could not be kept there; remove it, or give another store"
+                    )
+                if not os.access(path, os.W_OK):
+                    raise ResultError(
+                        f"store entry {str(path)!r} is not writable, so run {names[entry.name]} could not"
+                        " be kept there; remove it, or give another store"
+                    )
 
     def load(self, key: str) -> xr.Dataset | None:
         """The complete run stored under ``key``, or None if it is missing, partial, failed or damaged."""
