@@ -236,6 +236,11 @@ CITES = {
     "dam_break_dry": ("Ritter A. 1892", "Rodriguez-Paz M. & Bonet J. 2005", "SWASHES"),
     "dam_break_wet": ("Stoker J.J. 1957", "SWASHES"),
     "thacker": ("Thacker W.C. 1981",),
+    "dustybox": ("Laibe G. & Price D.J. 2011", "Monaghan J.J. & Kocharyan A. 1995"),
+    "dustywave": ("Laibe G. & Price D.J. 2011", "Laibe G. & Price D.J. 2012, MNRAS 420:2345"),
+    "dustyshock": ("Laibe G. & Price D.J. 2012, MNRAS 420:2345",),
+    "dustywave_one_fluid": ("Laibe G. & Price D.J. 2014, MNRAS 440:2147", "Laibe G. & Price D.J. 2011"),
+    "dustyshock_one_fluid": ("Laibe G. & Price D.J. 2014, MNRAS 440:2136",),
 }
 FILM = ("Pinto", "Brookshaw")
 

@@ -95,6 +95,8 @@ class _DustSolution(Solution):
 class DustyBox(_DustSolution):
     """Uniform gas and dust at different velocities: the difference decays as ``exp(-t / t_s)``."""
 
+    references: ClassVar[str] = "Laibe G. & Price D.J. 2011, MNRAS 418:1491"
+
     PROBLEM: ClassVar[type] = states.Uniform
 
     def exact(self, model, name, x, t):
@@ -111,6 +113,8 @@ class DustyBox(_DustSolution):
 @attrs.frozen
 class DustyWave(_DustSolution):
     """A linear sound wave in gas and dust, damped and dispersed by the drag (Laibe & Price 2011)."""
+
+    references: ClassVar[str] = "Laibe G. & Price D.J. 2011, MNRAS 418:1491"
 
     PROBLEM: ClassVar[type] = states.SineWave
 
@@ -145,6 +149,8 @@ class DustyWave(_DustSolution):
 @attrs.frozen
 class DustyShock(_DustSolution):
     """A shock tube in gas and dust; the strong-drag limit: the mixture's isothermal Riemann problem."""
+
+    references: ClassVar[str] = "Laibe G. & Price D.J. 2012, MNRAS 420:2345"
 
     PROBLEM: ClassVar[type] = states.Jump
 

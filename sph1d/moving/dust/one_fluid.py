@@ -144,6 +144,11 @@ class LinearDrag(Drag):
 
     coefficient: float = attrs.field(default=1.0, converter=float, validator=_positive)
 
+    @property
+    def references(self) -> str:
+        """The terminal-velocity approximation's source when it is used."""
+        return "Price D.J. & Laibe G. 2015, MNRAS 451:813" if self.formulation == "terminal_velocity" else ""
+
     def stopping_time(self, rho: np.ndarray, eps: np.ndarray) -> np.ndarray:
         """``t_s = eps (1 - eps) rho / K`` (:func:`sph1d.moving.dust.exact.stopping_time` per particle)."""
         return eps * (1.0 - eps) * rho / self.coefficient
@@ -249,6 +254,8 @@ class DustyWave(Problem):
     sound_speed: the isothermal gas's cs (1).
     """
 
+    references: ClassVar[str] = "Laibe G. & Price D.J. 2011, MNRAS 418:1491"
+
     gas_density: float = attrs.field(default=1.0, converter=float, validator=_positive)
     dust_density: float = attrs.field(default=1.0, converter=float, validator=_positive)
     amplitude: float = attrs.field(default=1e-4, converter=float, validator=_positive)
@@ -294,6 +301,8 @@ class DustyShock(Problem):
     left_gas_density, right_gas_density: rho_g either side (1, 0.125); dust_to_gas: rho_d / rho_g (1);
     interface: the initial jump (0); sound_speed: cs (1).
     """
+
+    references: ClassVar[str] = "Laibe G. & Price D.J. 2012, MNRAS 420:2345"
 
     left_gas_density: float = attrs.field(default=1.0, converter=float, validator=_positive)
     right_gas_density: float = attrs.field(default=0.125, converter=float, validator=_positive)

@@ -199,6 +199,9 @@ class DustOneFluidModel(MovingModel):
     """Dust and gas as one fluid (barycentric velocity, dust fraction) on moving particles."""
 
     PHYSICS: ClassVar[type[DustOneFluidPhysics]] = DustOneFluidPhysics
+    REFERENCES: ClassVar[str] = (
+        "Laibe G. & Price D.J. 2014, MNRAS 440:2136; Laibe G. & Price D.J. 2014, MNRAS 440:2147"
+    )
     ORDER: ClassVar[tuple[str, ...]] = (
         "title", "description", "model", "domain", "problem", "drag", "density", "kernel", "viscosity",
         "boundary", "integrator", "output",

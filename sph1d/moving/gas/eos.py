@@ -165,7 +165,7 @@ class Isothermal(Eos):
     """Isothermal gas: ``p = cs**2 rho``, ``c = cs`` (barotropic; the dust-gas tests' gas).
 
     cs: the isothermal sound speed (1 in Laibe & Price 2011's
-    dustybox and dustywave, and 2012b's dustyshock). The internal energy is
+    dustybox and dustywave, and 2012a's dustyshock). The internal energy is
     carried along but does not feed back, as for :class:`Tait`.
     """
 

@@ -14,7 +14,7 @@ to the species. They are registered with the gas problems (``[problem] name``):
   periodic ends (Laibe & Price 2011's dustywave when gas and dust share it).
 * ``jump``: two uniform states meeting at ``interface``, equal masses (the
   particles shared between the sides in proportion to their masses, as for
-  the ``riemann`` problem); not periodic (Laibe & Price 2012b's dustyshock).
+  the ``riemann`` problem); not periodic (Laibe & Price 2012a's dustyshock).
 
 ``pressure`` (uniform, sine_wave) and ``left_pressure``/``right_pressure``
 (jump) are for an equation of state with an energy (``ideal_gas``); a

@@ -14,7 +14,7 @@ Registered:
 * ``linear_drag``: a drag force density ``K (v_d - v_g)`` on the gas and its
   opposite on the dust (Epstein or Stokes drag at a fixed coefficient ``K``).
   In SPH (Monaghan & Kocharyan 1995, Comput. Phys. Commun. 87:225; Laibe &
-  Price 2012a, MNRAS 420:2345, eq. 29-30), with ``a`` gas and ``j`` dust particles,
+  Price 2012a, MNRAS 420:2345), with ``a`` gas and ``j`` dust particles,
 
       dv_a/dt = - sum_j m_j K / (rho_a rho_j) (v_a - v_j) D(r_aj, h_a)
       dv_j/dt = - sum_a m_a K / (rho_a rho_j) (v_j - v_a) D(r_aj, h_a)
@@ -23,7 +23,7 @@ Registered:
   by each pair cancels and the total is conserved to rounding. ``D`` is the
   drag kernel: the case's kernel itself (``standard``, the default), or the
   ``double_hump`` kernel ``D = q**2 W(q) / int q**2 W`` that Laibe & Price
-  2012a (section 3.2) recommend in two and three dimensions, where the
+  2012a recommend in two and three dimensions, where the
   projection on ``r_aj`` makes the plain kernel's weight near ``r = 0`` count
   for little. In 1D the projection is the identity and that argument is void,
   while where ``h`` exceeds ``cs t_s`` the drag acts on the mixture like a
@@ -127,6 +127,10 @@ class LinearDrag(Interaction):
     kernel: str = attrs.field(default="standard", validator=attrs.validators.in_(DRAG_KERNELS))
 
     ROLES: ClassVar[tuple[str, str]] = ("gas", "dust")
+    references: ClassVar[str] = (
+        "Monaghan J.J. & Kocharyan A. 1995, Comput. Phys. Commun. 87:225; "
+        "Laibe G. & Price D.J. 2012, MNRAS 420:2345"
+    )
 
     def refusal(self, names, models):
         gas, dust = models
