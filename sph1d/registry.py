@@ -15,9 +15,12 @@ registers the wrong thing is refused when it registers, not when it runs.
 Bundles. The engines (``sph1d.fixed``, ``sph1d.moving``) register components
 of several kinds when imported. They are named by the entry-point group
 :data:`BUNDLES` (``sph1d.bundles``) in sph1d's own ``pyproject.toml``, and a
-third-party package may add a bundle the same way. Every registry imports
-all bundles before its first lookup of an unknown name, so the core never
-names an engine: imports point from the engines to the core only.
+third-party package may add a bundle the same way. A lookup of a name no
+registry holds yet imports the bundles one at a time, sph1d's own first, and
+stops at the first that registers it (so a fixed-particle run never imports
+the moving engine); a full list (:meth:`Registry.names`) or an unknown name
+imports them all. The core never names an engine: imports point from the
+engines to the core only.
 """
 
 from __future__ import annotations
@@ -41,7 +44,10 @@ REGISTRIES: dict[str, Registry[Any]] = {}
 
 #: Entry-point group of modules that register components of several kinds when imported.
 BUNDLES = "sph1d.bundles"
+#: every bundle imported (set back to False, the next :func:`load_bundles` scans the entry points again)
 _bundles_loaded = False
+#: the bundles imported so far, by entry-point value
+_bundles_imported: set[str] = set()
 
 
 class PluginWarning(UserWarning):
@@ -145,7 +151,16 @@ class Registry(Generic[T]):
         self._entries[name] = Entry(name, cast("type[T]", cls), origin)
 
     # -- plugins ------------------------------------------------------------
-    def _load_plugins(self) -> None:
+    def _load_plugins(self, name: str | None = None) -> None:
+        """Import the bundles and this registry's plugins; given ``name``, only as far as needed to find it.
+
+        Bundles come first (stopping at the first that registers ``name``), then this
+        registry's own entry points, which are read whole.
+        """
+        if name is not None:
+            load_bundles(until=lambda: name in self._entries)
+            if name in self._entries:
+                return
         load_bundles()
         if self._plugins_loaded:
             return
@@ -199,7 +214,7 @@ class Registry(Generic[T]):
     def __contains__(self, name: object) -> bool:
         name = self._aliases.get(name, name) if isinstance(name, str) else name
         if name not in self._entries:
-            self._load_plugins()
+            self._load_plugins(name if isinstance(name, str) else None)
         return name in self._entries
 
     def get(self, name: str) -> type[T]:
@@ -208,7 +223,7 @@ class Registry(Generic[T]):
             raise UnknownComponentError(f"a {self.kind} name must be a string, got {name!r}")
         name = self._aliases.get(name, name)
         if name not in self._entries:
-            self._load_plugins()
+            self._load_plugins(name)
         try:
             return self._entries[name].cls
         except KeyError:
@@ -275,23 +290,29 @@ class Registry(Generic[T]):
             ) from None
 
 
-def load_bundles() -> None:
-    """Import every module of the :data:`BUNDLES` entry-point group, once.
+def load_bundles(until: Callable[[], bool] | None = None) -> None:
+    """Import the modules of the :data:`BUNDLES` entry-point group, each once, sph1d's own first.
 
-    A bundle that fails to import becomes a :class:`PluginWarning` naming it;
-    the built-in ones (sph1d's own) are expected to import, so their failure
-    is raised.
+    With ``until``, stop as soon as it returns True (checked before each import): a
+    lookup imports only the bundles it needs. A bundle that fails to import becomes a
+    :class:`PluginWarning` naming it; the built-in ones (sph1d's own) are expected to
+    import, so their failure is raised.
     """
     global _bundles_loaded
-    if _bundles_loaded:
+    if _bundles_loaded or (until is not None and until()):
         return
-    _bundles_loaded = True
     try:
         eps = importlib.metadata.entry_points(group=BUNDLES)
     except Exception as exc:  # pragma: no cover - broken metadata
+        _bundles_loaded = True
         warnings.warn(f"cannot read entry points of {BUNDLES}: {exc}", PluginWarning, stacklevel=3)
         return
     for ep in sorted(eps, key=lambda e: (getattr(e.dist, "name", "") != "sph1d", e.name)):
+        if ep.value in _bundles_imported:
+            continue
+        if until is not None and until():
+            return
+        _bundles_imported.add(ep.value)
         dist = getattr(ep.dist, "name", None) or "?"
         if dist == "sph1d":
             importlib.import_module(ep.value)
@@ -305,6 +326,7 @@ def load_bundles() -> None:
                 PluginWarning,
                 stacklevel=3,
             )
+    _bundles_loaded = True
 
 
 def parameter_names(cls: type) -> list[str]:
