@@ -40,6 +40,7 @@ _SUBMODULES = {
     "integrators",
     "kernel_checks",
     "kernels",
+    "lazy_dask",
     "model",
     "neighbours",
     "plotting",
@@ -70,8 +71,9 @@ class _AccessorOnXarrayImport(importlib.abc.MetaPathFinder):
     """Registers ``ds.sph1d`` the moment xarray is imported, so that ``import sph1d`` stays cheap.
 
     ``import sph1d; import xarray as xr; xr.open_dataset(...).sph1d`` then works
-    without sph1d importing xarray itself (0.6 s) at its own import. The
-    finder only wraps xarray's own loader, and removes itself once used.
+    without sph1d importing xarray itself (0.6 s) at its own import. The same
+    moment, :mod:`sph1d.lazy_dask` keeps xarray from importing dask for numpy
+    data. The finder only wraps xarray's own loader, and removes itself once used.
     """
 
     def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
@@ -86,14 +88,19 @@ class _AccessorOnXarrayImport(importlib.abc.MetaPathFinder):
 
         def exec_module(module: Any) -> None:
             original(module)
-            importlib.import_module(f"{__name__}.accessor")
+            _on_xarray()
 
         loader.exec_module = exec_module  # type: ignore[method-assign]
         return spec
 
 
-if "xarray" in sys.modules:
+def _on_xarray() -> None:
+    importlib.import_module(f"{__name__}.lazy_dask").install()
     importlib.import_module(f"{__name__}.accessor")
+
+
+if "xarray" in sys.modules:
+    _on_xarray()
 else:
     sys.meta_path.insert(0, _AccessorOnXarrayImport())
 

@@ -100,7 +100,7 @@ def write(ds: xr.Dataset, path: str | Path, *, restart: Saved | None = None) -> 
     ``sph1d_restart`` of the same file, which :func:`open_result` does not read.
     """
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        _to_netcdf(ds, tmp)
         pause = os.environ.get(PAUSE_HOOK)
         if pause:  # the tests' hook: a signal sent while a result is being written
             time.sleep(float(pause))
@@ -109,6 +109,28 @@ def write(ds: xr.Dataset, path: str | Path, *, restart: Saved | None = None) -> 
 
             restart_mod.write(tmp, restart)
     return Path(path)
+
+
+def _to_netcdf(ds: xr.Dataset, path: str | Path) -> None:
+    """``ds.to_netcdf(path, engine="netcdf4", format="NETCDF4")``, without asking dask for its scheduler.
+
+    ``Dataset.to_netcdf`` asks dask which scheduler is active (to choose a lock and whether
+    to close the file between writes), which imports dask and distributed (0.5 s) for every
+    write, even of numpy arrays. For numpy data the answer does not matter: the same store
+    is opened here with the lock xarray takes for netCDF4 itself, and the Dataset dumped
+    into it. A Dataset holding dask arrays goes through ``to_netcdf`` as before.
+    """
+    from xarray.backends import NetCDF4DataStore
+    from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK
+
+    if any(v.chunks is not None for v in ds.variables.values()):
+        ds.to_netcdf(path, engine="netcdf4", format="NETCDF4")
+        return
+    store = NetCDF4DataStore.open(os.fspath(path), mode="w", format="NETCDF4", lock=NETCDF4_PYTHON_LOCK)
+    try:
+        ds.dump_to_store(store, unlimited_dims=ds.encoding.get("unlimited_dims"))
+    finally:
+        store.close()
 
 
 def open_result(path: str | Path) -> xr.Dataset:

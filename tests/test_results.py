@@ -67,7 +67,9 @@ def test_failed_write_keeps_existing_file(ds, tmp_path, monkeypatch):
     def boom(*args, **kwargs):
         raise OSError("disk full")
 
+    # both ways results.write writes (to_netcdf for dask arrays, a store for numpy ones)
     monkeypatch.setattr(xr.Dataset, "to_netcdf", boom)
+    monkeypatch.setattr(xr.Dataset, "dump_to_store", boom)
     # a clear one-line error naming the file, not the library's exception
     with pytest.raises(ResultError, match=r"cannot write .*r\.nc.*disk full.*is unchanged"):
         results.write(ds, path)
