@@ -104,30 +104,40 @@ class PiecewisePolynomialKernel(Kernel):
 
     pieces: ClassVar[tuple[tuple[Fr, Poly], ...]]
 
-    # derived from ``pieces`` by __init_subclass__
-    _d1: ClassVar[tuple[Poly, ...]]  # w' on each piece
-    _d2: ClassVar[tuple[Poly, ...]]  # w''
-    _breaks: ClassVar[np.ndarray]
-    _ends: ClassVar[np.ndarray]
-    _taylor: ClassVar[tuple[tuple[Poly, ...], ...]]  # [order][half]
-
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
         if "pieces" in cls.__dict__:
-            his = [Fr(b) for b, _ in cls.pieces]
-            los = [Fr(0), *his[:-1]]
-            cls._d1 = tuple(p.deriv() for _, p in cls.pieces)
-            cls._d2 = tuple(p.deriv() for p in cls._d1)
             cls.support = float(cls.pieces[-1][0])
-            # each piece is split at its midpoint; each half is the Taylor polynomial about its own end
-            # of the piece, evaluated in t = q - end (_breaks: upper bounds of the halves)
+
+    @classmethod
+    def _tables(cls) -> tuple[np.ndarray, np.ndarray, tuple[tuple[Poly, ...], ...]]:
+        """``(breaks, ends, taylor)`` derived from ``pieces``: made on first use, kept on the class.
+
+        Each piece is split at its midpoint; each half is the Taylor polynomial about its
+        own end of the piece, evaluated in t = q - end (``breaks``: upper bounds of the
+        halves; ``taylor[order][half]``). Made when a kernel is first evaluated, not when
+        its class is defined: exact rational arithmetic on every piece of every kernel
+        took most of the time of importing this module.
+        """
+        owner: Any = next(c for c in cls.__mro__ if "pieces" in c.__dict__)
+        tables = owner.__dict__.get("_derived")
+        if tables is None:
+            his = [Fr(b) for b, _ in owner.pieces]
+            los = [Fr(0), *his[:-1]]
+            w = tuple(p for _, p in owner.pieces)
+            d1 = tuple(p.deriv() for p in w)
+            d2 = tuple(p.deriv() for p in d1)
             ends = list(zip(los, his, strict=True))
-            cls._breaks = np.array([float(x) for a, b in ends for x in ((a + b) / 2, b)])
-            cls._ends = np.array([float(x) for a, b in ends for x in (a, b)])
-            cls._taylor = tuple(
-                tuple(_shifted(p, x) for p, (a, b) in zip(polys, ends, strict=True) for x in (a, b))
-                for polys in (tuple(p for _, p in cls.pieces), cls._d1, cls._d2)
+            tables = (
+                np.array([float(x) for a, b in ends for x in ((a + b) / 2, b)]),
+                np.array([float(x) for a, b in ends for x in (a, b)]),
+                tuple(
+                    tuple(_shifted(p, x) for p, (a, b) in zip(polys, ends, strict=True) for x in (a, b))
+                    for polys in (w, d1, d2)
+                ),
             )
+            owner._derived = tables
+        return tables
 
     def _eval(self, q: np.ndarray, order: int) -> np.ndarray:
         """The ``order``-th derivative of w, each piece expanded about its nearer end.
@@ -137,13 +147,14 @@ class PiecewisePolynomialKernel(Kernel):
         quintic: w < 0 at q = 3 - ulp); in powers of ``q - end`` it keeps its
         relative accuracy and its sign there.
         """
+        breaks, ends, taylor = self._tables()
         q = np.asarray(q, dtype=float)
         out = np.zeros(q.shape)
-        half = np.searchsorted(self._breaks, q, side="right")
-        for k, p in enumerate(self._taylor[order]):
+        half = np.searchsorted(breaks, q, side="right")
+        for k, p in enumerate(taylor[order]):
             sel = half == k
             if sel.any():
-                out[sel] = p(q[sel] - self._ends[k])
+                out[sel] = p(q[sel] - ends[k])
         return out
 
     def w(self, q: np.ndarray) -> np.ndarray:
