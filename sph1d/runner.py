@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import cost as cost_mod
 from . import files, results, signals
 from . import restart as restart_mod
 from .case import load_case
@@ -118,6 +119,7 @@ def run(
         raise RestartError(f"{resume}: cannot be resumed: {refusal}")
     # assembly and the integrator's checks (needs, stability, step count): a refusal here is an
     # input error, raised as it is, before anything has run
+    cpu_start = time.process_time()  # the run's CPU: its set-up, its time loop, building its result
     try:
         prepared = case.prepare()
     except (SPH1DError, KeyboardInterrupt):
@@ -128,31 +130,35 @@ def run(
     times: list[float] = [] if saved is None else [float(t) for t in saved.times]
     states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
     kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
+    # a resumed run adds the CPU of the runs before it (saved with its state)
+    kept.cpu_start = cpu_start - (float(saved.state.get(CPU_KEY, 0.0)) if saved is not None else 0.0)
     last_saved = time.monotonic()
-    try:
-        extra = {} if restart is None else {"restart": restart}
-        steps = case.simulate(progress, prepared, **extra)
-        for t, state in steps:
-            _check_state(t, state)
-            if restart is not None:
-                recorded = _recorded(restart, len(times) + 1, saved is not None, case)
-            times.append(t)
-            states.append(state)
-            if restart is not None:
-                kept.state = recorded  # the state at this output time, once the output passed
-            due = checkpoint_every is not None and time.monotonic() - last_saved >= checkpoint_every
-            if due and output is not None and kept.state is not None and len(times) < len(case.times):
-                with signals.deferred():  # a signal waits for the checkpoint (its imports too)
-                    kept.save(times, states, "running")
-                last_saved = time.monotonic()
-        # built with signals held: building imports xarray and its back-ends on first use, and an
-        # import a signal cuts short leaves them half-loaded (the partial result could not be made)
-        with signals.deferred():
-            ds = case.to_dataset(np.array(times), states)
-            ds = results.finalise(ds, case, command=command, history=history)
-    except (Exception, KeyboardInterrupt) as caught:
-        cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
-        raise kept.stopped(cause, times, states) from cause
+    with cost_mod.metered() as kept.spent:  # the time loop records its steps (and pairs) in it
+        try:
+            extra = {} if restart is None else {"restart": restart}
+            steps = case.simulate(progress, prepared, **extra)
+            for t, state in steps:
+                _check_state(t, state)
+                if restart is not None:
+                    recorded = _recorded(restart, len(times) + 1, saved is not None, case)
+                times.append(t)
+                states.append(state)
+                if restart is not None:
+                    kept.state = recorded  # the state at this output time, once the output passed
+                due = checkpoint_every is not None and time.monotonic() - last_saved >= checkpoint_every
+                if due and output is not None and kept.state is not None and len(times) < len(case.times):
+                    with signals.deferred():  # a signal waits for the checkpoint (its imports too)
+                        kept.save(times, states, "running")
+                    last_saved = time.monotonic()
+            # built with signals held: building imports xarray and its back-ends on first use, and an
+            # import a signal cuts short leaves them half-loaded (the partial result could not be made)
+            with signals.deferred():
+                ds = case.to_dataset(np.array(times), states)
+                ds = results.finalise(ds, case, command=command, history=history)
+                kept.stamp(ds)
+        except (Exception, KeyboardInterrupt) as caught:
+            cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
+            raise kept.stopped(cause, times, states) from cause
     if output is not None:
         try:
             results.write(ds, output)
@@ -163,6 +169,10 @@ def run(
             raise kept.stopped(exc, times, states) from exc
         files.remove(results.partial_path(output))  # superseded by the complete result
     return ds
+
+
+#: the saved state's entry of the CPU seconds the run had taken when it was saved (a resume adds to it)
+CPU_KEY = "runner.cpu_seconds"
 
 
 def _recorded(restart: Restart, index: int, resuming: bool, case: Model) -> dict[str, Any] | None:
@@ -223,10 +233,24 @@ class _Kept:
         self, case: Model, output: str | Path | None, command: str, history: str, state: dict[str, Any] | None
     ) -> None:
         self.case, self.output, self.command, self.history, self.state = case, output, command, history, state
+        self.spent = cost_mod.Cost()
+        self.cpu_start = time.process_time()
+
+    def cpu_seconds(self) -> float:
+        """The process CPU time of the run so far (with that of the runs it resumes)."""
+        return time.process_time() - self.cpu_start
+
+    def stamp(self, ds: Any) -> None:
+        """The run's cost in the attributes of its result (docs/results.md)."""
+        ds.attrs["sph1d_steps"] = self.spent.steps
+        if self.spent.pair_evaluations is not None:
+            ds.attrs["sph1d_pair_evaluations"] = self.spent.pair_evaluations
+        ds.attrs["sph1d_cpu_seconds"] = round(self.cpu_seconds(), 6)
 
     def partial(self, times: list[float], states: list[dict[str, np.ndarray]], status: str) -> Any:
         ds = self.case.to_dataset(np.array(times), states)
         ds = results.finalise(ds, self.case, status=status, command=self.command, history=self.history)
+        self.stamp(ds)
         refusal = self.case.restart_refusal()
         if refusal is not None:  # why --resume will refuse this partial, for its message
             ds.attrs[restart_mod.REFUSAL] = refusal
@@ -236,7 +260,8 @@ class _Kept:
         """The partial Dataset, written with the saved state to ``NAME.partial.nc``."""
         partial = self.partial(times, states, status)
         assert self.output is not None
-        record = restart_mod.saved(self.case, partial.attrs["sph1d_case"], times, states, self.state)
+        state = None if self.state is None else {**self.state, CPU_KEY: self.cpu_seconds()}
+        record = restart_mod.saved(self.case, partial.attrs["sph1d_case"], times, states, state)
         return partial, results.write(
             partial, results.partial_path(self.output), **({} if record is None else {"restart": record})
         )

@@ -77,7 +77,7 @@ def assert_identical_values(ds, ref) -> None:
         a, b = ds[name].values, ref[name].values
         nan = np.issubdtype(a.dtype, np.floating)  # NaN: a particle that has left through an open end
         assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=nan), f"{name} differs"
-    skip = {"history"}
+    skip = {"history", "sph1d_cpu_seconds"}  # the CPU time differs from run to run
     assert {k: v for k, v in ds.attrs.items() if k not in skip}.keys() == {
         k for k in ref.attrs if k not in skip
     }

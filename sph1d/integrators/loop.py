@@ -49,6 +49,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .. import cost
 from ..errors import RestartError, SimulationError
 from ..restart import INDEX, TIME, Restart
 from ..system import LinearSystem, System
@@ -337,6 +338,7 @@ def run(
         state = restart.start
         stepper.resume({k[len("stepper.") :]: v for k, v in state.items() if k.startswith("stepper.")})
         guard.source = float(state["loop.guard_source"])
+        cost.record(stepper.steps)
     for index in range(first, len(targets)):
         target = targets[index]
         while True:
@@ -369,4 +371,5 @@ def run(
                     **{f"stepper.{k}": v for k, v in stepper.checkpoint().items()},
                 }
             )
+        cost.record(stepper.steps)  # the counts that go with the outputs yielded
         yield target, np.array(y, dtype=float, copy=True)

@@ -47,6 +47,7 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
+from .. import cost
 from ..errors import CaseError, ParameterError, SimulationError
 from ..integrators import Integrator, registry
 from ..integrators.base import label
@@ -221,6 +222,7 @@ class MovingIntegrator(Integrator):
         if restart is not None and restart.start is not None:
             first = restart.begin(targets)
             s, ev = self._resume(system, restart)
+            cost.record(s.step, system.pair_evaluations)
         for index in range(first, len(targets)):
             target = targets[index]
             while s.t < target:
@@ -234,6 +236,7 @@ class MovingIntegrator(Integrator):
                 if progress is not None and s.step % self.progress_every == 0:
                     progress(s.t)
             self.settle(system, s, ev)
+            cost.record(s.step, system.pair_evaluations)
             if restart is not None:
                 restart.record({INDEX: index + 1, TIME: target, **self._checkpoint(system, s)})
             yield s.t, s.copy()
@@ -253,6 +256,7 @@ class MovingIntegrator(Integrator):
             "moving.eval.x": x, "moving.eval.v": v, "moving.eval.h": h, "moving.eval.rho": rho,
             **{f"moving.eval.evolved.{k}": a for k, a in evolved.items()},
             "moving.ids": system.ids, "moving.outflow": system.outflow,
+            "moving.pair_evaluations": system.pair_evaluations,
         }  # fmt: skip
 
     def _resume(self, system: MovingSystem, restart: Restart) -> tuple[MovingState, Evaluation]:
@@ -288,6 +292,8 @@ class MovingIntegrator(Integrator):
         x, v, _, h, _ = s.evaluated
         ev = system.evaluate(x.copy(), v.copy(), {k: a.copy() for k, a in evolved.items()}, h.copy(),
                              None if rho is None else rho.copy())  # fmt: skip
+        # the count at the saved output time (the evaluations repeated here are not counted again)
+        system.pair_evaluations = int(st.get("moving.pair_evaluations", 0))
         return s, ev
 
     def settle(self, system: MovingSystem, s: MovingState, ev: Evaluation) -> None:

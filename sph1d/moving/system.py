@@ -127,6 +127,8 @@ class MovingSystem(System):
     ends_cache: tuple[Any, tuple[End, End]] | None = attrs.field(default=None, init=False, repr=False)
     #: the real targets' pairs at the last evaluation (the fused pass's first guess of their number)
     pair_count: int = attrs.field(default=0, init=False, repr=False)
+    #: pair interactions evaluated so far, summed over every evaluation (the result's cost)
+    pair_evaluations: int = attrs.field(default=0, init=False, repr=False)
     #: (masses, buffers, whether all are equal): :meth:`_equal_masses` for these masses
     equal_cache: tuple[Any, ...] | None = attrs.field(default=None, init=False, repr=False)
     #: the engine's loops, "compiled" or "numpy" (:func:`sph1d.moving.backend.resolve`)
@@ -400,6 +402,7 @@ class MovingSystem(System):
             k_f = int(np.argmin(tf))
             k_cfl = int(i[k_cfl]) if k_cfl >= 0 else -1
             tf_min = tf[k_f]
+        self.pair_evaluations += int(i.size)
         return Evaluation(
             rho_r, h, omega_r, derived_r, acc, inter, forces, 1.0 / omega_r,
             float(dt_cfl), float(np.sqrt(tf_min)), int(k_cfl) if k_cfl < n else -1, int(k_f),
