@@ -433,6 +433,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             report=show,
             started=show.started,
+            note=show.note,
             command=_sweep_command(args),
         )
     except RunStoppedError as exc:
@@ -476,6 +477,11 @@ class _SweepProgress:
                 file=sys.stderr,
                 flush=True,
             )
+
+    def note(self, text: str) -> None:
+        """What the sweep says about its workers (their start is not a run's time)."""
+        if self.enabled:
+            print(f"  {_line(text).strip()}", file=sys.stderr, flush=True)
 
     def __call__(self, outcome: Any, tally: Any) -> None:
         if outcome.stored:
@@ -637,7 +643,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("spec", help="a sweep spec (TOML: case, [sweep], [zip.NAME], [set]; see docs/sweeps.md)")
     s.add_argument("-o", "--output", required=True, metavar="OUT.nc", help="the combined Dataset")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress output on stderr")
-    _add_engine_options(s, "default: one per core", default_store="OUT.store beside OUT.nc")
+    _add_engine_options(
+        s,
+        "default: this process, until the runs timed here say that one worker per core pays",
+        default_store="OUT.store beside OUT.nc",
+    )
     s.set_defaults(func=cmd_sweep)
 
     s = sub.add_parser("plot", help="draw a result's profiles, or a convergence study's errors, as PNG")

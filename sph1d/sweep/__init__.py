@@ -26,6 +26,7 @@ from .engine import (
     SweepError,
     Tally,
     check_scheduler,
+    cluster_pays,
     complete_in,
     default_workers,
     execute,
@@ -45,6 +46,7 @@ __all__ = [
     "Store",
     "SweepError",
     "Tally",
+    "cluster_pays",
     "complete_in",
     "default_store",
     "default_workers",
@@ -134,15 +136,19 @@ def sweep(
     report: Report | None = None,
     command: str = "sph1d.sweep",
     started: Callable[[int, int], None] | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> xr.Dataset:
     """Run a sweep spec (a path or a :class:`Spec`) and return its combined Dataset.
 
     ``output`` is written (atomically) when given; ``store`` defaults to
     ``OUT.store`` beside it (no store without either). ``workers`` is the
-    number of worker processes of a LocalCluster (default one per core; 0 runs
-    in this process), ``scheduler`` the address of an existing dask cluster.
+    number of worker processes of a LocalCluster (0 runs in this process; the
+    default, None, runs here until the runs timed here say that a cluster of one
+    worker per core would finish the rest sooner: :func:`~sph1d.sweep.engine.cluster_pays`),
+    ``scheduler`` the address of an existing dask cluster.
     ``report(outcome, tally)`` is called as each run completes;
-    ``started(to_compute, total)`` once the runs are validated. A failed run
+    ``started(to_compute, total)`` once the runs are validated; ``note(text)`` when
+    workers start, and when they are ready (how long their start took). A failed run
     does not stop the others: it is marked in the Dataset (``status``,
     ``message``, NaN values). An interruption raises
     :class:`~sph1d.runner.RunStoppedError` (caused by the KeyboardInterrupt)
@@ -175,7 +181,9 @@ def sweep(
         started(sum(1 for r in runs if r.key not in known), len(runs))
     outcomes: list[Outcome] = []
     try:
-        for out in execute(runs, store=st, workers=workers, scheduler=scheduler, report=report, known=known):
+        for out in execute(
+            runs, store=st, workers=workers, scheduler=scheduler, report=report, known=known, note=note
+        ):
             outcomes.append(out)
     except KeyboardInterrupt as exc:
         where = f"; they are in {st.root}: run the same command again to finish the others" if st else ""

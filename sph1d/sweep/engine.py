@@ -5,9 +5,15 @@ as each completes. Runs complete in the store (:mod:`sph1d.sweep.store`) are
 read back, never recomputed; runs whose resolved cases coincide are computed
 once. The rest go to
 
-* a ``LocalCluster`` of ``workers`` processes, one thread each (the default:
-  one per core; distributed sets ``OMP_NUM_THREADS=1`` in its workers, so the
-  processes do not also compete for BLAS threads), or
+* by default (``workers=None``), this process first: the runs go one after
+  another here while :func:`cluster_pays` says that starting worker processes
+  would not finish the rest sooner, judged from the runs timed so far; once it
+  says it would, a ``LocalCluster`` of one worker per core takes the rest (a
+  sweep of runs of milliseconds never starts one: its start alone takes
+  seconds);
+* a ``LocalCluster`` of ``workers`` processes, one thread each (distributed
+  sets ``OMP_NUM_THREADS=1`` in its workers, so the processes do not also
+  compete for BLAS threads), started at once, or
 * an existing cluster at ``scheduler`` (``tcp://HOST:PORT``, started with
   ``dask scheduler`` / ``dask worker``, dask-jobqueue, Kubernetes...), or
 * with ``workers=0``, this process, one run after another (the serial loop;
@@ -26,10 +32,11 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import os
 import time
 import warnings
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import attrs
@@ -72,7 +79,11 @@ class Outcome:
 
 @attrs.define
 class Tally:
-    """Counts for the progress line: runs done (from the store or computed), failed, remaining, ETA."""
+    """Counts for the progress line: runs done (from the store or computed), failed, remaining, ETA.
+
+    ``startup`` is the wall time spent starting (and warming) worker processes, which the
+    time left is not estimated from.
+    """
 
     total: int
     stored: int = 0
@@ -80,6 +91,7 @@ class Tally:
     failed: int = 0
     to_compute: int = 0
     start: float = attrs.field(factory=time.monotonic)
+    startup: float = 0.0
 
     @property
     def done(self) -> int:
@@ -94,10 +106,40 @@ class Tally:
         finished = self.computed + self.failed
         if finished == 0:
             return float("nan")
-        return (time.monotonic() - self.start) / finished * self.remaining
+        return max(time.monotonic() - self.start - self.startup, 0.0) / finished * self.remaining
 
 
 Report = Callable[[Outcome, Tally], None]
+#: what a sweep says about its workers as it goes (``"2 workers started in 4.2 s"``), for its progress
+Note = Callable[[str], None]
+
+#: the wall time assumed for starting a LocalCluster and its workers' first imports (numpy, scipy,
+#: xarray, distributed and sph1d in each process): about 3 s measured on 2 cores, more when loaded
+CLUSTER_START = 6.0
+
+
+def cluster_pays(
+    elapsed: Sequence[float], remaining: int, workers: int, start: float = CLUSTER_START
+) -> bool:
+    """Whether ``workers`` worker processes would finish ``remaining`` runs sooner than this process.
+
+    ``elapsed`` are the wall times of the runs done here so far. The first of them paid this
+    process's first imports, so it is left out once there are others; alone it decides only
+    when it took longer than starting the workers (a run that long is no import). A run is
+    taken to cost what the median run here cost; the workers take ``start`` to start, then
+    ``ceil(remaining / workers)`` runs one after another each.
+    """
+    if workers < 2 or remaining < 2 or not elapsed:
+        return False
+    if len(elapsed) == 1 and not elapsed[0] > start:
+        return False
+    timed = sorted(elapsed[1:] if len(elapsed) > 1 else elapsed)
+    per_run = timed[len(timed) // 2]
+    if not math.isfinite(per_run):
+        return False
+    here = per_run * remaining
+    there = start + per_run * math.ceil(remaining / workers)
+    return there < here
 
 
 def default_workers() -> int:
@@ -116,11 +158,14 @@ def execute(
     scheduler: str | None = None,
     report: Report | None = None,
     known: Mapping[str, xr.Dataset] | None = None,
+    note: Note | None = None,
 ) -> Iterator[Outcome]:
     """Yield an :class:`Outcome` for every run, as each completes (stored ones first).
 
-    ``workers=None`` is one worker process per core; ``0`` runs in this
-    process. ``known`` are the complete runs already read from the store
+    ``workers=None`` runs in this process until a cluster of one worker per
+    core pays (:func:`cluster_pays`), then on it; ``0`` runs in this process,
+    ``N`` on a cluster of N workers. ``note(text)`` is told when workers start
+    and how long that took. ``known`` are the complete runs already read from the store
     (:func:`complete_in`; read here if not given). A KeyboardInterrupt stops
     everything (the cluster is closed, the runs already written stay in the
     store) and is raised as it is.
@@ -147,10 +192,13 @@ def execute(
     if not pending:
         return
     tally.start = time.monotonic()
+    finished: Iterator[Outcome]
     if scheduler is None and workers == 0:
         finished = _serial(pending, store)
+    elif scheduler is None and workers is None:
+        finished = _adaptive(pending, store, tally, note)
     else:
-        finished = _distributed(pending, store, workers, scheduler)
+        finished = _distributed(pending, store, workers, scheduler, tally, note)
     for first in finished:
         for r in groups[first.run.key]:
             out = attrs.evolve(first, run=r)
@@ -186,7 +234,7 @@ def _record(out: Outcome, store: Store | None) -> Outcome:
     return out
 
 
-def _serial(pending: Sequence[Run], store: Store | None) -> Iterator[Outcome]:
+def _serial(pending: Sequence[Run], store: Store | None) -> Generator[Outcome, None, None]:
     """The runs one after another in this process (``workers=0``)."""
     from ..runner import RunStoppedError, run
 
@@ -205,6 +253,44 @@ def _serial(pending: Sequence[Run], store: Store | None) -> Iterator[Outcome]:
             yield _record(Outcome(r, "failed", message=str(exc), elapsed=time.perf_counter() - start), store)
             continue
         yield _record(Outcome(r, "complete", ds, elapsed=time.perf_counter() - start), store)
+
+
+def _adaptive(
+    pending: Sequence[Run], store: Store | None, tally: Tally, note: Note | None
+) -> Iterator[Outcome]:
+    """The runs here, one after another, until a cluster would finish the rest sooner; then on one."""
+    workers = default_workers()
+    elapsed: list[float] = []
+    here = _serial(pending, store)
+    for done, out in enumerate(here, start=1):
+        yield out
+        elapsed.append(out.elapsed)
+        left = pending[done:]
+        n = min(workers, len(left))
+        if left and cluster_pays(elapsed, len(left), n):
+            here.close()
+            if note is not None:
+                took = sum(elapsed)
+                note(f"{done} runs here took {took:.1f} s: starting {n} workers for the {len(left)} left")
+            yield from _distributed(left, store, n, None, tally, note)
+            return
+
+
+def warm_worker(models: Sequence[str]) -> None:
+    """What a worker imports before its first task: the models' engines, the runner, xarray.
+
+    Run on every worker once it has started (``client.run``), so that the first task's time
+    is its run's, not the worker's imports.
+    """
+    import importlib
+
+    from ..model import registry
+
+    for name in models:
+        with contextlib.suppress(SPH1DError):  # an unknown model: its run fails and says so
+            registry.get(name)
+    for module in ("xarray", "sph1d.runner", "sph1d.results"):
+        importlib.import_module(module)
 
 
 def run_task(document: dict[str, Any], source: str, version: str) -> tuple[str, str, Any, float]:
@@ -296,17 +382,35 @@ def connect(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
 
 
 def _distributed(
-    pending: Sequence[Run], store: Store | None, workers: int | None, scheduler: str | None
+    pending: Sequence[Run],
+    store: Store | None,
+    workers: int | None,
+    scheduler: str | None,
+    tally: Tally | None = None,
+    note: Note | None = None,
 ) -> Iterator[Outcome]:
-    """The runs as dask tasks, yielded (and stored) as they complete."""
+    """The runs as dask tasks, yielded (and stored) as they complete.
+
+    The workers' start (and their first imports, :func:`warm_worker`) is timed apart: it goes
+    to ``tally.startup`` and ``note``, not into any run's time.
+    """
     import uuid
 
     from distributed import as_completed
 
+    begun = time.monotonic()
     client, cluster = connect(workers, scheduler)
     futures: dict[Any, Run] = {}
     token = uuid.uuid4().hex[:8]  # task keys unique to this call, even on a cluster shared with others
     try:
+        with contextlib.suppress(Exception):  # a worker that cannot warm up fails its task, saying why
+            client.run(warm_worker, sorted({type(r.case).registered_name for r in pending}))
+        took = time.monotonic() - begun
+        if tally is not None:
+            tally.startup += took
+        if note is not None:
+            count = len(client.scheduler_info().get("workers", {}))
+            note(f"{count} workers {'started' if cluster is not None else 'reached'} in {took:.1f} s")
         for r in pending:
             fut = client.submit(
                 run_task, r.document, r.case.source, __version__, key=f"sph1d-{r.key}-{token}", pure=False
