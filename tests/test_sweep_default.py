@@ -13,7 +13,7 @@ import pytest
 
 import sph1d
 from sph1d import cli
-from sph1d.sweep import Tally, cluster_pays, engine, execute, plan
+from sph1d.sweep import Tally, cluster_pays, engine, execute, plan, usable_workers
 
 pytestmark = pytest.mark.filterwarnings("ignore::sph1d.case.DroppedParameterWarning")
 
@@ -41,6 +41,21 @@ def test_the_first_run_is_left_out_of_the_estimate():
     assert not cluster_pays([5.0, 0.01, 0.01, 0.01], 100, 2)
     # the median, not the mean: one slow run among fast ones does not start a cluster
     assert not cluster_pays([0.5, 0.01, 30.0, 0.01], 100, 2)
+
+
+@pytest.mark.parametrize(
+    ("workers", "cpus", "load", "usable"),
+    [
+        (2, 2, 1.0, 2),  # this process alone on two cores: both for workers
+        (2, 2, 0.2, 2),
+        (4, 2, 1.0, 2),  # never more than the cores
+        (2, 2, 2.0, 1),  # one other busy process: one core left
+        (8, 8, 3.0, 6),
+        (2, 2, 7.0, 1),  # a machine busy with other work: no worker would have a core
+    ],
+)
+def test_only_the_idle_cores_count_as_workers(workers, cpus, load, usable):
+    assert usable_workers(workers, cpus, load) == usable
 
 
 def test_the_time_left_leaves_out_the_workers_start():
@@ -72,6 +87,7 @@ def stand_in(monkeypatch):
 
     monkeypatch.setattr(engine, "_distributed", distributed)
     monkeypatch.setattr(engine, "default_workers", lambda: 2)
+    monkeypatch.setattr(engine, "usable_workers", lambda workers: workers)  # as on an idle machine
     return calls
 
 

@@ -30,6 +30,7 @@ from .engine import (
     complete_in,
     default_workers,
     execute,
+    usable_workers,
 )
 from .spec import Spec, parse_spec, read_spec
 from .store import Store, key_of
@@ -58,6 +59,7 @@ __all__ = [
     "plan",
     "read_spec",
     "sweep",
+    "usable_workers",
 ]
 
 

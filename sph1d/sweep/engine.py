@@ -255,6 +255,23 @@ def _serial(pending: Sequence[Run], store: Store | None) -> Generator[Outcome, N
         yield _record(Outcome(r, "complete", ds, elapsed=time.perf_counter() - start), store)
 
 
+def usable_workers(workers: int, cpus: int | None = None, load: float | None = None) -> int:
+    """How many of ``workers`` processes would each have a core: those the machine's load leaves idle.
+
+    ``load`` is the 1-minute load average (read when not given), of which this process is one;
+    on a machine busy with other work a second worker only shares a core, and starting it
+    would not pay. Never less than 1, nor more than ``workers`` or ``cpus``.
+    """
+    cpus = default_workers() if cpus is None else cpus
+    if load is None:
+        try:
+            load = os.getloadavg()[0]
+        except (AttributeError, OSError):  # pragma: no cover - no load average on this platform
+            load = 1.0
+    idle = cpus - max(load - 1.0, 0.0)
+    return max(1, min(workers, cpus, int(idle + 0.5)))
+
+
 def _adaptive(
     pending: Sequence[Run], store: Store | None, tally: Tally, note: Note | None
 ) -> Iterator[Outcome]:
@@ -266,7 +283,7 @@ def _adaptive(
         yield out
         elapsed.append(out.elapsed)
         left = pending[done:]
-        n = min(workers, len(left))
+        n = usable_workers(min(workers, len(left))) if left else 0
         if left and cluster_pays(elapsed, len(left), n):
             here.close()
             if note is not None:
