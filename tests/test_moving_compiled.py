@@ -313,18 +313,23 @@ def test_a_moving_run_does_import_numba(tmp_path):
     assert out.stdout.strip() == "True"
 
 
-def test_the_numba_cache_moves_to_a_writable_folder_when_the_package_is_read_only(monkeypatch, tmp_path):
+def test_the_numba_cache_goes_to_the_user_cache_folder_even_where_the_package_is_writable(
+    monkeypatch, tmp_path
+):
+    import numba
+
     from sph1d.moving import compiled
 
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    real = os.access
-    monkeypatch.setattr(
-        compiled.os, "access", lambda p, mode: False if str(p) == str(compiled.Path(compiled.__file__).parent)
-        else real(p, mode),
-    )  # fmt: skip
-    compiled._cache_folder()
+    reloaded = []  # numba is imported here already: its settings are read again
+    monkeypatch.setattr(numba.core.config, "reload_config", lambda: reloaded.append(True))
+    assert compiled._cache_folder()
     assert os.environ["NUMBA_CACHE_DIR"] == str(tmp_path / "sph1d" / "numba")
+    assert reloaded == [True]
+    # a NUMBA_CACHE_DIR of the user's own is left as it is
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
+    assert compiled._cache_folder() and os.environ["NUMBA_CACHE_DIR"] == str(tmp_path / "mine")
     # and a function that cannot be cached is compiled without the cache instead of failing
     assert compiled.jit(lambda a: a + 1)(1) == 2
 

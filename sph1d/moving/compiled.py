@@ -26,15 +26,18 @@ rounding.
 **Importing this module imports numba** (and compiles, or loads from the
 cache, each function on first call): only the engine's evaluation imports it,
 never ``import sph1d``, ``sph1d list`` or a fixed-particle run. Compiled code
-is cached (``cache=True``) beside this file; if that folder is not writable
-and ``NUMBA_CACHE_DIR`` is unset, the cache goes to a folder of the user's
-cache directory (or the temporary directory), and if no cache can be used the
-functions are compiled in each process.
+is cached (``cache=True``) in the user's cache folder, ``<cache>/sph1d/numba``
+(``$XDG_CACHE_HOME`` or ``~/.cache`` on Linux, ``~/Library/Caches`` on macOS,
+``%LOCALAPPDATA%`` on Windows), never beside this file in the installed
+package; ``NUMBA_CACHE_DIR``, when the user sets it, is used as it is. If that
+folder cannot be made, a folder of the temporary directory is used, and if
+none can, the functions are compiled in each process.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -45,22 +48,38 @@ ENVIRONMENT = "SPH1D_MOVING_BACKEND"
 BACKENDS = ("compiled", "numpy")
 
 
-def _cache_folder() -> None:
-    """Point numba's cache at a writable folder if this package's folder is not writable."""
-    if os.environ.get("NUMBA_CACHE_DIR") or os.access(Path(__file__).parent, os.W_OK):
-        return
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    for folder in (os.path.join(base, "sph1d", "numba"), os.path.join(tempfile.gettempdir(), "sph1d-numba")):
+def user_cache_dir() -> Path:
+    """The platform's per-user cache folder (what ``platformdirs.user_cache_dir`` gives, without it)."""
+    home = Path.home()
+    if sys.platform == "win32":
+        return Path(os.environ.get("LOCALAPPDATA") or home / "AppData" / "Local")
+    if sys.platform == "darwin":
+        return home / "Library" / "Caches"
+    return Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache")
+
+
+def _cache_folder() -> bool:
+    """Point numba's cache at the user's cache folder unless ``NUMBA_CACHE_DIR`` is set; False: no cache.
+
+    Without a folder numba would cache beside the source, inside the installed package.
+    """
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return True
+    user = f"sph1d-numba-{os.getuid()}" if hasattr(os, "getuid") else "sph1d-numba"
+    for folder in (user_cache_dir() / "sph1d" / "numba", Path(tempfile.gettempdir()) / user):
         try:
-            os.makedirs(folder, exist_ok=True)
-        except OSError:
+            folder.mkdir(parents=True, exist_ok=True)
+        except (OSError, RuntimeError):  # RuntimeError: no home folder to expand
             continue
         if os.access(folder, os.W_OK):
-            os.environ["NUMBA_CACHE_DIR"] = folder
-            return
+            os.environ["NUMBA_CACHE_DIR"] = str(folder)
+            if "numba" in sys.modules:  # imported before sph1d: it read its settings already
+                sys.modules["numba"].core.config.reload_config()
+            return True
+    return False
 
 
-_cache_folder()
+_CACHE = _cache_folder()
 
 import numba  # noqa: E402  (after the cache folder is chosen: numba reads it when imported)
 import numpy as np  # noqa: E402
@@ -71,6 +90,8 @@ _OPTIONS: dict[str, Any] = {"error_model": "numpy", "nogil": True}
 
 def jit(func: Callable[..., Any]) -> Any:
     """``numba.njit(cache=True)`` with numpy's error model; without the cache if it cannot be used."""
+    if not _CACHE:
+        return numba.njit(**_OPTIONS)(func)
     try:
         return numba.njit(cache=True, **_OPTIONS)(func)
     except RuntimeError:  # "cannot cache function ...: no locator available" (a read-only install)
