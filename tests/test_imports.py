@@ -63,3 +63,25 @@ def _loaded(script: str, tmp_path) -> list[str]:
 def test_a_fixed_particle_run_imports_no_moving_engine_numba_or_dask(script, tmp_path):
     # the run, writing its result and reading it back
     assert _loaded(script, tmp_path) == []
+
+
+def test_dask_arrays_are_still_dask_arrays_to_xarray(tmp_path):
+    # sph1d.lazy_dask answers "is it a dask array?" without dask only where the answer is no
+    import dask.array as da
+    import numpy as np
+    import xarray as xr
+    from xarray.namedarray.pycompat import array_type
+    from xarray.namedarray.utils import is_duck_dask_array
+
+    import sph1d
+    from sph1d import results
+
+    assert sph1d.lazy_dask._installed
+    lazy = da.from_array(np.arange(6.0), chunks=3)
+    assert array_type("dask") == (da.Array,) and is_duck_dask_array(lazy)
+    assert not is_duck_dask_array(np.arange(3.0))
+    ds = xr.Dataset({"a": ("x", lazy)})
+    assert ds["a"].chunks == ((3, 3),)
+    results.write(ds, tmp_path / "lazy.nc")  # a Dataset of dask arrays: xarray's own to_netcdf
+    with xr.open_dataset(tmp_path / "lazy.nc") as back:
+        np.testing.assert_array_equal(back["a"].values, np.arange(6.0))
