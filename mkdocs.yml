@@ -100,6 +100,7 @@ nav:
           - sph1d.system: api/system.md
           - sph1d.results: api/results.md
           - sph1d.restart: api/restart.md
+          - sph1d.cost: api/cost.md
           - sph1d.signals: api/signals.md
           - sph1d.sweep: api/sweep.md
           - sph1d.registry: api/registry.md

@@ -6,7 +6,9 @@ at each output time and when they resume a saved state, with the counts so far
 (a resumed run starts from the saved counts, so its result carries those of a
 run never stopped). Outside a metered run :func:`record` does nothing. The
 runner adds the process CPU time itself (``sph1d_cpu_seconds``); see
-docs/results.md for the attributes.
+docs/results.md for the attributes. An integrator of a plugin with a time loop
+of its own calls :func:`record` the same way; one that does not leaves its
+results without ``sph1d_steps`` (rather than a count of 0).
 """
 
 from __future__ import annotations
@@ -22,9 +24,9 @@ __all__ = ["Cost", "metered", "record"]
 
 @attrs.define
 class Cost:
-    """The counts of one run: time steps, and pair interactions evaluated (None: not a pair method)."""
+    """The counts of one run: time steps, and pair interactions evaluated (None: not recorded)."""
 
-    steps: int = 0
+    steps: int | None = None
     pair_evaluations: int | None = None
 
 

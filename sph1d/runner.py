@@ -242,7 +242,8 @@ class _Kept:
 
     def stamp(self, ds: Any) -> None:
         """The run's cost in the attributes of its result (docs/results.md)."""
-        ds.attrs["sph1d_steps"] = self.spent.steps
+        if self.spent.steps is not None:
+            ds.attrs["sph1d_steps"] = self.spent.steps
         if self.spent.pair_evaluations is not None:
             ds.attrs["sph1d_pair_evaluations"] = self.spent.pair_evaluations
         ds.attrs["sph1d_cpu_seconds"] = round(self.cpu_seconds(), 6)

@@ -66,6 +66,7 @@ def test_a_moving_run_counts_its_steps_and_every_pair_it_evaluated(integrator, p
 def test_record_outside_a_metered_run_does_nothing():
     cost.record(5, 7)  # no run metered: nothing to fill, no error
     with cost.metered() as spent:
+        assert spent.steps is None  # nothing recorded: a result without sph1d_steps, not 0
         cost.record(3)
         cost.record(4, 10)
     assert (spent.steps, spent.pair_evaluations) == (4, 10)
