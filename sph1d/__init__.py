@@ -34,6 +34,7 @@ _SUBMODULES = {
     "casefile",
     "cli",
     "convergence",
+    "cost",
     "errors",
     "expressions",
     "files",
