@@ -49,6 +49,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .. import cost
 from ..errors import RestartError, SimulationError
 from ..restart import INDEX, TIME, Restart
 from ..system import LinearSystem, System
@@ -351,6 +352,7 @@ def run(
             )
         if not np.isfinite(resumed).all():  # every state at an output time passed the guard
             raise RestartError("the saved state holds non-finite values, which no run saves: it is damaged")
+        cost.record(stepper.steps)
     for index in range(first, len(targets)):
         target = targets[index]
         while True:
@@ -383,4 +385,5 @@ def run(
                     **{f"stepper.{k}": v for k, v in stepper.checkpoint().items()},
                 }
             )
+        cost.record(stepper.steps)  # the counts that go with the outputs yielded
         yield target, np.array(y, dtype=float, copy=True)

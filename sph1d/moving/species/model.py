@@ -374,7 +374,7 @@ class SpeciesModel(Model):
         loop, states = self.setup() if prepared is None else prepared
         extra = {} if restart is None else {"restart": restart}
         for t, out in loop.solve(states, self.times, progress, **extra):
-            fields: dict[str, np.ndarray] = {"steps": np.array(loop.steps)}
+            fields: dict[str, np.ndarray] = {}
             for sp, system, s in zip(self.species, loop.systems, out, strict=True):
                 own = sp.model.output(s)
                 if system.ids is not None:
@@ -408,7 +408,6 @@ class SpeciesModel(Model):
         out = xr.merge(parts, combine_attrs="no_conflicts", compat="no_conflicts", join="outer")
         out.attrs["sph1d_model"] = "species"
         out.attrs["sph1d_species"] = ",".join(self.names)
-        out.attrs["sph1d_steps"] = int(states[-1]["steps"]) if states else 0
         out.attrs["sph1d_initial_momentum"] = float(
             sum(parts[k].attrs[f"{sp.name}_sph1d_initial_momentum"] for k, sp in enumerate(self.species))
         )
