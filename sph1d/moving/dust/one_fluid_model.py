@@ -229,19 +229,20 @@ class DustOneFluidModel(MovingModel):
 
         In the terminal-velocity approximation ``dv`` is that of an evaluation at the
         output state (the same sums as the run's); the smoothing-length hint the
-        system keeps is put back after it, so the run continues as without it.
+        system keeps and its count of pair evaluations are put back after it, so the run
+        continues, and counts its cost, as without it (a resumed run then counts the same).
         """
         system, state = self.setup() if prepared is None else prepared
         physics = self.dust
         for t, fields in super().simulate(progress, (system, state), restart):
             if "differential_velocity" not in fields:
-                hint = system.h_hint
+                hint, pairs = system.h_hint, system.pair_evaluations
                 rho = fields["density"] if system.density.evolves else None
                 ev = system.evaluate(
                     fields["x"], fields["velocity"], {"epsilon": fields["dust_fraction"]},
                     fields["smoothing_length"], rho,
                 )  # fmt: skip
-                system.h_hint = hint
+                system.h_hint, system.pair_evaluations = hint, pairs
                 dv = ev.forces.dv  # type: ignore[attr-defined]
                 fields["differential_velocity"] = dv
                 fields.update(
