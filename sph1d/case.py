@@ -27,6 +27,8 @@ from .registry import Registry, parameter_names, parameters
 if TYPE_CHECKING:
     import xarray as xr
 
+    from .engine import Engine
+
 
 def load_case(
     spec: str | Path | Mapping[str, Any],
@@ -284,41 +286,54 @@ def component_table(component: Any, *, skip: tuple[str, ...] = ()) -> dict[str, 
     return out
 
 
-def for_engine(rd: Reader, where: str, table: Mapping[str, Any], registry: Registry[Any], engine: str) -> Any:
-    """A component that serves ``engine`` (its ``applies_to``); another is refused with those that do.
+def for_engine(
+    rd: Reader,
+    where: str,
+    table: Mapping[str, Any],
+    registry: Registry[Any],
+    engine: Engine,
+    *,
+    role: str | None = None,
+) -> Any:
+    """A component of ``registry`` that serves ``engine``; another is refused with those that do.
 
-    A name ``registry`` does not know but a registry of a narrower kind does (one whose base
-    class derives from ``registry.base``: an engine's own boundaries, such as the moving
-    engine's) is refused the same way, as a component of the engine it serves.
+    Which engine a component serves is the engines' answer (:meth:`Engine.serves
+    <sph1d.engine.Engine.serves>`: an integrator by its declared needs, a boundary by its
+    declared ``engine``). ``role`` (default ``registry.kind``) names the kind in messages and
+    the registries of the same role the engines own (``"boundary"``): a name ``registry``
+    does not know but another engine's registry of that role does is judged as that
+    engine's component (a moving-particle wall in a fixed-particle case), and taken from
+    there if it serves ``engine`` after all (a moving end registered in the fixed-particle
+    group before the moving engine had its own).
     """
+    from .engine import engines
+
+    role = role or registry.kind
     name = table.get("name")
-    narrower = None if not isinstance(name, str) or name in registry else _narrower(registry, name)
-    # a narrower kind's class is judged before it is built: its parameters are not this engine's
-    comp = None if narrower is not None else rd.component(where, table, registry)
-    cls: Any = type(comp) if narrower is None else narrower.get(str(name))
-    name = cls.registered_name
-    if getattr(cls, "applies_to", "fixed") != engine:
-        fits = [n for n in registry.names() if getattr(registry.get(n), "applies_to", "fixed") == engine]
-        other = "moving" if engine == "fixed" else "fixed"
-        raise rd.fail(
-            f"{where} name = {name!r}",
-            f"this is a {other}-particle {registry.kind} (it is for {other} particles); a {engine}-particle"
-            f" case takes: {', '.join(fits)}",
+    source = registry
+    if isinstance(name, str) and name not in registry:
+        for other in engines():
+            held = other.registry(role)
+            if held is not None and held is not registry and name in held:
+                source = held
+                break
+    # a class of another registry is judged before it is built: its parameters are not this engine's
+    comp = rd.component(where, table, registry) if source is registry else None
+    cls: Any = type(comp) if source is registry else source.get(str(name))
+    if not engine.serves(cls):
+        fits = [n for n in registry.names() if engine.serves(registry.get(n))]
+        others = [e for e in engines() if e is not engine and e.serves(cls)]
+        what = (
+            f"this is a {' or '.join(e.label for e in others)} {role} (it is for"
+            f" {' or '.join(e.particles for e in others)})"
+            if others
+            else f"this {role} serves no registered engine"
         )
-    return comp if narrower is None else rd.component(where, table, narrower)
-
-
-def _narrower(registry: Registry[Any], name: str) -> Registry[Any] | None:
-    """Another registry that knows ``name`` and whose base class derives from ``registry``'s, or None."""
-    from .registry import REGISTRIES
-
-    base = registry.base
-    for other in list(REGISTRIES.values()):
-        if other is registry or base is None or other.base is None or not issubclass(other.base, base):
-            continue
-        if name in other:
-            return other
-    return None
+        raise rd.fail(
+            f"{where} name = {cls.registered_name!r}",
+            f"{what}; a {engine.label} case takes: {', '.join(fits)}",
+        )
+    return comp if source is registry else rd.component(where, table, source)
 
 
 def case_of(ds: xr.Dataset) -> Model:

@@ -338,7 +338,7 @@ def test_buffer_continues_the_end_lattice():
 
 @pytest.mark.parametrize("bc", [ReflectingWall(), MovingPeriodic(), Buffer()])
 def test_moving_boundaries_refuse_fixed_particle_use(bc):
-    assert bc.applies_to == "moving"
+    assert bc.engine == "moving"
     with pytest.raises(CaseError, match="moving particles"):
         bc.ghosts(object())
 

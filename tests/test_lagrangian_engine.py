@@ -192,7 +192,7 @@ def test_the_toy_case_is_validated_by_the_engine_and_by_its_physics(isothermal):
 def test_the_moving_system_is_a_system_whose_rhs_is_its_evaluation(isothermal):
     case = sph1d.load_case(wave_case(32))
     system, state = case.setup()
-    assert system.capabilities == frozenset({"rhs", "moving"}) and system.has("moving")
+    assert system.capabilities == frozenset({"moving"}) and system.has("moving")  # rhs: not for stepping
     assert system.fields == ("x", "v") and system.size == 64
     ev = system.evaluate(state.x, state.v, {}, state.h)
     rate = system.unpack(system.rhs(0.0, system.pack({"x": state.x, "v": state.v})))

@@ -290,5 +290,5 @@ def test_periodic_in_a_fixed_case_is_still_the_fixed_engines():
     from sph1d.fixed import boundaries as fixed_boundaries
 
     assert sph1d.boundaries.get("periodic") is fixed_boundaries.registry.get("periodic")
-    assert sph1d.boundaries.get("periodic").applies_to == "fixed"
+    assert sph1d.boundaries.get("periodic").engine == "fixed"
     assert "periodic" in moving_boundaries.registry and "reflecting_wall" not in sph1d.boundaries.registry

@@ -17,4 +17,4 @@ the ``sph1d.bundles`` entry-point group):
 Imports point one way: this package imports the core (``sph1d.*``), never the reverse.
 """
 
-from . import boundaries, corrections, laplacians, model, operators, physics, transport  # noqa: F401  (they register)
+from . import boundaries, corrections, engine, laplacians, model, operators, physics, transport  # noqa: F401  (they register)

@@ -108,7 +108,8 @@ def _as_gradient(v: Any) -> WallValue:
 class Boundary(BoundaryTreatment):
     """Base class of the fixed-particle treatments: ``ghosts(wall) -> Ghosts``."""
 
-    applies_to: ClassVar[str] = "fixed"
+    #: the engine it serves (:mod:`sph1d.fixed.engine`)
+    engine: ClassVar[str | None] = "fixed"
 
     #: "value" for a Dirichlet-type condition, "gradient" for a Neumann-type one,
     #: "periodic" for images of the other end, "none" for no ghosts

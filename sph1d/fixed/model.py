@@ -32,11 +32,13 @@ import numpy as np
 from .. import integrators, kernels
 from ..case import TINY, Reader, component_table, for_engine
 from ..errors import CaseError, SPH1DError
+from ..integrators.base import declared_needs
 from ..model import Model, integrator_refusal, register
 from ..registry import Registry, parameters
 from . import analysis as _analysis
 from . import boundaries, corrections, laplacians, operators, physics
 from . import physics as _physics  # the module, where a class body's ``physics`` is the field
+from .engine import ENGINE
 
 #: Most particles a fixed-particle case accepts. Each particle costs about a kilobyte (its
 #: neighbour pairs, the sparse operator, the output rows), and an explicit run needs
@@ -151,7 +153,7 @@ class FixedModel(Model):
         first = field_boundaries[phys.field_names()[0]]
         _refuse_contradicting_values(rd, phys, first)
 
-        integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, "fixed")
+        integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, ENGINE)
         _check_needs(rd, integ, capabilities(phys), advects=_advects(phys))
 
         out = rd.table(doc, "output")
@@ -600,9 +602,7 @@ def _advects(ph: physics.Physics) -> bool:
 def _fits(name: str, caps: frozenset[str], advects: bool) -> bool:
     """Whether integrator ``name`` can run a system with ``caps`` (and an advective part if ``advects``)."""
     cls = integrators.registry.get(name)
-    if getattr(cls, "applies_to", "fixed") != "fixed":
-        return False
-    if not frozenset(getattr(cls, "needs", frozenset({"rhs"}))) <= caps:
+    if not declared_needs(cls) <= caps:  # the engine's integrators are those its systems can meet
         return False
     interval = getattr(cls, "imaginary_interval", None)
     if advects and interval is not None:
@@ -683,7 +683,7 @@ def _read_boundaries(
                 raise rd.fail(where, "missing section (a table with a 'name')")
             if not isinstance(t, dict):
                 raise rd.fail(f"{where[1:-1]} = {t!r}", f"expected a table {where} with a 'name'")
-            pair.append(for_engine(rd, where, t, boundaries.registry, "fixed"))
+            pair.append(for_engine(rd, where, t, boundaries.registry, ENGINE))
         try:
             boundaries.check_ends(pair[0], pair[1])
         except SPH1DError as exc:

@@ -127,17 +127,13 @@ def as_state(y0: Any) -> np.ndarray | None:
     return y if y.ndim == 1 else None
 
 
-def declared_needs(cls: type) -> frozenset[str]:
-    """``cls.needs``, plus ``"moving"`` for a class marked ``applies_to = "moving"``.
+def declared_needs(cls: type[Integrator]) -> frozenset[str]:
+    """``cls.needs``: what an integrator class declares it needs of a system, and all it is matched by.
 
-    The moving-particle integrators (sph1d.moving) carry ``applies_to``; until
-    they declare ``needs = {"moving"}`` themselves this keeps them off the list
-    of integrators that fit a fixed-particle system.
+    An engine's integrators are those whose needs its systems declare
+    (:meth:`sph1d.engine.Engine.serves`): the moving engine's need ``moving``.
     """
-    needs = frozenset(getattr(cls, "needs", frozenset({"rhs"})))
-    if getattr(cls, "applies_to", None) == "moving":
-        needs |= {"moving"}
-    return needs
+    return frozenset(cls.needs)
 
 
 def fitting(system: Any, y0: np.ndarray | None = None) -> list[str]:

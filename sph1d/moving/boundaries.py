@@ -6,8 +6,8 @@ the physics' derived quantities, with the velocity reflected at a wall. The
 engine owns their registry, :data:`registry` (``sph1d list moving_boundary``;
 plugins add to it through the entry-point group ``sph1d.moving_boundaries``),
 so their names are the moving engine's own: ``periodic`` here is not the
-fixed-particle ``periodic`` of :mod:`sph1d.boundaries`. They carry
-``applies_to = "moving"``, so that a fixed-particle case naming one is refused
+fixed-particle ``periodic`` of :mod:`sph1d.boundaries`. They declare
+``engine = "moving"``, so that a fixed-particle case naming one is refused
 with the names that fit. Each end of the tube is an :class:`End`.
 
 * ``periodic``: the images of the particles near the *other* end, shifted by
@@ -104,9 +104,10 @@ class Frozen:
 
 @attrs.frozen
 class MovingBoundary(BoundaryTreatment):
-    """Base class of the moving-particle boundaries (``applies_to = "moving"``)."""
+    """Base class of the moving-particle boundaries (``engine = "moving"``)."""
 
-    applies_to: ClassVar[str] = "moving"
+    #: the engine it serves (:mod:`sph1d.moving.engine`)
+    engine: ClassVar[str | None] = "moving"
     periodic: ClassVar[bool] = False
     #: particles that cross this end leave the tube (removed, their mass counted as outflow)
     removes: ClassVar[bool] = False

@@ -4,9 +4,10 @@ Both advance positions ``x``, velocities ``v``, the physics' evolved fields
 (:attr:`MovingPhysics.EVOLVED <sph1d.moving.physics.MovingPhysics.EVOLVED>`:
 a gas's internal energy ``u``) and the density, when it is advanced by the
 continuity equation, of any :class:`~sph1d.moving.system.MovingSystem`, and
-land exactly on the output times. They carry ``applies_to = "moving"`` (the
-case loader gives them only to moving-particle cases) and ``needs =
-{"moving"}`` (a system without that capability is refused).
+land exactly on the output times. They declare ``needs = {"moving"}``, the
+capability of the moving engine's systems (:mod:`sph1d.moving.engine`): the
+case loader gives them only to moving-particle cases, and a system without
+that capability is refused.
 
 * ``leapfrog_kdk``: kick-drift-kick leapfrog, one force evaluation per step
   (Verlet 1967; in this form Springel 2005, MNRAS 364:1105, and Price et al.
@@ -94,7 +95,6 @@ class MovingIntegrator(Integrator):
     force: float = attrs.field(default=0.25, converter=float, validator=_courant)
     dt: float | None = attrs.field(default=None, converter=_optional_float, validator=_positive_or_none)
 
-    applies_to: ClassVar[str] = "moving"
     needs: ClassVar[frozenset[str]] = frozenset({"moving"})
     restartable: ClassVar[bool] = True
     evaluations_per_step: ClassVar[int]
@@ -152,7 +152,7 @@ class MovingIntegrator(Integrator):
         if missing(system, self.needs) or not isinstance(v0, MovingState):
             raise CaseError(
                 f"integrator {label(self)!r} is for moving particles (a moving-particle model such as"
-                f" 'gas'; applies_to = 'moving', needs {', '.join(sorted(self.needs))}); a fixed-particle"
+                f" 'gas'; needs {', '.join(sorted(self.needs))}); a fixed-particle"
                 " case needs a fixed-particle integrator (see 'sph1d list integrator')"
             )
 

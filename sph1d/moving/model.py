@@ -35,7 +35,6 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from .. import boundaries as shared_boundaries
 from .. import integrators as shared_integrators
 from .. import kernels
 from ..case import Reader, component_table, for_engine
@@ -47,6 +46,7 @@ from . import analysis as _analysis
 from . import boundaries as moving_boundaries
 from . import density as density_mod
 from . import physics as physics_mod
+from .engine import ENGINE
 from .integrators import MovingIntegrator
 from .pairs import KernelTable
 from .physics import MovingPhysics
@@ -62,21 +62,14 @@ def section_table(component: Any, *, skip: tuple[str, ...] = ()) -> dict[str, An
 def read_end(rd: Reader, where: str, table: Mapping[str, Any]) -> moving_boundaries.MovingBoundary:
     """One end of the tube from its ``[boundary.SIDE]`` table, by the moving engine's names.
 
-    A moving end registered through the shared group ``sph1d.boundaries`` (before the moving
-    engine had its own) is still taken; a fixed-particle treatment is refused with the names
-    that fit.
+    A moving end registered through the fixed-particle group ``sph1d.boundaries`` (before the
+    moving engine had its own) is still taken; a fixed-particle treatment is refused with the
+    names that fit (:func:`sph1d.case.for_engine`).
     """
-    name = table.get("name")
-    shared = shared_boundaries.registry
-    if isinstance(name, str) and name not in moving_boundaries.registry and name in shared:
-        if shared.get(name).applies_to != "moving":
-            raise rd.fail(
-                f"{where} name = {name!r}",
-                "this is a fixed-particle boundary (it is for fixed particles); a moving-particle case"
-                f" takes: {', '.join(moving_boundaries.registry.names())}",
-            )
-        return rd.component(where, table, shared)
-    return rd.component(where, table, moving_boundaries.registry)
+    end: moving_boundaries.MovingBoundary = for_engine(
+        rd, where, table, moving_boundaries.registry, ENGINE, role="boundary"
+    )
+    return end
 
 
 @attrs.frozen
@@ -184,9 +177,8 @@ class MovingModel(Model):
             raise rd.fail("[boundary]", "periodic must be used at both ends or at neither")
         physics.check_domain(rd, a, b, periodic[0])
 
-        integ = for_engine(
-            rd, "[integrator]", rd.table(doc, "integrator"), shared_integrators.registry, "moving"
-        )
+        integ_table = rd.table(doc, "integrator")
+        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, ENGINE)
 
         out = rd.table(doc, "output")
         rd.only("[output]", out, ["time", "window"])

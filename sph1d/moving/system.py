@@ -27,10 +27,14 @@ The order of operations (the same at every evaluation, for every physics):
    the time-step limits from the physics' signal speed, and the physics'
    forces (:meth:`MovingPhysics.forces`).
 
-The system is an :class:`sph1d.system.System` with the capabilities
-``"rhs"`` (:meth:`MovingSystem.rhs` on the flat state ``x, v, evolved...,
-[rho]``) and ``"moving"`` (the structured evaluation the kick-drift
-integrators use).
+The system is an :class:`sph1d.system.System` that declares the capability
+``"moving"`` (the structured evaluation the kick-drift integrators use), the
+moving engine's (:mod:`sph1d.moving.engine`). Its :meth:`MovingSystem.rhs` on
+the flat state ``x, v, evolved..., [rho]`` is there to be inspected, not
+declared as ``"rhs"``: an integrator stepping the flat state would skip the
+engine's work between steps (periodic wrapping, open ends, buffers, the
+smoothing lengths carried over), so the fixed-particle integrators, which need
+``rhs``, do not serve it.
 """
 
 from __future__ import annotations
@@ -139,7 +143,7 @@ class MovingSystem(System):
     # -- the System interface ---------------------------------------------------------
     @property
     def capabilities(self) -> frozenset[str]:
-        return frozenset({"rhs", "moving"})
+        return frozenset({"moving"})
 
     @property
     def n(self) -> int:  # type: ignore[override]

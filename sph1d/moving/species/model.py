@@ -42,6 +42,7 @@ from ...case import Reader, for_engine
 from ...errors import CaseError, SPH1DError
 from ...model import Model, Progress, integrator_refusal, register
 from ...restart import Restart
+from ..engine import ENGINE
 from ..integrators import MovingIntegrator
 from ..model import MovingModel, section_table
 from ..state import MovingState
@@ -162,7 +163,7 @@ class SpeciesModel(Model):
         shared = {k: doc[k] for k in SHARED if k in doc}
         out = rd.table(doc, "output")
         integ_table = rd.table(doc, "integrator")
-        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, "moving")
+        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, ENGINE)
 
         table = rd.table(doc, "species")
         if len(table) < 1:
