@@ -40,14 +40,14 @@ import scipy.sparse as sp
 
 from .spectrum import spectral_radius
 
-#: Every capability a system may declare, with what it means (for messages and docs).
+#: Every capability a system may declare, with what it means (for messages and docs); an engine
+#: adds its own when it registers (:class:`sph1d.engine.Engine` ``described``: the moving one's)
 CAPABILITIES: dict[str, str] = {
     "rhs": "a right-hand side rhs(t, y)",
     "linear": "a linear form dy/dt = A y + b(t) with a constant sparse A",
     "jacobian": "a sparse Jacobian d rhs/dy",
     "step_limit": "the spectral radii of its diffusive and advective parts (a stable explicit step)",
     "real_spectrum": "a real, non-positive spectrum (a diffusion operator)",
-    "moving": "moving particles (positions, velocities and thermodynamic fields)",
 }
 
 

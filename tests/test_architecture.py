@@ -8,7 +8,8 @@ edge to ``sph1d.fixed``. A module's own parent packages are left out of its
 edges: Python has imported them before the module itself runs.
 
 The rules (docs in ``sph1d/__init__.py``): no import cycle between modules;
-the core (``sph1d/*.py`` and ``sph1d.integrators``) never imports an engine;
+the core (``sph1d/*.py`` and ``sph1d.integrators``) never imports an engine, nor
+switches on an engine's name (``"fixed"``, ``"moving"``: it asks ``sph1d.engine``);
 neither engine imports the other.
 """
 
@@ -19,6 +20,7 @@ import importlib.util
 import itertools
 import json
 import pkgutil
+import re
 import subprocess
 import sys
 import textwrap
@@ -337,3 +339,36 @@ def test_every_registry_has_a_base_class(listed):
     assert not unset, f"registries without a base class (they accept any class): {unset}"
     assert listed["registries"]["kernel"]["base"] == "sph1d.kernels.Kernel"
     assert listed["registries"]["model"]["base"] == "sph1d.model.Model"
+
+
+#: string constants naming an engine the core may keep: lazy submodule names, and the default
+#: model's name (a model, not an engine: cases without [model] are fixed-particle cases)
+ALLOWED = {("sph1d", "fixed"), ("sph1d", "moving"), ("sph1d.model", "fixed")}
+ENGINE_WORD = re.compile(r"\b(fixed|moving)[- ]particle|^(fixed|moving)$")
+
+
+def test_the_core_switches_on_no_engine_name():
+    """No string constant "fixed", "moving" or "fixed-particle ..." in the core's code (docstrings aside)."""
+    found = []
+    for name, path in modules().items():
+        if any(name == e or name.startswith(e + ".") for e in ENGINES):
+            continue
+        tree = ast.parse(path.read_text())
+        docstrings = {
+            id(node.body[0].value)
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef)
+            and node.body
+            and isinstance(node.body[0], ast.Expr)
+            and isinstance(node.body[0].value, ast.Constant)
+        }
+        for node in ast.walk(tree):
+            if (
+                isinstance(node, ast.Constant)
+                and isinstance(node.value, str)
+                and id(node) not in docstrings
+                and ENGINE_WORD.search(node.value)
+                and (name, node.value) not in ALLOWED
+            ):
+                found.append(f"{name}:{node.lineno}: {node.value!r}")
+    assert not found, "the core names an engine (ask sph1d.engine instead):\n" + "\n".join(found)
