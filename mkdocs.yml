@@ -104,6 +104,7 @@ nav:
           - sph1d.signals: api/signals.md
           - sph1d.sweep: api/sweep.md
           - sph1d.registry: api/registry.md
+          - sph1d.engine: api/engine.md
           - sph1d.kernels: api/kernels.md
           - sph1d.integrators: api/integrators.md
       - Fixed particles:
