@@ -15,7 +15,8 @@ What an engine declares, and what the core asks of it:
 * ``registries``: the registries it owns, by role (``"boundary"``,
   ``"physics"``). A component whose class declares an ``engine`` (a boundary
   treatment's base class does) serves the engine of that name; one that
-  declares none serves the engine whose registry it is in.
+  declares none serves the engines whose registries hold it, and every
+  engine if none does (a kernel).
 * ``label`` and ``particles``: how messages name it (``"fixed-particle"``,
   ``"fixed particles"``).
 
@@ -82,18 +83,19 @@ class Engine:
 
         An integrator does when this engine's systems declare everything it
         ``needs``; a class that declares an ``engine`` (a boundary treatment)
-        when it names this one, and one that declares None when it is in one
-        of this engine's registries. Any other component (a kernel) serves
-        every engine.
+        when it names this one. Any other serves the engines whose registries
+        hold it (a physics, its engine's), and every engine when none does (a
+        kernel).
         """
         from .boundaries import BoundaryTreatment
         from .integrators.base import Integrator, declared_needs
 
         if issubclass(cls, Integrator):
             return declared_needs(cls) <= self.capabilities
-        if issubclass(cls, BoundaryTreatment):
-            return cls.engine == self.name if cls.engine is not None else self.holds(cls)
-        return True
+        if issubclass(cls, BoundaryTreatment) and cls.engine is not None:
+            return cls.engine == self.name
+        holders = [e for e in _ENGINES.values() if e.holds(cls)]
+        return not holders or any(e is self for e in holders)
 
 
 def register(engine: Engine, *, replace: bool = False) -> Engine:

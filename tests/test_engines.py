@@ -69,12 +69,16 @@ def test_a_boundary_serves_its_declared_engine_or_the_one_whose_registry_holds_i
     class Undeclared(BoundaryTreatment):  # declares no engine: the registry it is in decides
         pass
 
-    assert not fixed.serves(Undeclared) and not moving.serves(Undeclared)
+    assert fixed.serves(Undeclared) and moving.serves(Undeclared)  # held by none: like a kernel
     monkeypatch.setitem(
         sph1d.boundaries.registry._entries, "undeclared", registry.Entry("undeclared", Undeclared, "test")
     )
     Undeclared.registered_name = "undeclared"
     assert fixed.serves(Undeclared) and not moving.serves(Undeclared)
+    # a physics serves the engine whose physics registry holds it
+    burgers = fixed_physics.registry.get("burgers")
+    assert fixed.serves(burgers) and not moving.serves(burgers)
+    assert fixed.serves(sph1d.kernels.get("cubic")) and moving.serves(sph1d.kernels.get("cubic"))
 
 
 # -- a third engine, registered as a plugin bundle would ------------------------------------
