@@ -12,6 +12,8 @@ the ``sph1d.bundles`` entry-point group):
   (diffusion, advection-diffusion, Burgers) and their exact solutions;
 * :mod:`~sph1d.fixed.assembly` -- ghosts, stencil and operator into the system ``A, b``;
 * :mod:`~sph1d.fixed.model` -- the ``fixed`` model of the case files;
+* :mod:`~sph1d.fixed.engine` -- the engine as the core sees it (:class:`sph1d.engine.Engine`): the
+  boundary and physics registries it owns, the capabilities its systems declare;
 * :mod:`~sph1d.fixed.analysis` -- errors, profiles, convergence orders of fixed-particle results.
 
 Imports point one way: this package imports the core (``sph1d.*``), never the reverse.

@@ -13,6 +13,8 @@ moving particles shares, one module per concern:
 * :mod:`~sph1d.moving.integrators` -- kick-drift-kick leapfrog and predictor-corrector;
 * :mod:`~sph1d.moving.model` -- :class:`~sph1d.moving.model.MovingModel`, the model
   interface for any moving physics;
+* :mod:`~sph1d.moving.engine` -- the engine as the core sees it (:class:`sph1d.engine.Engine`):
+  its boundary and physics registries, the capability ``moving`` its systems declare;
 * :mod:`~sph1d.moving.analysis`, :mod:`~sph1d.moving.plotting` -- L1 norms,
   conservation totals, error tables, studies and figures over the physics' fields.
 
