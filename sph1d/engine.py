@@ -33,7 +33,7 @@ import attrs
 
 from .registry import Registry, load_bundles
 
-#: the registered engines, by name, in the order they registered
+#: the registered engines, by name
 _ENGINES: dict[str, Engine] = {}
 
 
@@ -117,9 +117,10 @@ def unregister(name: str) -> None:
 
 
 def engines() -> list[Engine]:
-    """Every registered engine (the bundles imported first), in the order they registered."""
+    """Every registered engine (the bundles imported first), sorted by name (messages do not depend on
+    which bundle happened to be imported first)."""
     load_bundles()
-    return list(_ENGINES.values())
+    return [_ENGINES[name] for name in sorted(_ENGINES)]
 
 
 def get(name: str) -> Engine:

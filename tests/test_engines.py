@@ -29,7 +29,7 @@ from sph1d.system import CAPABILITIES
 
 def test_each_bundle_registers_its_engine_with_the_registries_it_owns():
     fixed, moving = engines_mod.get("fixed"), engines_mod.get("moving")
-    assert [e.name for e in engines_mod.engines()][:2] == ["fixed", "moving"]
+    assert [e.name for e in engines_mod.engines()] == ["fixed", "moving"]
     assert fixed.registry("boundary") is sph1d.boundaries.registry is fixed_boundaries.registry
     assert fixed.registry("physics") is fixed_physics.registry
     assert moving.registry("boundary") is moving_boundaries.registry
