@@ -101,9 +101,11 @@ nav:
           - sph1d.system: api/system.md
           - sph1d.results: api/results.md
           - sph1d.restart: api/restart.md
+          - sph1d.cost: api/cost.md
           - sph1d.signals: api/signals.md
           - sph1d.sweep: api/sweep.md
           - sph1d.registry: api/registry.md
+          - sph1d.engine: api/engine.md
           - sph1d.kernels: api/kernels.md
           - sph1d.integrators: api/integrators.md
       - Fixed particles:

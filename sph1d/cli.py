@@ -22,7 +22,7 @@ from typing import Any
 from . import __version__
 from .arguments import one_line as _line
 from .arguments import printable as _safe
-from .errors import ParameterError, ResultError, SPH1DError
+from .errors import CaseError, ParameterError, ResultError, SPH1DError
 
 
 def _registries() -> dict[str, Any]:
@@ -89,9 +89,7 @@ def cmd_list(args: argparse.Namespace) -> int:
                 if params:
                     print(_safe(f"  {'':<22}   parameters: {params}"))
     if args.kind is None:
-        print("cases (bundled):")
-        for name in sorted(bundled_cases()):
-            print(f"  {_safe(name)}")
+        _list_cases(bundled_cases())
     return 0
 
 
@@ -115,15 +113,37 @@ def _parameters(cls: type) -> str:
 
 
 def _list_cases(cases: dict[str, Any]) -> None:
+    """Each bundled case: its name, its model (``fixed`` when the file names none) and its title."""
     import tomllib
+
+    from .model import DEFAULT
 
     print("cases (bundled):")
     for name in sorted(cases):
         try:
-            title = tomllib.loads(cases[name].read_text(encoding="utf-8")).get("title", "")
+            doc = tomllib.loads(cases[name].read_text(encoding="utf-8"))
         except (OSError, tomllib.TOMLDecodeError):  # pragma: no cover - shipped files parse
-            title = "?"
-        print(f"  {name:<26} {_safe(title)}")
+            doc = {}
+        title = doc.get("title", "?")
+        section = doc.get("model", {})
+        model = section.get("name", DEFAULT) if isinstance(section, dict) else "?"
+        print(_safe(f"  {name:<22} {model:<14} {title}"))
+    print("  ('sph1d show NAME > my.toml' starts a case file of your own from one)")
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """``sph1d show CASE``: a bundled case file as it is, to start a case of one's own."""
+    from .casefile import bundled_cases, read_case
+
+    cases = bundled_cases()
+    if args.case not in cases:
+        read_case(args.case)  # an unknown name: its error, with the bundled names and the closest one
+        raise CaseError(
+            f"{args.case!r}: 'sph1d show' prints a bundled case (by name: {', '.join(sorted(cases))});"
+            " a case file of your own is already a file"
+        )
+    sys.stdout.write(cases[args.case].read_text(encoding="utf-8"))
+    return 0
 
 
 class _Progress:
@@ -231,10 +251,8 @@ def _stopped(exc: Exception) -> int:
 
 def _resume(args: argparse.Namespace) -> int:
     """``sph1d run --resume NAME.partial.nc``: continue a stopped run (to ``NAME.nc`` by default)."""
-    from .case import load_case
-    from .casefile import parse_case
     from .restart import read
-    from .runner import RunStoppedError, run
+    from .runner import RunStoppedError, run, saved_case
 
     resume = str(args.resume)
     if args.set and args.case is None:
@@ -251,7 +269,7 @@ def _resume(args: argparse.Namespace) -> int:
                 " give it one with -o NAME.nc"
             )
         output = resume[: -len(".partial.nc")] + ".nc"
-    case = load_case(parse_case(saved.case, f"{resume} (its saved case)"), source=saved.source)
+    case = saved_case(saved, resume)
     progress = _Progress(float(case.times[-1]), not args.quiet)
     start = time.perf_counter()
     try:
@@ -437,6 +455,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             report=show,
             started=show.started,
+            note=show.note,
             command=_sweep_command(args),
         )
     except RunStoppedError as exc:
@@ -480,6 +499,11 @@ class _SweepProgress:
                 file=sys.stderr,
                 flush=True,
             )
+
+    def note(self, text: str) -> None:
+        """What the sweep says about its workers (their start is not a run's time)."""
+        if self.enabled:
+            print(f"  {_line(text).strip()}", file=sys.stderr, flush=True)
 
     def __call__(self, outcome: Any, tally: Any) -> None:
         if outcome.stored:
@@ -597,6 +621,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.set_defaults(func=cmd_list)
 
+    s = sub.add_parser("show", help="print a bundled case file ('sph1d show channel_flow > my.toml')")
+    s.add_argument("case", help="a bundled case name (see 'sph1d list cases')")
+    s.set_defaults(func=cmd_show)
+
     s = sub.add_parser("run", help="run a case and print its error against the exact solution")
     s.add_argument(
         "case",
@@ -641,7 +669,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("spec", help="a sweep spec (TOML: case, [sweep], [zip.NAME], [set]; see docs/sweeps.md)")
     s.add_argument("-o", "--output", required=True, metavar="OUT.nc", help="the combined Dataset")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress output on stderr")
-    _add_engine_options(s, "default: one per core", default_store="OUT.store beside OUT.nc")
+    _add_engine_options(
+        s,
+        "default: this process, until the runs timed here say that one worker per core pays",
+        default_store="OUT.store beside OUT.nc",
+    )
     s.set_defaults(func=cmd_sweep)
 
     s = sub.add_parser("plot", help="draw a result's profiles, or a convergence study's errors, as PNG")

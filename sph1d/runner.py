@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import cost as cost_mod
 from . import files, results, signals
 from . import restart as restart_mod
 from .case import load_case
@@ -98,24 +99,47 @@ def run(
     else:
         case = _loaded(case, overrides)
     refusal = _checked_before(case, output, resume, saved)
+    cpu_start = time.process_time()  # the run's CPU: its set-up, its time loop, building its result
     prepared = _prepared(case)
     restart = None if refusal is not None else Restart(saved.state if saved is not None else None)
-    times: list[float] = [] if saved is None else [float(t) for t in saved.times]
-    states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
-    kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
-    try:
-        _advance(case, prepared, progress, restart, saved is not None, kept, times, states, checkpoint_every)
-        # built with signals held: building imports xarray and its back-ends on first use, and an
-        # import a signal cuts short leaves them half-loaded (the partial result could not be made)
-        with signals.deferred():
-            ds = case.to_dataset(np.array(times), states)
-            ds = results.finalise(ds, case, command=command, history=history)
-    except (Exception, KeyboardInterrupt) as caught:
-        cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
-        raise kept.stopped(cause, times, states) from cause
-    if output is not None:
-        _write(ds, output, kept, times, states)
-    return ds
+    # one stop per run: once a signal (or a failure) stops it, a second signal waits until the
+    # partial result is written (signals.one_stop), instead of cutting that write short
+    with signals.one_stop() as stop:
+        times: list[float] = [] if saved is None else [float(t) for t in saved.times]
+        states: list[dict[str, np.ndarray]] = [] if saved is None else list(saved.outputs)
+        kept = _Kept(case, output, command, history, restart.start if restart is not None else None)
+        # a resumed run adds the CPU of the runs before it (saved with its state)
+        kept.cpu_start = cpu_start - (float(saved.state.get(CPU_KEY, 0.0)) if saved is not None else 0.0)
+        with cost_mod.metered() as kept.spent:  # the time loop records its steps (and pairs) in it
+            try:
+                _advance(
+                    case,
+                    prepared,
+                    progress,
+                    restart,
+                    saved is not None,
+                    kept,
+                    times,
+                    states,
+                    checkpoint_every,
+                )
+                # built with signals held: building imports xarray and its back-ends on first use, and an
+                # import a signal cuts short leaves them half-loaded (the partial result could not be made)
+                with signals.deferred():
+                    ds = case.to_dataset(np.array(times), states)
+                    ds = results.finalise(ds, case, command=command, history=history)
+                    kept.stamp(ds)
+            except (Exception, KeyboardInterrupt) as caught:
+                cause = signals.unwrap(caught)  # a signal inside compiled code arrives as a SystemError
+                if isinstance(cause, RestartError) and saved is not None and not kept.received:
+                    # the integrator refused the saved state as it took it up, before computing anything:
+                    # an input error (exit 2), and the partial result is left as it was
+                    raise RestartError(f"{resume}: {cause}") from None
+                stop.begin()  # from here on a second signal waits: the partial result is written whole
+                raise kept.stopped(cause, times, states) from cause
+        if output is not None:
+            _write(ds, output, kept, times, states, stop)
+        return ds
 
 
 def _loaded(case: str | Path | Mapping[str, Any] | Model | None, overrides: Any) -> Model:
@@ -181,6 +205,7 @@ def _advance(
     extra = {} if restart is None else {"restart": restart}
     steps = case.simulate(progress, prepared, **extra)
     for t, state in steps:
+        kept.received += 1
         _check_state(t, state)
         if restart is not None:
             recorded = _recorded(restart, len(times) + 1, resuming, case)
@@ -196,7 +221,12 @@ def _advance(
 
 
 def _write(
-    ds: xr.Dataset, output: str | Path, kept: _Kept, times: list[float], states: list[dict[str, np.ndarray]]
+    ds: xr.Dataset,
+    output: str | Path,
+    kept: _Kept,
+    times: list[float],
+    states: list[dict[str, np.ndarray]],
+    stop: Any,
 ) -> None:
     """Write a completed run's result, and remove its ``NAME.partial.nc``."""
     try:
@@ -205,8 +235,13 @@ def _write(
         message = f"the run completed but its result could not be written: {exc}"
         raise RunStoppedError(message, ds) from exc
     except KeyboardInterrupt as exc:  # during the write: the output is as it was, the run is kept
+        stop.begin()
         raise kept.stopped(exc, times, states) from exc
     files.remove(results.partial_path(output))  # superseded by the complete result
+
+
+#: the saved state's entry of the CPU seconds the run had taken when it was saved (a resume adds to it)
+CPU_KEY = "runner.cpu_seconds"
 
 
 def _recorded(restart: Restart, index: int, resuming: bool, case: Model) -> dict[str, Any] | None:
@@ -235,8 +270,9 @@ def _resumed(
 
     saved = restart_mod.read(resume)
     restart_mod.check_versions(saved, resume)
+    restart_mod.check_values(saved, resume)
     doc = parse_case(saved.case, f"{resume} (its saved case)")
-    resumed = load_case(doc, source=saved.source)
+    resumed = saved_case(saved, resume)
     if dumps(resumed.document()) != saved.case:
         where = restart_mod.describe_differences(parse_case(dumps(resumed.document()), str(resume)), doc)
         raise RestartError(
@@ -255,9 +291,52 @@ def _resumed(
             )
     times = np.asarray(resumed.times, dtype=float)
     k = saved.times.size
-    if k > times.size:
+    if k > times.size or not np.array_equal(saved.times, times[:k]):
         raise RestartError(f"{resume}: its output times {saved.times.tolist()} are not those of its case")
+    _check_outputs_fit(resumed, saved, resume)
     return resumed, saved, saved.history or history
+
+
+def saved_case(saved: restart_mod.Saved, resume: str | Path) -> Model:
+    """The case a partial result was run with, validated as any case is (a :class:`RestartError` if not).
+
+    A saved case that does not validate (a NaN parameter, an unknown component) was not written
+    by a run; it is refused with the file's name rather than resumed or run.
+    """
+    from .casefile import parse_case
+
+    doc = parse_case(saved.case, f"{resume} (its saved case)")
+    try:
+        return load_case(doc, source=saved.source)
+    except RestartError:
+        raise
+    except SPH1DError as exc:
+        raise RestartError(f"{resume}: its saved case does not validate: {exc}") from None
+
+
+def _check_outputs_fit(case: Model, saved: restart_mod.Saved, resume: str | Path) -> None:
+    """Refuse saved outputs that are not those of ``case``: other fields, or another particle count.
+
+    The outputs are laid out as the result will hold them (``case.to_dataset``), so whatever would
+    fail when the resumed run builds its result fails here, before the run, as a
+    :class:`RestartError` naming the file (and the saved state's own vectors are checked against
+    the system by the time loop, :func:`sph1d.integrators.loop.run`).
+    """
+    if not saved.outputs:
+        return
+    try:  # the model knows its fields and particles; each output must give all of them
+        with signals.deferred():
+            case.to_dataset(np.asarray(saved.times, dtype=float), saved.outputs)
+    except (KeyboardInterrupt, RestartError):
+        raise
+    except Exception as exc:
+        held = sorted({f"{f} ({np.size(a)} values each)" for o in saved.outputs for f, a in o.items()})
+        raise RestartError(
+            f"{resume}: its saved outputs do not fit its case ({case.source}: {type(exc).__name__}: {exc});"
+            f" they hold {', '.join(held[:4]) + (' ...' if len(held) > 4 else '') if held else 'no fields'}:"
+            " the file was edited or damaged;"
+            f" run it again from the start with 'sph1d run {resume}'"
+        ) from None
 
 
 class _Kept:
@@ -267,10 +346,26 @@ class _Kept:
         self, case: Model, output: str | Path | None, command: str, history: str, state: dict[str, Any] | None
     ) -> None:
         self.case, self.output, self.command, self.history, self.state = case, output, command, history, state
+        self.spent = cost_mod.Cost()
+        self.cpu_start = time.process_time()
+        self.received = 0  # outputs the integrator handed back in this run
+
+    def cpu_seconds(self) -> float:
+        """The process CPU time of the run so far (with that of the runs it resumes)."""
+        return time.process_time() - self.cpu_start
+
+    def stamp(self, ds: Any) -> None:
+        """The run's cost in the attributes of its result (docs/results.md)."""
+        if self.spent.steps is not None:
+            ds.attrs["sph1d_steps"] = self.spent.steps
+        if self.spent.pair_evaluations is not None:
+            ds.attrs["sph1d_pair_evaluations"] = self.spent.pair_evaluations
+        ds.attrs["sph1d_cpu_seconds"] = round(self.cpu_seconds(), 6)
 
     def partial(self, times: list[float], states: list[dict[str, np.ndarray]], status: str) -> Any:
         ds = self.case.to_dataset(np.array(times), states)
         ds = results.finalise(ds, self.case, status=status, command=self.command, history=self.history)
+        self.stamp(ds)
         refusal = self.case.restart_refusal()
         if refusal is not None:  # why --resume will refuse this partial, for its message
             ds.attrs[restart_mod.REFUSAL] = refusal
@@ -280,7 +375,8 @@ class _Kept:
         """The partial Dataset, written with the saved state to ``NAME.partial.nc``."""
         partial = self.partial(times, states, status)
         assert self.output is not None
-        record = restart_mod.saved(self.case, partial.attrs["sph1d_case"], times, states, self.state)
+        state = None if self.state is None else {**self.state, CPU_KEY: self.cpu_seconds()}
+        record = restart_mod.saved(self.case, partial.attrs["sph1d_case"], times, states, state)
         return partial, results.write(
             partial, results.partial_path(self.output), **({} if record is None else {"restart": record})
         )

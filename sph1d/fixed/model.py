@@ -32,11 +32,13 @@ import numpy as np
 from .. import integrators, kernels
 from ..case import TINY, Reader, component_table, for_engine
 from ..errors import CaseError, SPH1DError
+from ..integrators.base import check_operator, declared_needs
 from ..model import Model, integrator_refusal, register
 from ..registry import Registry, parameters
 from . import analysis as _analysis
 from . import boundaries, corrections, laplacians, operators, physics
 from . import physics as _physics  # the module, where a class body's ``physics`` is the field
+from .engine import ENGINE
 
 if TYPE_CHECKING:  # assembly is imported when a case is set up, not when the model registers
     from .assembly import Discretisation
@@ -154,7 +156,7 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
         first = field_boundaries[phys.field_names()[0]]
         _refuse_contradicting_values(rd, phys, first)
 
-        integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, "fixed")
+        integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, ENGINE)
         _check_needs(rd, integ, capabilities(phys), advects=_advects(phys))
 
         out = rd.table(doc, "output")
@@ -305,10 +307,16 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
         return np.asarray(v0, dtype=float)
 
     def prepare(self) -> tuple[Discretisation, np.ndarray]:
-        """Assemble, and let the integrator refuse what it cannot advance (before anything runs)."""
+        """Assemble, and let the integrator refuse what it cannot advance (before anything runs).
+
+        An operator with a growing mode is refused here whatever the integrator
+        (:func:`sph1d.integrators.base.check_operator`), an integrator plugin whose
+        ``check`` does not call :meth:`~sph1d.integrators.Integrator.require` included.
+        """
         disc = self.discretise()
         v0 = self.initial_state(disc.y)
         self._check_exact(disc.y)
+        check_operator(self.integrator, disc.system)
         check = getattr(self.integrator, "check", None)
         if check is not None:
             check(disc.system, v0, self.times)
@@ -606,9 +614,7 @@ def _advects(ph: physics.Physics) -> bool:
 def _fits(name: str, caps: frozenset[str], advects: bool) -> bool:
     """Whether integrator ``name`` can run a system with ``caps`` (and an advective part if ``advects``)."""
     cls = integrators.registry.get(name)
-    if getattr(cls, "applies_to", "fixed") != "fixed":
-        return False
-    if not frozenset(getattr(cls, "needs", frozenset({"rhs"}))) <= caps:
+    if not declared_needs(cls) <= caps:  # the engine's integrators are those its systems can meet
         return False
     interval = getattr(cls, "imaginary_interval", None)
     if advects and interval is not None:
@@ -689,7 +695,7 @@ def _read_boundaries(
                 raise rd.fail(where, "missing section (a table with a 'name')")
             if not isinstance(t, dict):
                 raise rd.fail(f"{where[1:-1]} = {t!r}", f"expected a table {where} with a 'name'")
-            pair.append(for_engine(rd, where, t, boundaries.registry, "fixed"))
+            pair.append(for_engine(rd, where, t, boundaries.registry, ENGINE))
         try:
             boundaries.check_ends(pair[0], pair[1])
         except SPH1DError as exc:

@@ -4,9 +4,10 @@ Both advance positions ``x``, velocities ``v``, the physics' evolved fields
 (:attr:`MovingPhysics.EVOLVED <sph1d.moving.physics.MovingPhysics.EVOLVED>`:
 a gas's internal energy ``u``) and the density, when it is advanced by the
 continuity equation, of any :class:`~sph1d.moving.system.MovingSystem`, and
-land exactly on the output times. They carry ``applies_to = "moving"`` (the
-case loader gives them only to moving-particle cases) and ``needs =
-{"moving"}`` (a system without that capability is refused).
+land exactly on the output times. They declare ``needs = {"moving"}``, the
+capability of the moving engine's systems (:mod:`sph1d.moving.engine`): the
+case loader gives them only to moving-particle cases, and a system without
+that capability is refused.
 
 * ``leapfrog_kdk``: kick-drift-kick leapfrog, one force evaluation per step
   (Verlet 1967; in this form Springel 2005, MNRAS 364:1105, and Price et al.
@@ -41,13 +42,14 @@ the usual kick.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any, ClassVar
 
 import attrs
 import numpy as np
 
-from ..errors import CaseError, ParameterError, SimulationError
+from .. import cost
+from ..errors import CaseError, ParameterError, RestartError, SimulationError
 from ..integrators import Integrator, registry
 from ..integrators.base import label
 from ..restart import INDEX, TIME, Restart
@@ -94,7 +96,6 @@ class MovingIntegrator(Integrator):
     force: float = attrs.field(default=0.25, converter=float, validator=_courant)
     dt: float | None = attrs.field(default=None, converter=_optional_float, validator=_positive_or_none)
 
-    applies_to: ClassVar[str] = "moving"
     needs: ClassVar[frozenset[str]] = frozenset({"moving"})
     restartable: ClassVar[bool] = True
     evaluations_per_step: ClassVar[int]
@@ -152,7 +153,7 @@ class MovingIntegrator(Integrator):
         if missing(system, self.needs) or not isinstance(v0, MovingState):
             raise CaseError(
                 f"integrator {label(self)!r} is for moving particles (a moving-particle model such as"
-                f" 'gas'; applies_to = 'moving', needs {', '.join(sorted(self.needs))}); a fixed-particle"
+                f" 'gas'; needs {', '.join(sorted(self.needs))}); a fixed-particle"
                 " case needs a fixed-particle integrator (see 'sph1d list integrator')"
             )
 
@@ -221,6 +222,7 @@ class MovingIntegrator(Integrator):
         if restart is not None and restart.start is not None:
             first = restart.begin(targets)
             s, ev = self._resume(system, restart)
+            cost.record(s.step, system.pair_evaluations)
         for index in range(first, len(targets)):
             target = targets[index]
             while s.t < target:
@@ -234,6 +236,7 @@ class MovingIntegrator(Integrator):
                 if progress is not None and s.step % self.progress_every == 0:
                     progress(s.t)
             self.settle(system, s, ev)
+            cost.record(s.step, system.pair_evaluations)
             if restart is not None:
                 restart.record({INDEX: index + 1, TIME: target, **self._checkpoint(system, s)})
             yield s.t, s.copy()
@@ -253,6 +256,7 @@ class MovingIntegrator(Integrator):
             "moving.eval.x": x, "moving.eval.v": v, "moving.eval.h": h, "moving.eval.rho": rho,
             **{f"moving.eval.evolved.{k}": a for k, a in evolved.items()},
             "moving.ids": system.ids, "moving.outflow": system.outflow,
+            "moving.pair_evaluations": system.pair_evaluations,
         }  # fmt: skip
 
     def _resume(self, system: MovingSystem, restart: Restart) -> tuple[MovingState, Evaluation]:
@@ -273,6 +277,7 @@ class MovingIntegrator(Integrator):
             {k: arr(f"moving.evolved.{k}") for k in fields}, arr("moving.rho"), arr("moving.h"),
         )  # fmt: skip
         ids = st.get("moving.ids")
+        _check_saved_particles(system, st, fields)
         if ids is not None:  # particles left through an open end: the system keeps the others
             ids = np.array(ids, dtype=np.intp)
             keep = np.zeros(system.m.size, dtype=bool)
@@ -288,6 +293,8 @@ class MovingIntegrator(Integrator):
         x, v, _, h, _ = s.evaluated
         ev = system.evaluate(x.copy(), v.copy(), {k: a.copy() for k, a in evolved.items()}, h.copy(),
                              None if rho is None else rho.copy())  # fmt: skip
+        # the count at the saved output time (the evaluations repeated here are not counted again)
+        system.pair_evaluations = int(st.get("moving.pair_evaluations", 0))
         return s, ev
 
     def settle(self, system: MovingSystem, s: MovingState, ev: Evaluation) -> None:
@@ -506,3 +513,38 @@ class PredictorCorrector(MovingIntegrator):
             ev1.h.copy(),
         )
         return new, None  # the next step evaluates at the corrected state
+
+
+def _check_saved_particles(system: MovingSystem, st: Mapping[str, Any], fields: tuple[str, ...]) -> None:
+    """Refuse (:class:`RestartError`) a saved state whose particles are not this system's.
+
+    ``moving.ids`` (None while every particle is in the tube) must be ascending indices of this
+    system's particles, and every saved particle array must hold one value per particle kept:
+    a state saved for another particle count would fail inside the first step otherwise.
+    """
+    total = system.m.size
+    ids = st.get("moving.ids")
+    if ids is not None:
+        a = np.asarray(ids)
+        if not (a.ndim == 1 and a.dtype.kind in "iu" and (a.size == 0 or (a[0] >= 0 and a[-1] < total))
+                and bool(np.all(np.diff(a) > 0))):  # fmt: skip
+            raise RestartError(
+                f"the saved state's particle indices (moving.ids) are not ascending indices of this"
+                f" case's {total} particles"
+            )
+        total = a.size
+    keys = ["moving.x", "moving.v", "moving.h", "moving.eval.x", "moving.eval.v", "moving.eval.h"]
+    keys += [f"moving.{w}evolved.{k}" for w in ("", "eval.") for k in fields]
+    keys += [k for k in ("moving.rho", "moving.eval.rho") if st.get(k) is not None]
+    wrong = [
+        f"{k} ({np.size(st[k]) if k in st else 'no'})"
+        for k in keys
+        if k not in st or np.shape(st[k]) != (total,)
+    ]
+    if wrong:
+        raise RestartError(
+            f"the saved state is not one of this case's {total} particles: {', '.join(wrong[:4])} values"
+        )
+    damaged = [k for k in keys if not np.isfinite(np.asarray(st[k], dtype=float)).all()]
+    if damaged:
+        raise RestartError(f"the saved state holds non-finite values, which no run saves, in {damaged[0]}")

@@ -27,10 +27,14 @@ The order of operations (the same at every evaluation, for every physics):
    the time-step limits from the physics' signal speed, and the physics'
    forces (:meth:`MovingPhysics.forces`).
 
-The system is an :class:`sph1d.system.System` with the capabilities
-``"rhs"`` (:meth:`MovingSystem.rhs` on the flat state ``x, v, evolved...,
-[rho]``) and ``"moving"`` (the structured evaluation the kick-drift
-integrators use).
+The system is an :class:`sph1d.system.System` that declares the capability
+``"moving"`` (the structured evaluation the kick-drift integrators use), the
+moving engine's (:mod:`sph1d.moving.engine`). Its :meth:`MovingSystem.rhs` on
+the flat state ``x, v, evolved..., [rho]`` is there to be inspected, not
+declared as ``"rhs"``: an integrator stepping the flat state would skip the
+engine's work between steps (periodic wrapping, open ends, buffers, the
+smoothing lengths carried over), so the fixed-particle integrators, which need
+``rhs``, do not serve it.
 """
 
 from __future__ import annotations
@@ -127,6 +131,8 @@ class MovingSystem(System):
     ends_cache: tuple[Any, tuple[End, End]] | None = attrs.field(default=None, init=False, repr=False)
     #: the real targets' pairs at the last evaluation (the fused pass's first guess of their number)
     pair_count: int = attrs.field(default=0, init=False, repr=False)
+    #: pair interactions evaluated so far, summed over every evaluation (the result's cost)
+    pair_evaluations: int = attrs.field(default=0, init=False, repr=False)
     #: (masses, buffers, whether all are equal): :meth:`_equal_masses` for these masses
     equal_cache: tuple[Any, ...] | None = attrs.field(default=None, init=False, repr=False)
     #: the engine's loops, "compiled" or "numpy" (:func:`sph1d.moving.backend.resolve`)
@@ -139,7 +145,7 @@ class MovingSystem(System):
     # -- the System interface ---------------------------------------------------------
     @property
     def capabilities(self) -> frozenset[str]:
-        return frozenset({"rhs", "moving"})
+        return frozenset({"moving"})
 
     @property
     def n(self) -> int:  # type: ignore[override]
@@ -299,6 +305,7 @@ class MovingSystem(System):
         forces = physics.forces_compiled(inter, particles) if compiled else physics.forces(inter, particles)
         acc = forces.acceleration
         dt_cfl, k_cfl, tf_min, k_f = self._step_limits(forces, inter, i, j, xij, h_all, c_all, v_all, h)
+        self.pair_evaluations += int(i.size)
         return Evaluation(
             rho_r, h, omega_r, derived_r, acc, inter, forces, 1.0 / omega_r,
             float(dt_cfl), float(np.sqrt(tf_min)), int(k_cfl) if k_cfl < n else -1, int(k_f),

@@ -28,6 +28,7 @@ from typing import Any
 import attrs
 import numpy as np
 
+from ... import cost
 from ...errors import SimulationError
 from ...restart import INDEX, TIME, Restart
 from ..integrators import MovingIntegrator
@@ -107,6 +108,8 @@ class CoupledLoop:
         if restart is not None and restart.start is not None:
             first = restart.begin(targets)
             states, evs = self._resume(restart)
+            self.steps = states[0].step
+            cost.record(self.steps, self.pair_evaluations)
         for index in range(first, len(targets)):
             target = targets[index]
             while states[0].t < target:
@@ -138,12 +141,18 @@ class CoupledLoop:
             for system, s, ev in zip(self.systems, states, evs, strict=True):
                 integ.settle(system, s, ev)
             self.steps = states[0].step
+            cost.record(self.steps, self.pair_evaluations)
             if restart is not None:
                 record: dict[str, Any] = {INDEX: index + 1, TIME: target}
                 for name, system, s in zip(self.names, self.systems, states, strict=True):
                     record.update({_key(name, k): v for k, v in integ._checkpoint(system, s).items()})
                 restart.record(record)
             yield states[0].t, [s.copy() for s in states]
+
+    @property
+    def pair_evaluations(self) -> int:
+        """The pair interactions the species' evaluations took in all (the interactions' not counted)."""
+        return sum(system.pair_evaluations for system in self.systems)
 
     def _resume(self, restart: Restart) -> tuple[list[MovingState], list[Evaluation]]:
         """Each species' saved state and its evaluation, from its keys of the saved state."""

@@ -42,6 +42,7 @@ from ...case import Reader, for_engine
 from ...errors import CaseError, SPH1DError
 from ...model import Model, Progress, integrator_refusal, register
 from ...restart import Restart
+from ..engine import ENGINE
 from ..integrators import MovingIntegrator
 from ..model import MovingModel, section_table
 from ..state import MovingState
@@ -162,7 +163,7 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         shared = {k: doc[k] for k in SHARED if k in doc}
         out = rd.table(doc, "output")
         integ_table = rd.table(doc, "integrator")
-        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, "moving")
+        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, ENGINE)
 
         table = rd.table(doc, "species")
         if len(table) < 1:
@@ -374,7 +375,7 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         loop, states = self.setup() if prepared is None else prepared
         extra = {} if restart is None else {"restart": restart}
         for t, out in loop.solve(states, self.times, progress, **extra):
-            fields: dict[str, np.ndarray] = {"steps": np.array(loop.steps)}
+            fields: dict[str, np.ndarray] = {}
             for sp, system, s in zip(self.species, loop.systems, out, strict=True):
                 own = sp.model.output(s)
                 if system.ids is not None:
@@ -408,7 +409,6 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         out = xr.merge(parts, combine_attrs="no_conflicts", compat="no_conflicts", join="outer")
         out.attrs["sph1d_model"] = "species"
         out.attrs["sph1d_species"] = ",".join(self.names)
-        out.attrs["sph1d_steps"] = int(states[-1]["steps"]) if states else 0
         out.attrs["sph1d_initial_momentum"] = float(
             sum(parts[k].attrs[f"{sp.name}_sph1d_initial_momentum"] for k, sp in enumerate(self.species))
         )
@@ -432,3 +432,19 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         from .plotting import profile_figure
 
         return profile_figure(ds, **kwargs)
+
+    def check_study(self) -> None:
+        """A study needs an exact solution to measure against: the case's ``[exact]``."""
+        if self.solution is None:
+            raise CaseError(
+                f"{self.source}: a convergence study measures errors against the exact solution, and this"
+                " species case names none ([exact] name = ...)"
+            )
+
+    @classmethod
+    def study(cls, runs: Any) -> Any:
+        return _analysis.study(runs)
+
+    @classmethod
+    def study_table(cls, study: Any) -> str:
+        return _analysis.study_table(study)
