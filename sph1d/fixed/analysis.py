@@ -87,34 +87,49 @@ def coordinate(ds: Any) -> str:
 
 def check_result(ds: Any) -> None:
     """The attributes and variables the fixed model's analysis reads, each checked, one line if wrong."""
+    _check_attributes(ds)
+    if "t_star" not in ds.coords:
+        raise ResultError("it has no 't_star' coordinate (dimensionless time)")
+    _numbers(ds, "t_star", ("time",), "coordinate")
+    if is_convergence(ds):
+        _check_study_layout(ds)
+        return
+    _check_run_layout(ds)
+    _check_kept_values(ds)
 
-    def positive(key: str) -> None:
-        v = ds.attrs.get(key)
-        if isinstance(v, np.ndarray) and v.size == 1:
-            v = v.item()
-        if (
-            isinstance(v, bool)
-            or not isinstance(v, int | float | np.integer | np.floating)
-            or not (np.isfinite(v) and v > 0)
-        ):
-            shown = v.item() if isinstance(v, np.generic) else v  # 0, not np.int64(0)
-            raise ResultError(f"its {key} attribute is {shown!r}; expected a positive number")
 
-    def numbers(name: str, dims: tuple[str, ...], what: str) -> None:
-        """``name`` holds numbers on ``dims`` (the layout the tables and figures index)."""
-        v = ds[name]
-        if v.dtype.kind not in "fiu" or tuple(v.dims) != dims:
-            raise ResultError(
-                f"its {what} {name!r} is {v.dtype} on {tuple(map(str, v.dims))}; expected numbers on {dims}"
-            )
+def _positive(ds: Any, key: str) -> None:
+    """The attribute ``key`` is a positive number."""
+    v = ds.attrs.get(key)
+    if isinstance(v, np.ndarray) and v.size == 1:
+        v = v.item()
+    if (
+        isinstance(v, bool)
+        or not isinstance(v, int | float | np.integer | np.floating)
+        or not (np.isfinite(v) and v > 0)
+    ):
+        shown = v.item() if isinstance(v, np.generic) else v  # 0, not np.int64(0)
+        raise ResultError(f"its {key} attribute is {shown!r}; expected a positive number")
 
+
+def _numbers(ds: Any, name: str, dims: tuple[str, ...], what: str) -> None:
+    """``name`` holds numbers on ``dims`` (the layout the tables and figures index)."""
+    v = ds[name]
+    if v.dtype.kind not in "fiu" or tuple(v.dims) != dims:
+        raise ResultError(
+            f"its {what} {name!r} is {v.dtype} on {tuple(map(str, v.dims))}; expected numbers on {dims}"
+        )
+
+
+def _check_attributes(ds: Any) -> None:
+    """The text attributes are text, the scales positive, the value reference finite."""
     for key in ("sph1d_kind", "sph1d_variable", "sph1d_coordinate", "sph1d_value_scale_name"):
         if key in ds.attrs and not isinstance(ds.attrs[key], str):
             v = ds.attrs[key]
             shown = v.item() if isinstance(v, np.generic) else v
             raise ResultError(f"its {key} attribute is {shown!r}; expected text")
     for key in ("sph1d_depth", "sph1d_value_scale", "sph1d_time_scale"):
-        positive(key)
+        _positive(ds, key)
     if "sph1d_value_reference" in ds.attrs:
         v = ds.attrs["sph1d_value_reference"]
         if (
@@ -123,34 +138,41 @@ def check_result(ds: Any) -> None:
             or not np.isfinite(v)
         ):
             raise ResultError(f"its sph1d_value_reference attribute is {v!r}; expected a finite number")
-    if "t_star" not in ds.coords:
-        raise ResultError("it has no 't_star' coordinate (dimensionless time)")
-    numbers("t_star", ("time",), "coordinate")
-    if is_convergence(ds):
-        for name in ("particles", "dy"):
-            if name not in ds.coords:
-                raise ResultError(f"this convergence study has no {name!r} coordinate")
-            numbers(name, ("particles",), "coordinate")
-            values = ds[name].values
-            if values.size == 0 or not (np.isfinite(values).all() and (values > 0).all()):
-                raise ResultError(f"its coordinate {name!r} is not a list of positive numbers")
-        for name, dims in (("linf", ("particles", "time")), ("l2", ("particles", "time")),
-                           ("linf_final", ("particles",)), ("l2_final", ("particles",))):  # fmt: skip
-            if name not in ds:
-                raise ResultError(f"this convergence study has no {name!r} variable")
-            numbers(name, dims, "variable")
-        return
+
+
+def _check_study_layout(ds: Any) -> None:
+    """A convergence study's coordinates (positive numbers) and error norms."""
+    for name in ("particles", "dy"):
+        if name not in ds.coords:
+            raise ResultError(f"this convergence study has no {name!r} coordinate")
+        _numbers(ds, name, ("particles",), "coordinate")
+        values = ds[name].values
+        if values.size == 0 or not (np.isfinite(values).all() and (values > 0).all()):
+            raise ResultError(f"its coordinate {name!r} is not a list of positive numbers")
+    for name, dims in (("linf", ("particles", "time")), ("l2", ("particles", "time")),
+                       ("linf_final", ("particles",)), ("l2_final", ("particles",))):  # fmt: skip
+        if name not in ds:
+            raise ResultError(f"this convergence study has no {name!r} variable")
+        _numbers(ds, name, dims, "variable")
+
+
+def _check_run_layout(ds: Any) -> None:
+    """A run's coordinate, and its variable (and exact solution) on (time, particle) with numbers."""
     c = coordinate(ds)
-    numbers(c, ("particle",), "coordinate")
+    _numbers(ds, c, ("particle",), "coordinate")
     name = ds.attrs.get("sph1d_variable")
     if not isinstance(name, str) or name not in ds.data_vars:
         raise ResultError(f"its sph1d_variable attribute {name!r} names none of its variables")
     for key in (name, f"{name}_exact"):
         if key in ds:
-            numbers(key, ("time", "particle"), "variable")
+            _numbers(ds, key, ("time", "particle"), "variable")
             if not np.isfinite(ds[key].values).any():
                 raise ResultError(f"its variable {key!r} holds no finite numbers")
-    for key, v in ds.data_vars.items():  # a run keeps only finite states (sph1d.runner checks each)
+
+
+def _check_kept_values(ds: Any) -> None:
+    """A run keeps only finite states (sph1d.runner checks each): refuse a file holding others."""
+    for key, v in ds.data_vars.items():
         if str(key).endswith("_exact") or tuple(v.dims) != ("time", "particle") or v.dtype.kind not in "fc":
             continue
         a = v.values
