@@ -160,20 +160,12 @@ def sweep(
     from ..runner import RunStoppedError
     from .combine import combine
 
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
-        raise SweepError(f"workers = {workers!r}: a whole number of worker processes, 0 for this process")
-    if workers is not None and scheduler is not None:
-        raise SweepError(
-            "--workers and --scheduler: the workers of an existing cluster are its own; give one"
-        )
+    _check_workers(workers, scheduler)
     if not isinstance(spec, Spec):
         spec = read_spec(spec)
     if output is not None:
         results.check_writable(output, inputs=(spec.source,))
-    root = store if store is not None else default_store(output) if output is not None else None
-    st = Store(root) if root is not None else None
-    if st is not None:
-        st.check(output=output)
+    st = _store_of(store, output)
     base, runs = expand(spec)
     known = complete_in(st, runs)
     if st is not None:  # a run the store could not keep is refused before any is computed
@@ -199,6 +191,25 @@ def sweep(
     if output is not None:
         results.write(ds, output)
     return ds
+
+
+def _check_workers(workers: int | None, scheduler: str | None) -> None:
+    """Refuse a worker count that is not a whole number >= 0, or one given with a scheduler."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+        raise SweepError(f"workers = {workers!r}: a whole number of worker processes, 0 for this process")
+    if workers is not None and scheduler is not None:
+        raise SweepError(
+            "--workers and --scheduler: the workers of an existing cluster are its own; give one"
+        )
+
+
+def _store_of(store: str | Path | None, output: str | Path | None) -> Store | None:
+    """The sweep's store (``store``, else ``OUT.store`` beside the output, else none), checked."""
+    root = store if store is not None else default_store(output) if output is not None else None
+    st = Store(root) if root is not None else None
+    if st is not None:
+        st.check(output=output)
+    return st
 
 
 def iterate(
