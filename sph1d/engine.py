@@ -129,7 +129,9 @@ def get(name: str) -> Engine:
     try:
         return _ENGINES[name]
     except KeyError:
-        raise KeyError(f"unknown engine {name!r}; registered: {', '.join(_ENGINES) or '(none)'}") from None
+        raise KeyError(
+            f"unknown engine {name!r}; registered: {', '.join(sorted(_ENGINES)) or '(none)'}"
+        ) from None
 
 
 def serving(cls: type) -> list[Engine]:

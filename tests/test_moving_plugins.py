@@ -192,7 +192,7 @@ def test_a_result_whose_physics_is_not_registered_is_refused_in_one_line(toy):
         ({"physics": {"name": "standing_sound"}}, r"unknown moving physics 'standing_sound'.*did you mean"),
         ({"physics": {"name": NAME, "speed": 2.0}}, r"\[physics\]: .*no parameter 'speed'.*amplitude"),
         ({"physics": {"name": NAME, "amplitude": "big"}},
-         r"\[physics\]: moving physics '\w+': could not convert string to float: 'big'"),
+         r"\[physics\]: moving physics '\w+': amplitude = 'big' is not a number"),
         ({"boundary": {"left": {"name": "periodic"}, "right": {"name": "reflecting_wall"}}}, "both ends"),
         ({"boundary": {"left": {"name": "periodic"}, "right": {"name": "shepard_ghost"}}},
          r"\[boundary.right\] name = 'shepard_ghost': this is a fixed-particle boundary.*periodic"),
@@ -272,7 +272,11 @@ def test_the_periodic_end_is_called_periodic_and_the_old_name_warns_once(monkeyp
         case = sph1d.load_case("acoustic_wave", old)
     assert len([w for w in rec if issubclass(w.category, FutureWarning)]) == 1  # two ends, one warning
     assert case.document()["boundary"] == {"left": {"name": "periodic"}, "right": {"name": "periodic"}}
-    assert case.document() == sph1d.load_case("acoustic_wave").document()  # the same case
+    # the same case (its title notes the components changed by the override)
+    new = sph1d.load_case("acoustic_wave").document()
+    assert {k: v for k, v in case.document().items() if k != "title"} == {
+        k: v for k, v in new.items() if k != "title"
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # once per process: a second use is silent
         sph1d.load_case("acoustic_wave", old)
