@@ -151,8 +151,13 @@ class LinearDrag(Interaction):
                 f" {type(eos_gas).registered_name!r}): the heat the drag dissipates is not put into the"
                 " gas's energy here, so its total energy would be wrong; use [eos] name = 'isothermal'"
             )
-        if gas.kernel != dust.kernel:
-            return "the gas and the dust must use the same [kernel] (the drag kernel is built from it)"
+        # the kernel's shape, not its h (which follows each species' own spacing and eta)
+        if attrs.evolve(gas.kernel, h=dust.kernel.h) != dust.kernel:
+            return (
+                f"the gas has [kernel] name = {type(gas.kernel).registered_name!r} and the dust"
+                f" {type(dust.kernel).registered_name!r}: the drag kernel is built from one kernel, give"
+                " both species the same"
+            )
         return None
 
     # -- the split step ------------------------------------------------------------------------

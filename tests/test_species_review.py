@@ -1,0 +1,52 @@
+"""Review of the species model: inputs a new user writes that went wrong silently or confusingly.
+
+Each test is a finding of the review of the species and two-fluid dust feature (issue 17): the
+input, and what the run must do instead of what it did.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sph1d
+from sph1d.errors import CaseError
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+
+
+def box_doc(gas: int = 16, dust: int = 16, time: float = 0.1) -> dict:
+    """The bundled dustybox as a document, small and short."""
+    with open(CASES / "dustybox.toml", "rb") as f:
+        doc = tomllib.load(f)
+    doc["species"]["gas"]["particles"] = gas
+    doc["species"]["dust"]["particles"] = dust
+    doc["output"]["time"] = [time]
+    return doc
+
+
+@pytest.mark.parametrize("dust", [32, 23])
+def test_species_with_different_particle_counts_can_be_coupled_by_drag(dust):
+    # was refused: "the gas and the dust must use the same [kernel]", because the kernels' h (the
+    # species' own spacing) was compared along with their shape
+    ds = sph1d.run(box_doc(16, dust))
+    rel = ds["dust_velocity"].values - ds["dust_velocity_exact"].values
+    assert np.abs(rel).max() < 1e-3
+    assert ds["dust_x"].size == dust
+
+
+def test_a_different_eta_for_one_species_is_not_called_a_different_kernel():
+    doc = box_doc()
+    doc["species"]["dust"]["density"] = {"name": "summation", "eta": 1.5}
+    sph1d.run(doc)
+
+
+def test_different_kernel_shapes_are_refused_naming_both():
+    doc = box_doc()
+    doc["species"]["dust"]["kernel"] = {"name": "quintic"}
+    with pytest.raises(CaseError, match=r"'cubic'.*'quintic'") as info:
+        sph1d.load_case(doc)
+    assert "\n" not in str(info.value)
