@@ -14,6 +14,7 @@ import pytest
 
 import sph1d
 from sph1d.errors import CaseError
+from sph1d.runner import RunStoppedError
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 
@@ -49,4 +50,15 @@ def test_different_kernel_shapes_are_refused_naming_both():
     doc["species"]["dust"]["kernel"] = {"name": "quintic"}
     with pytest.raises(CaseError, match=r"'cubic'.*'quintic'") as info:
         sph1d.load_case(doc)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("k", [1e10, 1e300])
+def test_a_drag_too_stiff_for_the_exact_step_stops_at_once_with_one_line(k):
+    # K = 1e10 ran for hours (expm_multiply's work grows as ||dt M||); K = 1e300 ended in a bare
+    # "ValueError: cannot convert float NaN to integer"
+    doc = box_doc()
+    doc["interaction"]["drag"]["coefficient"] = k
+    with pytest.raises(RunStoppedError, match=r"'gas' and 'dust'.*coefficient = 1e\+\d+.*one-fluid") as info:
+        sph1d.run(doc)
     assert "\n" not in str(info.value)

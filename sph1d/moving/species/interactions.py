@@ -101,6 +101,8 @@ def _non_negative(instance: Any, attribute: attrs.Attribute, value: float) -> No
 
 
 DRAG_KERNELS = ("double_hump", "standard")
+#: the largest ||dt M||_1 of a drag step: expm_multiply's work grows in proportion to it
+MAX_NORM = 1e5
 
 
 @functools.cache
@@ -221,9 +223,23 @@ class LinearDrag(Interaction):
             return
         from scipy.sparse.linalg import expm_multiply
 
+        from ...errors import SimulationError
+
         ng = first.state.x.size
         v = np.concatenate([first.state.v, second.state.v])
-        out = expm_multiply(self.matrix(first, second) * dt, v)
+        a = self.matrix(first, second) * dt
+        # expm_multiply takes about ||dt M||_1 matrix-vector products (Al-Mohy & Higham 2011): past
+        # MAX_NORM a step would run for hours, and a non-finite norm would end in a bare ValueError
+        norm = float(abs(a).sum(axis=0).max()) if a.nnz else 0.0
+        if not norm <= MAX_NORM:
+            raise SimulationError(
+                f"at t = {first.state.t:.6g} the drag between {first.name!r} and {second.name!r} (coefficient"
+                f" = {self.coefficient:g}) has ||dt M||_1 = {norm:.3g} over a step dt = {dt:.3g}, beyond"
+                f" {MAX_NORM:g}: its exact step exp(dt M) would take about that many sparse products per"
+                " step; use a smaller [interaction] coefficient, or the one-fluid formulation ([model] name ="
+                " 'dust_one_fluid') for strong drag"
+            )
+        out = expm_multiply(a, v)
         first.state.v, second.state.v = out[:ng], out[ng:]
 
 
