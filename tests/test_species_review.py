@@ -62,3 +62,14 @@ def test_a_drag_too_stiff_for_the_exact_step_stops_at_once_with_one_line(k):
     with pytest.raises(RunStoppedError, match=r"'gas' and 'dust'.*coefficient = 1e\+\d+.*one-fluid") as info:
         sph1d.run(doc)
     assert "\n" not in str(info.value)
+
+
+def test_an_unknown_drag_kernel_is_one_line_naming_the_choices():
+    # was the repr of attrs' validator error: a tuple with the whole Attribute(...) in it
+    doc = box_doc()
+    doc["interaction"]["drag"]["kernel"] = "hump"
+    with pytest.raises(CaseError) as info:
+        sph1d.load_case(doc)
+    message = str(info.value)
+    assert "Attribute(" not in message and "\n" not in message
+    assert "[interaction.drag]" in message and "'double_hump', 'standard'" in message and "'hump'" in message

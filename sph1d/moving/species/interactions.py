@@ -105,6 +105,11 @@ DRAG_KERNELS = ("double_hump", "standard")
 MAX_NORM = 1e5
 
 
+def _drag_kernel(instance: Any, attribute: attrs.Attribute, value: str) -> None:
+    if value not in DRAG_KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(map(repr, DRAG_KERNELS))}, got {value!r}")
+
+
 @functools.cache
 def _hump_norm(kernel: Any) -> float:
     """``1 / int_-S^S q**2 w(q) dq`` for a kernel's shape ``w`` (support ``S``), by quadrature."""
@@ -126,7 +131,7 @@ class LinearDrag(Interaction):
     """
 
     coefficient: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
-    kernel: str = attrs.field(default="standard", validator=attrs.validators.in_(DRAG_KERNELS))
+    kernel: str = attrs.field(default="standard", validator=_drag_kernel)
 
     ROLES: ClassVar[tuple[str, str]] = ("gas", "dust")
 
