@@ -73,3 +73,13 @@ def test_an_unknown_drag_kernel_is_one_line_naming_the_choices():
     message = str(info.value)
     assert "Attribute(" not in message and "\n" not in message
     assert "[interaction.drag]" in message and "'double_hump', 'standard'" in message and "'hump'" in message
+
+
+def test_the_same_interaction_twice_on_one_pair_is_refused():
+    # two linear_drag tables between gas and dust ran with the drag doubled, silently
+    doc = box_doc()
+    del doc["exact"]
+    doc["interaction"]["again"] = dict(doc["interaction"]["drag"])
+    with pytest.raises(CaseError, match=r"\[interaction\.again\].*\[interaction\.drag\] already") as info:
+        sph1d.load_case(doc)
+    assert "\n" not in str(info.value)

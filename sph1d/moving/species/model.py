@@ -284,6 +284,13 @@ class SpeciesModel(Model):
             why = inter.refusal((between[0], between[1]), (species[i].model, species[j].model))
             if why is not None:
                 raise rd.fail(f"{where} name = {type(inter).registered_name!r}", why)
+            for c in out:  # the same interaction twice on one pair would silently add up
+                if type(c.interaction) is type(inter) and {c.first, c.second} == {i, j}:
+                    raise rd.fail(
+                        f"{where} between = {between!r}",
+                        f"[interaction.{c.name}] already couples these species with"
+                        f" name = {type(inter).registered_name!r}; give one interaction per pair",
+                    )
             out.append(Coupling(name, inter, i, j))
         return tuple(out)
 
