@@ -83,3 +83,31 @@ def test_the_same_interaction_twice_on_one_pair_is_refused():
     with pytest.raises(CaseError, match=r"\[interaction\.again\].*\[interaction\.drag\] already") as info:
         sph1d.load_case(doc)
     assert "\n" not in str(info.value)
+
+
+def time_errors(viscosity: str, k: float) -> list[float]:
+    """Max gas-velocity error of the dustywave at fixed dt 4e-3, 2e-3, 1e-3 against dt = 2.5e-4."""
+    out = {}
+    for dt in (4e-3, 2e-3, 1e-3, 2.5e-4):
+        ds = sph1d.run(
+            "dustywave",
+            [
+                "species.gas.particles=32", "species.dust.particles=32", "output.time=[0.4]",
+                f"interaction.drag.coefficient={k}", f"integrator.dt={dt}", "integrator.cfl=0.9",
+                f"species.gas.viscosity.name='{viscosity}'",
+            ],
+        )  # fmt: skip
+        out[dt] = ds["gas_velocity"].values[-1]
+    return [float(np.abs(out[dt] - out[2.5e-4]).max()) for dt in (4e-3, 2e-3, 1e-3)]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="loop.py reuses the evaluation of the species' last step after the drag's half steps have"
+    " changed the velocities: a viscous gas's first kick uses a(v) of the pre-drag velocities, and"
+    " the split is first order in time (measured orders 1.25, 1.31; 2.02, 2.08 at K = 0 or inviscid)",
+)
+def test_the_split_stays_second_order_in_time_with_a_viscous_gas():
+    e = time_errors("signal_velocity", 10.0)
+    orders = np.log2(np.array(e[:-1]) / np.array(e[1:]))
+    assert (orders > 1.8).all(), orders
