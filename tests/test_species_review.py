@@ -111,3 +111,18 @@ def test_the_split_stays_second_order_in_time_with_a_viscous_gas():
     e = time_errors("signal_velocity", 10.0)
     orders = np.log2(np.array(e[:-1]) / np.array(e[1:]))
     assert (orders > 1.8).all(), orders
+
+
+@pytest.mark.parametrize("k", [0.0, 1e-3, 10.0])
+def test_the_dustyshock_solution_refuses_a_weak_drag(k):
+    # ran and printed "L1 errors" against the strong-drag mixture solution at K = 0.001 (0.166 in
+    # the gas velocity): the two fluids then cross, and the difference is not the scheme's error
+    doc = tomllib.loads((CASES / "dustyshock.toml").read_text())
+    doc["interaction"]["drag"]["coefficient"] = k
+    with pytest.raises(CaseError, match=r"\[exact\] name = 'dustyshock'.*strong-drag.*t_s") as info:
+        sph1d.load_case(doc)
+    assert "\n" not in str(info.value)
+
+
+def test_the_bundled_dustyshock_is_strong_enough_for_its_solution():
+    sph1d.load_case(tomllib.loads((CASES / "dustyshock.toml").read_text()))

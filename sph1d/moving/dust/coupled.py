@@ -141,6 +141,10 @@ class DustyWave(_DustSolution):
         return _fields(model, gas_name, name, sol[f"{which}_density"], sol[f"{which}_velocity"])
 
 
+#: the dustyshock's largest stopping time, as a fraction of the first output time
+STRONG = 1e-2
+
+
 @register("dustyshock")
 @attrs.frozen
 class DustyShock(_DustSolution):
@@ -160,6 +164,21 @@ class DustyShock(_DustSolution):
         if not math.isclose(ratio_l, ratio_r, rel_tol=1e-12):
             return (
                 f"the dust-to-gas ratio must be the same on both sides (left {ratio_l:g}, right {ratio_r:g})"
+            )
+        # the strong-drag limit: at a weak drag the two fluids cross and the mixture's Riemann problem
+        # is not what they do, so an error against it would not be the scheme's error
+        k = self.parts(model)[4].coefficient
+        t_s = max(
+            (g * d / (k * (g + d)) if k > 0 else math.inf)
+            for g, d in ((gas.left_density, dust.left_density), (gas.right_density, dust.right_density))
+        )
+        positive = [float(t) for t in model.times if t > 0]
+        first = min(positive) if positive else math.inf
+        if not t_s <= STRONG * first:
+            return (
+                f"it is the strong-drag limit, and the stopping time t_s = rho_g rho_d / (K (rho_g + rho_d))"
+                f" = {t_s:.3g} s at coefficient K = {k:g} is not below {STRONG:g} of the first output time"
+                f" {first:g} s; raise the drag's coefficient, or drop [exact]"
             )
         return None
 
