@@ -118,6 +118,11 @@ def _fraction(instance: Any, attribute: attrs.Attribute, value: float) -> None:
         raise ValueError(f"{attribute.name} must be a dust fraction in [0, 1), got {value!r}")
 
 
+def _formulation(instance: Any, attribute: attrs.Attribute, value: str) -> None:
+    if value not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {', '.join(map(repr, FORMULATIONS))}, got {value!r}")
+
+
 # -- the drag --------------------------------------------------------------------------------
 
 
@@ -125,7 +130,7 @@ def _fraction(instance: Any, attribute: attrs.Attribute, value: float) -> None:
 class Drag:
     """Base class: the stopping time ``t_s`` of the mixture, and which one-fluid formulation is solved."""
 
-    formulation: str = attrs.field(default="full", validator=attrs.validators.in_(FORMULATIONS))
+    formulation: str = attrs.field(default="full", validator=_formulation)
 
     def stopping_time(self, rho: np.ndarray, eps: np.ndarray) -> np.ndarray:
         raise NotImplementedError
