@@ -257,7 +257,7 @@ class SpeciesModel(Model):
     @staticmethod
     def _couplings(rd: Reader, doc: Mapping[str, Any], species: list[Species]) -> tuple[Coupling, ...]:
         names = [sp.name for sp in species]
-        out = []
+        out: list[Coupling] = []
         for name, table in rd.table(doc, "interaction", required=False).items():
             where = f"[interaction.{name}]"
             if not isinstance(table, dict):
@@ -289,7 +289,7 @@ class SpeciesModel(Model):
                     raise rd.fail(
                         f"{where} between = {between!r}",
                         f"[interaction.{c.name}] already couples these species with"
-                        f" name = {type(inter).registered_name!r}; give one interaction per pair",
+                        f" name = {table.get('name')!r}; give one interaction per pair",
                     )
             out.append(Coupling(name, inter, i, j))
         return tuple(out)
