@@ -141,8 +141,9 @@ class DustyWave(_DustSolution):
         return _fields(model, gas_name, name, sol[f"{which}_density"], sol[f"{which}_velocity"])
 
 
-#: the dustyshock's largest stopping time, as a fraction of the first output time
-STRONG = 1e-2
+#: the dustyshock's largest stopping time, as a fraction of the first output time (by 10 t_s the
+#: velocity difference has decayed to 5e-5 of its start)
+STRONG = 0.1
 
 
 @register("dustyshock")
