@@ -101,12 +101,9 @@ def time_errors(viscosity: str, k: float) -> list[float]:
     return [float(np.abs(out[dt] - out[2.5e-4]).max()) for dt in (4e-3, 2e-3, 1e-3)]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="loop.py reuses the evaluation of the species' last step after the drag's half steps have"
-    " changed the velocities: a viscous gas's first kick uses a(v) of the pre-drag velocities, and"
-    " the split is first order in time (measured orders 1.25, 1.31; 2.02, 2.08 at K = 0 or inviscid)",
-)
+# was first order (measured orders 1.25, 1.31; 2.02, 2.08 at K = 0 or inviscid): loop.py reused the
+# evaluation of the species' last step after the drag's half steps had changed the velocities, so a
+# viscous gas's first kick took a(v) at the pre-drag velocities
 def test_the_split_stays_second_order_in_time_with_a_viscous_gas():
     e = time_errors("signal_velocity", 10.0)
     orders = np.log2(np.array(e[:-1]) / np.array(e[1:]))

@@ -545,6 +545,15 @@ class MovingPhysics:
         """States that stop a run: ``(what went wrong, particle indices)``, e.g. a negative energy."""
         return []
 
+    @property
+    def forces_use_velocity(self) -> bool:
+        """Whether the accelerations depend on the velocities (a viscosity, a Riemann solver, friction).
+
+        A loop that changes the velocities between steps (the species loop's drag) evaluates such a
+        physics again before its next kick. True unless a physics knows better.
+        """
+        return True
+
     # -- results ---------------------------------------------------------------------------------
     def output(
         self, rho: np.ndarray, v: np.ndarray, evolved: Mapping[str, np.ndarray]

@@ -132,6 +132,15 @@ class GasPhysics(MovingPhysics):
 
     # -- initial state and exact solution ----------------------------------------------------
     @property
+    def forces_use_velocity(self) -> bool:
+        """Only an inviscid, non-conducting grad-h SPH gas has accelerations free of the velocities."""
+        return not (
+            isinstance(self.viscosity, forces.NoViscosity)
+            and isinstance(self.conductivity, forces.NoConductivity)
+            and type(self.scheme) is schemes.StandardSPH
+        )
+
+    @property
     def posed(self) -> problems.Problem:
         """The problem, which set-up and exact solutions need."""
         if self.problem is None:

@@ -13,7 +13,11 @@ Strang split around each step,
 a symmetric composition, so the loop keeps the integrator's second order,
 and an interaction that integrates its own terms exactly (the drag's
 ``exp(dt M)``) adds no step limit of its own. With several interactions the
-half steps are applied in the order of the case file, then in reverse.
+half steps are applied in the order of the case file, then in reverse. A
+species whose accelerations depend on the velocities (a viscosity, a Riemann
+solver: :attr:`~sph1d.moving.physics.MovingPhysics.forces_use_velocity`) is
+evaluated again after the first half step, so that its kick sees the velocities
+the split left (reusing its last step's evaluation made the loop first order).
 
 Restarts are bit for bit (:mod:`sph1d.restart`): the state at an output
 time holds each species' checkpoint (its integrator's, keyed
@@ -115,6 +119,10 @@ class CoupledLoop:
                     for sy, s, ev in zip(self.systems, states, evs, strict=True)
                 )
                 self._split(0.5 * dt, states)
+                if self.couplings:  # the split changed the velocities the last evaluation was given
+                    for k, (system, s) in enumerate(zip(self.systems, states, strict=True)):
+                        if system.physics.forces_use_velocity:
+                            evs[k] = integ.evaluate(system, s)
                 for k, (system, s, ev) in enumerate(zip(self.systems, states, evs, strict=True)):
                     new, ev_end = integ.advance(system, s, ev, dt)
                     if system.drop_outside(new):
