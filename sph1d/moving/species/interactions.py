@@ -101,6 +101,13 @@ def _non_negative(instance: Any, attribute: attrs.Attribute, value: float) -> No
 
 
 DRAG_KERNELS = ("double_hump", "standard")
+#: the largest ||dt M||_1 of a drag step: expm_multiply's work grows in proportion to it
+MAX_NORM = 1e5
+
+
+def _drag_kernel(instance: Any, attribute: attrs.Attribute, value: str) -> None:
+    if value not in DRAG_KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(map(repr, DRAG_KERNELS))}, got {value!r}")
 
 
 @functools.cache
@@ -124,7 +131,7 @@ class LinearDrag(Interaction):
     """
 
     coefficient: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
-    kernel: str = attrs.field(default="standard", validator=attrs.validators.in_(DRAG_KERNELS))
+    kernel: str = attrs.field(default="standard", validator=_drag_kernel)
 
     ROLES: ClassVar[tuple[str, str]] = ("gas", "dust")
     references: ClassVar[str] = (
@@ -155,8 +162,13 @@ class LinearDrag(Interaction):
                 f" {type(eos_gas).registered_name!r}): the heat the drag dissipates is not put into the"
                 " gas's energy here, so its total energy would be wrong; use [eos] name = 'isothermal'"
             )
-        if gas.kernel != dust.kernel:
-            return "the gas and the dust must use the same [kernel] (the drag kernel is built from it)"
+        # the kernel's shape, not its h (which follows each species' own spacing and eta)
+        if attrs.evolve(gas.kernel, h=dust.kernel.h) != dust.kernel:
+            return (
+                f"the gas has [kernel] name = {type(gas.kernel).registered_name!r} and the dust"
+                f" {type(dust.kernel).registered_name!r}: the drag kernel is built from one kernel, give"
+                " both species the same"
+            )
         return None
 
     # -- the split step ------------------------------------------------------------------------
@@ -220,9 +232,23 @@ class LinearDrag(Interaction):
             return
         from scipy.sparse.linalg import expm_multiply
 
+        from ...errors import SimulationError
+
         ng = first.state.x.size
         v = np.concatenate([first.state.v, second.state.v])
-        out = expm_multiply(self.matrix(first, second) * dt, v)
+        a = self.matrix(first, second) * dt
+        # expm_multiply takes about ||dt M||_1 matrix-vector products (Al-Mohy & Higham 2011): past
+        # MAX_NORM a step would run for hours, and a non-finite norm would end in a bare ValueError
+        norm = float(abs(a).sum(axis=0).max()) if a.nnz else 0.0
+        if not norm <= MAX_NORM:
+            raise SimulationError(
+                f"at t = {first.state.t:.6g} the drag between {first.name!r} and {second.name!r} (coefficient"
+                f" = {self.coefficient:g}) has ||dt M||_1 = {norm:.3g} over a step dt = {dt:.3g}, beyond"
+                f" {MAX_NORM:g}: its exact step exp(dt M) would take about that many sparse products per"
+                " step; use a smaller [interaction] coefficient, or the one-fluid formulation ([model] name ="
+                " 'dust_one_fluid') for strong drag"
+            )
+        out = expm_multiply(a, v)
         first.state.v, second.state.v = out[:ng], out[ng:]
 
 
