@@ -101,12 +101,7 @@ class CoupledLoop:
         """Yield ``(t, states)`` (copies, one per species) at each output time."""
         integ = self.integrator
         states = [s.copy() for s in initial]
-        evs: list[Evaluation] = []
-        for system, s in zip(self.systems, states, strict=True):
-            ev = integ.evaluate(system, s)
-            system.freeze_state(ev)
-            integ._check_dt(ev)
-            evs.append(ev)
+        evs = self._first_evaluations(states)
         targets = [float(t) for t in np.asarray(times, dtype=float)]
         first = 0
         if restart is not None and restart.start is not None:
@@ -117,32 +112,7 @@ class CoupledLoop:
         for index in range(first, len(targets)):
             target = targets[index]
             while states[0].t < target:
-                dt = min(
-                    integ._choose(sy, s, ev, target)[0]
-                    for sy, s, ev in zip(self.systems, states, evs, strict=True)
-                )
-                self._split(0.5 * dt, states)
-                if self.couplings:  # the split changed the velocities the last evaluation was given
-                    for k, (system, s) in enumerate(zip(self.systems, states, strict=True)):
-                        if system.physics.forces_use_velocity:
-                            evs[k] = integ.evaluate(system, s)
-                for k, (system, s, ev) in enumerate(zip(self.systems, states, evs, strict=True)):
-                    new, ev_end = integ.advance(system, s, ev, dt)
-                    if system.drop_outside(new):
-                        ev_end = None
-                    if ev_end is None or not integ._finite(system, new.v):
-                        integ._check(system, new, dt)
-                    evs[k] = ev_end if ev_end is not None else integ.evaluate(system, new)
-                    states[k] = new
-                self._split(0.5 * dt, states, reverse=True)
-                for system, s in zip(self.systems, states, strict=True):
-                    if not integ._finite(system, s.v):
-                        raise SimulationError(
-                            f"unstable run at step {s.step} (t = {s.t:.6g}): a non-finite velocity after the"
-                            " species' interactions"
-                        )
-                if len({s.t for s in states}) != 1:  # pragma: no cover - one dt for all
-                    raise SimulationError("the species' times drifted apart")
+                self._step(states, evs, target)
                 self.steps = states[0].step
                 if progress is not None and states[0].step % integ.progress_every == 0:
                     progress(states[0].t)
@@ -151,11 +121,56 @@ class CoupledLoop:
             self.steps = states[0].step
             cost.record(self.steps, self.pair_evaluations)
             if restart is not None:
-                record: dict[str, Any] = {INDEX: index + 1, TIME: target}
-                for name, system, s in zip(self.names, self.systems, states, strict=True):
-                    record.update({_key(name, k): v for k, v in integ._checkpoint(system, s).items()})
-                restart.record(record)
+                self._record(restart, index, target, states)
             yield states[0].t, [s.copy() for s in states]
+
+    def _first_evaluations(self, states: list[MovingState]) -> list[Evaluation]:
+        """Each species' evaluation at the start (its frozen buffers' state set, its step checked)."""
+        integ = self.integrator
+        evs: list[Evaluation] = []
+        for system, s in zip(self.systems, states, strict=True):
+            ev = integ.evaluate(system, s)
+            system.freeze_state(ev)
+            integ._check_dt(ev)
+            evs.append(ev)
+        return evs
+
+    def _step(self, states: list[MovingState], evs: list[Evaluation], target: float) -> None:
+        """One step of all species (in place): the interactions' half step, each species' step,
+        the interactions' other half, at the smallest step any species allows."""
+        integ = self.integrator
+        dt = min(
+            integ._choose(sy, s, ev, target)[0] for sy, s, ev in zip(self.systems, states, evs, strict=True)
+        )
+        self._split(0.5 * dt, states)
+        if self.couplings:  # the split changed the velocities the last evaluation was given
+            for k, (system, s) in enumerate(zip(self.systems, states, strict=True)):
+                if system.physics.forces_use_velocity:
+                    evs[k] = integ.evaluate(system, s)
+        for k, (system, s, ev) in enumerate(zip(self.systems, states, evs, strict=True)):
+            new, ev_end = integ.advance(system, s, ev, dt)
+            if system.drop_outside(new):
+                ev_end = None
+            if ev_end is None or not integ._finite(system, new.v):
+                integ._check(system, new, dt)
+            evs[k] = ev_end if ev_end is not None else integ.evaluate(system, new)
+            states[k] = new
+        self._split(0.5 * dt, states, reverse=True)
+        for system, s in zip(self.systems, states, strict=True):
+            if not integ._finite(system, s.v):
+                raise SimulationError(
+                    f"unstable run at step {s.step} (t = {s.t:.6g}): a non-finite velocity after the"
+                    " species' interactions"
+                )
+        if len({s.t for s in states}) != 1:  # pragma: no cover - one dt for all
+            raise SimulationError("the species' times drifted apart")
+
+    def _record(self, restart: Restart, index: int, target: float, states: list[MovingState]) -> None:
+        """Record every species' state at output ``index`` (each under its own keys)."""
+        record: dict[str, Any] = {INDEX: index + 1, TIME: target}
+        for name, system, s in zip(self.names, self.systems, states, strict=True):
+            record.update({_key(name, k): v for k, v in self.integrator._checkpoint(system, s).items()})
+        restart.record(record)
 
     @property
     def pair_evaluations(self) -> int:
