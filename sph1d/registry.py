@@ -284,7 +284,8 @@ class Registry(Generic[T]):
                 f" {spec!r:.60}; registered: {', '.join(self.names()) or '(none)'}"
             )
         elif not params:
-            return spec
+            given: T = spec  # an instance of the registry's kind (checked above when it has a base)
+            return given
         else:
             instance, cls = spec, type(spec)
         allowed = parameter_names(cls)
