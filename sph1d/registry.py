@@ -327,7 +327,8 @@ def _check_conversions(kind: str, cls: type, params: dict[str, Any]) -> None:
     ``--set integrator.dt_factor=fast`` came back as "could not convert string to float:
     'fast'", which names neither the parameter nor what it takes. Only the plain converters
     (``float``, ``int``, ``optional_float``) are tried here; the others are left to the
-    constructor, whose message is then its own.
+    constructor, whose message is then its own. A boolean is not a number here, although
+    Python's ``float(True)`` is 1.0: ``coefficient = true`` ran as a drag of 1.
     """
     if not attrs.has(cls):
         return
@@ -339,6 +340,8 @@ def _check_conversions(kind: str, cls: type, params: dict[str, Any]) -> None:
         if expects is None or conv is str:
             continue
         try:
+            if isinstance(value, bool):
+                raise TypeError("a boolean")
             conv(value)  # type: ignore[misc]
         except (TypeError, ValueError, ArithmeticError):
             default = getattr(f, "default", attrs.NOTHING)

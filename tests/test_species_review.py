@@ -123,3 +123,14 @@ def test_the_dustyshock_solution_refuses_a_weak_drag(k):
 
 def test_the_bundled_dustyshock_is_strong_enough_for_its_solution():
     sph1d.load_case(tomllib.loads((CASES / "dustyshock.toml").read_text()))
+
+
+@pytest.mark.parametrize(
+    "override",
+    ["interaction.drag.coefficient=true", "species.gas.eos.cs=false", "integrator.cfl=true"],
+)
+def test_a_boolean_is_not_a_number_for_any_component(override):
+    """float(True) is 1.0 in Python; a case file's true is refused, not run as 1 (every component)."""
+    with pytest.raises(sph1d.errors.CaseError, match=r"is not a number") as info:
+        sph1d.load_case("dustybox", [override])
+    assert "\n" not in str(info.value)
