@@ -102,6 +102,52 @@ class Problem:
 registry.base = Problem
 
 
+def two_lattices(
+    left: float, right: float, interface: float, rho_left: float, rho_right: float, n: int
+) -> Placement:
+    """Two uniform states meeting at ``interface`` with (nearly) equal particle masses.
+
+    The ``n`` particles are shared between the sides in proportion to their masses, each
+    side a uniform lattice whose first particle sits half a spacing from its end.
+    """
+    ml = rho_left * (interface - left)
+    mr = rho_right * (right - interface)
+    n_left = round(n * ml / (ml + mr))
+    n_left = min(max(n_left, 1), n - 1)
+    n_right = n - n_left
+    dl = (interface - left) / n_left
+    dr = (right - interface) / n_right
+    x = np.concatenate([left + (np.arange(n_left) + 0.5) * dl, interface + (np.arange(n_right) + 0.5) * dr])
+    m = np.concatenate([np.full(n_left, ml / n_left), np.full(n_right, mr / n_right)])
+    return Placement(x, m)
+
+
+def sine_lattice(
+    left: float, right: float, n: int, density: float, amplitude: float, k: float, phase: float
+) -> Placement:
+    """Equal masses for ``rho = density (1 + amplitude sin(k (x - left) + phase))``.
+
+    Each particle sits where the cumulative mass reaches ``(j + 1/2) m`` (Newton on the
+    integral of rho, which is monotone while ``|amplitude| < 1``).
+    """
+    length = right - left
+    a, ph = amplitude, phase
+    m = density * length / n
+    target = (np.arange(n) + 0.5) * m
+    x = left + (np.arange(n) + 0.5) * (length / n)
+
+    def mass(y: np.ndarray) -> np.ndarray:  # int_left^y rho dx
+        return density * ((y - left) - a / k * (np.cos(k * (y - left) + ph) - math.cos(ph)))
+
+    for _ in range(60):
+        rho = density * (1.0 + a * np.sin(k * (x - left) + ph))
+        step = (mass(x) - target) / rho
+        x = x - step
+        if np.abs(step).max() < 1e-15 * length:
+            break
+    return Placement(x, np.full(n, m))
+
+
 @register("riemann")
 @attrs.frozen
 class RiemannProblem(Problem):
@@ -171,18 +217,7 @@ class RiemannProblem(Problem):
             )
 
     def place(self, left, right, n):
-        ml = self.left_density * (self.interface - left)
-        mr = self.right_density * (right - self.interface)
-        n_left = round(n * ml / (ml + mr))
-        n_left = min(max(n_left, 1), n - 1)
-        n_right = n - n_left
-        dl = (self.interface - left) / n_left
-        dr = (right - self.interface) / n_right
-        x = np.concatenate(
-            [left + (np.arange(n_left) + 0.5) * dl, self.interface + (np.arange(n_right) + 0.5) * dr]
-        )
-        m = np.concatenate([np.full(n_left, ml / n_left), np.full(n_right, mr / n_right)])
-        return Placement(x, m)
+        return two_lattices(left, right, self.interface, self.left_density, self.right_density, n)
 
     def initial(self, x, eos, left, right):
         left = x < self.interface
@@ -319,23 +354,7 @@ class AcousticWave(Problem):
         return 2.0 * math.pi * self.waves / (right - left)
 
     def place(self, left, right, n):
-        k = self._k(left, right)
-        length = right - left
-        a, ph = self.amplitude, self.phase
-        m = self.density * length / n
-        target = (np.arange(n) + 0.5) * m
-        x = left + (np.arange(n) + 0.5) * (length / n)
-
-        def mass(y: np.ndarray) -> np.ndarray:  # int_left^y rho dx
-            return self.density * ((y - left) - a / k * (np.cos(k * (y - left) + ph) - math.cos(ph)))
-
-        for _ in range(50):
-            rho = self.density * (1.0 + a * np.sin(k * (x - left) + ph))
-            step = (mass(x) - target) / rho
-            x = x - step
-            if np.abs(step).max() < 1e-15 * length:
-                break
-        return Placement(x, np.full(n, m))
+        return sine_lattice(left, right, n, self.density, self.amplitude, self._k(left, right), self.phase)
 
     def exact(self, x, t, eos, left, right):
         rho0, p0, u0, c0 = self.background(eos)

@@ -36,7 +36,7 @@ from ...validators import optional_float as _optional_float
 from ...validators import positive as _positive
 from ..physics import Placement
 from .eos import Eos
-from .problems import Problem, register
+from .problems import Problem, register, sine_lattice, two_lattices
 
 
 def _energy(where: str, eos: Eos, rho: Any, p: float | None, key: str) -> np.ndarray:
@@ -142,18 +142,7 @@ class SineWave(Problem):
 
     def place(self, left, right, n):
         k = 2.0 * math.pi * self.waves / (right - left)
-        a, ph, rho0 = self.amplitude, self.phase, self.density
-        m = rho0 * (right - left) / n
-        target = (np.arange(n) + 0.5) * m
-        x = left + (np.arange(n) + 0.5) * ((right - left) / n)
-        # Newton on the cumulative mass int_left^x rho dx = target (it is monotone: rho > 0)
-        for _ in range(60):
-            cumulative = rho0 * ((x - left) - a / k * (np.cos(k * (x - left) + ph) - math.cos(ph)))
-            step = (cumulative - target) / (rho0 * (1.0 + a * np.sin(k * (x - left) + ph)))
-            x = x - step
-            if np.abs(step).max() < 1e-15 * (right - left):
-                break
-        return Placement(x, np.full(n, m))
+        return sine_lattice(left, right, n, self.density, self.amplitude, k, self.phase)
 
     def initial(self, x, eos, left, right):
         rho = self.initial_density(x, eos, left, right)
@@ -196,17 +185,7 @@ class Jump(Problem):
         _check_pressure(where, eos, self.right_density, self.right_pressure, "right_pressure")
 
     def place(self, left, right, n):
-        ml = self.left_density * (self.interface - left)
-        mr = self.right_density * (right - self.interface)
-        n_left = min(max(round(n * ml / (ml + mr)), 1), n - 1)
-        n_right = n - n_left
-        dl = (self.interface - left) / n_left
-        dr = (right - self.interface) / n_right
-        x = np.concatenate(
-            [left + (np.arange(n_left) + 0.5) * dl, self.interface + (np.arange(n_right) + 0.5) * dr]
-        )
-        m = np.concatenate([np.full(n_left, ml / n_left), np.full(n_right, mr / n_right)])
-        return Placement(x, m)
+        return two_lattices(left, right, self.interface, self.left_density, self.right_density, n)
 
     def initial(self, x, eos, left, right):
         on_left = np.asarray(x) < self.interface
