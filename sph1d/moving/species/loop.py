@@ -63,8 +63,6 @@ class CoupledLoop:
     systems: tuple[MovingSystem, ...]
     integrator: MovingIntegrator
     couplings: tuple[Coupling, ...]
-    #: steps taken so far
-    steps: int = 0
 
     def _split(self, dt: float, states: list[MovingState], reverse: bool = False) -> None:
         order = reversed(self.couplings) if reverse else self.couplings
@@ -107,19 +105,16 @@ class CoupledLoop:
         if restart is not None and restart.start is not None:
             first = restart.begin(targets)
             states, evs = self._resume(restart)
-            self.steps = states[0].step
-            cost.record(self.steps, self.pair_evaluations)
+            cost.record(states[0].step, self.pair_evaluations)
         for index in range(first, len(targets)):
             target = targets[index]
             while states[0].t < target:
                 self._step(states, evs, target)
-                self.steps = states[0].step
                 if progress is not None and states[0].step % integ.progress_every == 0:
                     progress(states[0].t)
             for system, s, ev in zip(self.systems, states, evs, strict=True):
                 integ.settle(system, s, ev)
-            self.steps = states[0].step
-            cost.record(self.steps, self.pair_evaluations)
+            cost.record(states[0].step, self.pair_evaluations)
             if restart is not None:
                 self._record(restart, index, target, states)
             yield states[0].t, [s.copy() for s in states]
