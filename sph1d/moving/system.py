@@ -312,12 +312,9 @@ class MovingSystem(System):
             src, sign, f_v, dens.iterations, i.size,
         )  # fmt: skip
 
-    def _with_ghosts(
-        self, x: np.ndarray, reach: float
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The ends' ghosts within ``reach``: their sources and signs, and the positions and masses
-        of the real particles, the ghosts and the frozen ones, in that order."""
-        fz = self.frozen
+    def images(self, x: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The images both ends make of the particles at ``x`` within ``reach``: the real particle
+        each copies, its velocity factor (-1 at a mirror wall) and its position."""
         srcs, xs, signs = [], [], []
         for end, bc in zip(self.ends, (self.left, self.right), strict=True):
             img = bc.images(end, x, reach)
@@ -325,9 +322,18 @@ class MovingSystem(System):
                 srcs.append(img.source)
                 xs.append(img.x)
                 signs.append(np.full(img.source.size, img.sign))
-        src = np.concatenate(srcs) if srcs else np.empty(0, dtype=np.intp)
-        sign = np.concatenate(signs) if signs else _EMPTY
-        x_all = np.concatenate([x, *xs, fz.x if fz is not None else _EMPTY])
+        if not srcs:
+            return np.empty(0, dtype=np.intp), _EMPTY, _EMPTY
+        return np.concatenate(srcs), np.concatenate(signs), np.concatenate(xs)
+
+    def _with_ghosts(
+        self, x: np.ndarray, reach: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The ends' ghosts within ``reach``: their sources and signs, and the positions and masses
+        of the real particles, the ghosts and the frozen ones, in that order."""
+        fz = self.frozen
+        src, sign, x_img = self.images(x, reach)
+        x_all = np.concatenate([x, x_img, fz.x if fz is not None else _EMPTY])
         m_all = np.concatenate([self.m, self.m[src], fz.m if fz is not None else _EMPTY])
         return src, sign, x_all, m_all
 

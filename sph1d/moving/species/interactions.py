@@ -256,14 +256,12 @@ def _with_images(
     system: MovingSystem, x: np.ndarray, reach: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sources (real particle index), positions and velocity signs of the particles and their images."""
-    src, xs, signs = [np.arange(x.size)], [x], [np.ones(x.size)]
-    for end, bc in zip(system.ends, (system.left, system.right), strict=True):
-        img = bc.images(end, x, reach)
-        if img is not None and img.source.size:
-            src.append(np.asarray(img.source, dtype=np.intp))
-            xs.append(img.x)
-            signs.append(np.full(img.source.size, float(img.sign)))
-    return np.concatenate(src), np.concatenate(xs), np.concatenate(signs)
+    src, sign, x_img = system.images(x, reach)
+    return (
+        np.concatenate([np.arange(x.size), src]),
+        np.concatenate([x, x_img]),
+        np.concatenate([np.ones(x.size), sign]),
+    )
 
 
 def parameters_of(table: Mapping[str, Any]) -> dict[str, Any]:
