@@ -11,7 +11,7 @@ Tolerances, from the numerics:
   With the quintic at eta = 1.2 the lattice sums ripple as the lattices slide (by about twice the
   kernel's Fourier transform at the lattice wavenumber, 2 sinc(1.2 pi)**6 = 2.8e-5), and the error
   is a real one: measured 6.9e-6, within the goal.
-* dustywave: second order in space, the time error below it (cfl 0.1 changes it by 4 %): measured
+* dustywave: second order in space, the time error below it (cfl 0.15 changes it by 3 %): measured
   max |v - exact| / A at t = 2 of 7.17e-3, 1.87e-3, 5.83e-4 at N = 50, 100, 200 per species
   (orders 1.94, 1.68).
 * dustyshock: against the strong-drag (mixture) solution; the issue's bound 1e-2 on the L1 gas
@@ -299,6 +299,8 @@ def test_a_convergence_study_of_a_species_case_measures_each_species(capsys, tmp
     st = sph1d.open_result(out)
     assert st["particles"].values.tolist() == [32, 64]
     assert 1.7 <= float(st["gas_order_velocity"][-1, -1]) <= 2.3  # second order (module notes)
+    png = tmp_path / "study.png"
+    assert cli.main(["plot", str(out), "-o", str(png)]) == 0 and png.stat().st_size > 0
 
 
 def test_a_study_of_a_species_case_without_an_exact_solution_is_refused_before_it_runs(capsys):

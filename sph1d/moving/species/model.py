@@ -455,3 +455,9 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
     @classmethod
     def study_table(cls, study: Any) -> str:
         return _analysis.study_table(study)
+
+    @classmethod
+    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
+        from .plotting import convergence_figure
+
+        return convergence_figure(study, **kwargs)

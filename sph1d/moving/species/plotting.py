@@ -41,3 +41,24 @@ def profile_figure(
         axes[row][0].legend(fontsize=7, loc="best")
     fig.suptitle(str(ds.attrs.get("title", "")), fontsize=10)
     return fig
+
+
+def convergence_figure(study: Any, **kwargs: Any) -> Any:
+    """Each species' L1 errors at the last output time against the particle count, log-log."""
+    import matplotlib.pyplot as plt
+
+    names = names_of(study)
+    fig, axes = plt.subplots(1, len(names), figsize=(4.5 * len(names), 3.6), squeeze=False,
+                             layout="constrained")  # fmt: skip
+    n = study["particles"].values
+    for ax, name in zip(axes[0], names, strict=True):
+        prefix = f"{name}_l1_"
+        for var in [v for v in study.data_vars if str(v).startswith(prefix)]:
+            e = study[var].values[:, -1]
+            if np.all(e > 0):
+                ax.loglog(n, e, "o-", label=str(var)[len(prefix) :])
+        ax.set_xlabel("particles (first species)")
+        ax.set_ylabel(f"{name}: L1 error at t = {float(study['time'][-1]):g} s")
+        ax.legend(fontsize=7)
+    fig.suptitle(str(study.attrs.get("title", "")), fontsize=10)
+    return fig
