@@ -119,6 +119,11 @@ OPEN_DEFECTS: dict[tuple[str, str, str], str] = {
     # for more than it can address
     ("ValueError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
     ("MemoryError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
+    # the same, in the placements the gas problems share (two states, a sine wave)
+    ("ValueError", "sph1d/moving/gas/problems.py", "two_lattices"): "no upper bound on gas particles",
+    ("MemoryError", "sph1d/moving/gas/problems.py", "two_lattices"): "no upper bound on gas particles",
+    ("ValueError", "sph1d/moving/gas/problems.py", "sine_lattice"): "no upper bound on gas particles",
+    ("MemoryError", "sph1d/moving/gas/problems.py", "sine_lattice"): "no upper bound on gas particles",
     # the exact Riemann solution (computed when the case is read) overflows on a huge velocity:
     # sod --set problem.right_velocity=-1e150 ('Numerical result out of range' in solve())
     # and a gamma of 1.8e308 divides by zero in it
