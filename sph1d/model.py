@@ -20,6 +20,9 @@ Results (class methods, so a result file needs only its model's name, the
     :meth:`Model.error_table`, :meth:`Model.norms`, :meth:`Model.figure`,
     :meth:`Model.study` (a convergence study from runs at several
     resolutions), :meth:`Model.study_table` and :meth:`Model.study_figure`.
+    Their defaults call the functions of the same names in the model's
+    ``analysis`` namespace and its :attr:`Model.PLOTTING` module, so a model
+    names those two and overrides only what differs.
 
 Models are registered in :data:`registry` like any component (entry-point
 group ``sph1d.models`` for a plugin's).
@@ -28,7 +31,7 @@ group ``sph1d.models`` for a plugin's).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar, cast
 
 import numpy as np
 
@@ -65,7 +68,8 @@ class Model(Generic[Prepared]):
     registered_origin: ClassVar[str]
 
     #: the model's analysis namespace (a module or object of functions of a result Dataset),
-    #: offered by the ``ds.sph1d`` accessor; None if it has none
+    #: offered by the ``ds.sph1d`` accessor and read by the result defaults below; None if it
+    #: has none
     analysis: ClassVar[Any] = None
 
     #: component sections: registry, and keys of the section that are not parameters of its
@@ -152,24 +156,61 @@ class Model(Generic[Prepared]):
         return f"model {type(self).registered_name!r} does not save its state for a restart"
 
     # -- results ---------------------------------------------------------------------
+    # The defaults read the model's ``analysis`` namespace (check_result, error_table, norms,
+    # study, study_table) and its ``PLOTTING`` module (profile_figure, convergence_figure): a
+    # model names where its result functions live and overrides only what differs.
+
+    #: the module of the model's figures, ``"package.module"``, imported only when a figure is
+    #: drawn (a run never imports matplotlib); None: the model draws none
+    PLOTTING: ClassVar[str | None] = None
+
+    @classmethod
+    def _analysis_function(cls, name: str) -> Callable[..., Any] | None:
+        fn = getattr(cls.analysis, name, None)
+        return fn if callable(fn) else None
+
+    @classmethod
+    def _plotting_function(cls, name: str, what: str) -> Callable[..., Figure]:
+        """``name`` from the nearest class's :attr:`PLOTTING` module that has it (a subclass that
+        draws its own profiles keeps its parent's study figure)."""
+        import importlib
+
+        for klass in cls.__mro__:
+            module = vars(klass).get("PLOTTING")
+            if isinstance(module, str):
+                fn = getattr(importlib.import_module(module), name, None)
+                if callable(fn):
+                    return cast("Callable[..., Figure]", fn)
+        raise ResultError(f"model {cls.registered_name!r} draws no {what}")
+
     @classmethod
     def check_result(cls, ds: xr.Dataset) -> None:
-        """Refuse (:class:`~sph1d.errors.ResultError`) a result of this model that it cannot read."""
+        """Refuse (:class:`~sph1d.errors.ResultError`) a result of this model that it cannot read.
+
+        The default is the analysis namespace's ``check_result(ds)`` (nothing if it has none).
+        """
+        fn = cls._analysis_function("check_result")
+        if fn is not None:
+            fn(ds)
 
     @classmethod
     def error_table(cls, ds: xr.Dataset) -> str:
         """The errors against the exact solution at each output time, as printed by ``sph1d run``."""
-        return ""
+        fn = cls._analysis_function("error_table")
+        return "" if fn is None else str(fn(ds))
 
     @classmethod
     def norms(cls, ds: xr.Dataset) -> xr.Dataset:
         """Error norms of a result at each output time (a Dataset on ``time``)."""
-        raise ResultError(f"model {cls.registered_name!r} defines no error norms")
+        fn = cls._analysis_function("norms")
+        if fn is None:
+            raise ResultError(f"model {cls.registered_name!r} defines no error norms")
+        return cast("xr.Dataset", fn(ds))
 
     @classmethod
     def figure(cls, ds: xr.Dataset, **kwargs: Any) -> Figure:
-        """A matplotlib Figure of a result (``sph1d plot``)."""
-        raise ResultError(f"model {cls.registered_name!r} draws no figures")
+        """A matplotlib Figure of a result (``sph1d plot``): :attr:`PLOTTING`'s ``profile_figure``."""
+        return cls._plotting_function("profile_figure", "figures")(ds, **kwargs)
 
     def check_study(self) -> None:
         """Refuse (with :class:`~sph1d.errors.CaseError`) a case a convergence study cannot measure."""
@@ -177,17 +218,21 @@ class Model(Generic[Prepared]):
     @classmethod
     def study(cls, runs: Sequence[tuple[Model[Any], xr.Dataset]]) -> xr.Dataset:
         """A convergence study (a Dataset on ``particles``) from runs at several resolutions."""
-        raise ResultError(f"model {cls.registered_name!r} defines no convergence study")
+        fn = cls._analysis_function("study")
+        if fn is None:
+            raise ResultError(f"model {cls.registered_name!r} defines no convergence study")
+        return cast("xr.Dataset", fn(runs))
 
     @classmethod
     def study_table(cls, study: xr.Dataset) -> str:
         """A convergence study's errors and observed orders, as printed by ``sph1d convergence``."""
-        return ""
+        fn = cls._analysis_function("study_table")
+        return "" if fn is None else str(fn(study))
 
     @classmethod
     def study_figure(cls, study: xr.Dataset, **kwargs: Any) -> Figure:
-        """A matplotlib Figure of a convergence study."""
-        raise ResultError(f"model {cls.registered_name!r} draws no study figures")
+        """A matplotlib Figure of a convergence study: :attr:`PLOTTING`'s ``convergence_figure``."""
+        return cls._plotting_function("convergence_figure", "study figures")(study, **kwargs)
 
 
 registry: Registry[Model[Any]] = Registry("model", "sph1d.models", base=Model)

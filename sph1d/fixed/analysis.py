@@ -419,6 +419,10 @@ def convergence_table(ds: Any) -> str:
     return "\n".join(lines)
 
 
+#: the name the model interface reads (:meth:`sph1d.model.Model.study_table`)
+study_table = convergence_table
+
+
 def study_order(ds: Any, norm: str = "linf") -> Any:
     """Observed order of a study's ``norm`` (``"linf"`` or ``"l2"``) per resolution and output time."""
     if not is_convergence(ds):

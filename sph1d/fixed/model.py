@@ -423,11 +423,8 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
             ds.attrs[f"physics_{key}"] = value
         return ds
 
-    # -- results: the model interface ------------------------------------------
-    @classmethod
-    def check_result(cls, ds: Any) -> None:
-        """The layout of a fixed-particle run or study (see :func:`sph1d.fixed.analysis.check_result`)."""
-        _analysis.check_result(ds)
+    # -- results: the model interface (the defaults read _analysis and PLOTTING) ---
+    PLOTTING: ClassVar[str | None] = "sph1d.fixed.plotting"
 
     @classmethod
     def error_table(cls, ds: Any) -> str:
@@ -435,16 +432,6 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
         if f"{ds.attrs.get('sph1d_variable')}_exact" not in ds:
             return ""
         return _analysis.error_table(ds)
-
-    @classmethod
-    def norms(cls, ds: Any) -> Any:
-        return _analysis.norms(ds)
-
-    @classmethod
-    def figure(cls, ds: Any, **kwargs: Any) -> Any:
-        from .plotting import profile_figure
-
-        return profile_figure(ds, **kwargs)
 
     def check_study(self) -> None:
         """A study needs an exact solution; a boundary value that contradicts it is warned about."""
@@ -460,20 +447,6 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
             )
         for msg in physics.boundary_mismatches(ph, self.bottom, self.top):
             warnings.warn(f"{self.source}: {msg}", BoundaryMismatchWarning, stacklevel=3)
-
-    @classmethod
-    def study(cls, runs: Any) -> Any:
-        return _analysis.study(runs)
-
-    @classmethod
-    def study_table(cls, study: Any) -> str:
-        return _analysis.convergence_table(study)
-
-    @classmethod
-    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
-        from .plotting import convergence_figure
-
-        return convergence_figure(study, **kwargs)
 
 
 def _exact(ph: physics.Physics, y: np.ndarray, t: float) -> dict[str, np.ndarray]:

@@ -142,6 +142,10 @@ def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[st
     return xr.Dataset(out, coords={"time": ds["time"]}, attrs={"window": list(window)})
 
 
+#: the name the model interface reads (:meth:`sph1d.model.Model.norms`)
+norms = l1_norms
+
+
 def _period(ds: Any) -> float | None:
     """The length of a periodic result's tube, ``None`` if its ends are not periodic."""
     if not int(ds.attrs.get("sph1d_periodic", 0)):
@@ -280,3 +284,7 @@ def convergence_table(study: Any) -> str:
             cells.append(f" {float(study[f'l1_{f}'][k, -1]):12.3e} {'' if np.isnan(p) else f'{p:.2f}':>6}")
         lines.append(f"{int(n):7d}" + "".join(cells))
     return "\n".join(lines)
+
+
+#: the name the model interface reads (:meth:`sph1d.model.Model.study_table`)
+study_table = convergence_table

@@ -422,42 +422,14 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         values = {"ids": np.arange(x.size), "x0": np.where(np.isnan(x), np.nan, x0)}
         return {k: v for k, v in values.items() if k in wanted}
 
-    # -- results: the model interface ------------------------------------------
+    # -- results: the model interface (the defaults read _analysis and PLOTTING) ---
     analysis: ClassVar[Any] = _analysis
+    PLOTTING: ClassVar[str | None] = "sph1d.moving.plotting"
 
     @classmethod
     def check_result(cls, ds: Any) -> None:
         """The variables the moving-particle analysis reads, for a run or a study; one line if wrong."""
         _analysis.check_result(ds, cls.PHYSICS)
-
-    @classmethod
-    def error_table(cls, ds: Any) -> str:
-        """L1 errors over the window at each output time, and the conservation totals."""
-        return _analysis.error_table(ds)
-
-    @classmethod
-    def norms(cls, ds: Any) -> Any:
-        return _analysis.l1_norms(ds)
-
-    @classmethod
-    def figure(cls, ds: Any, **kwargs: Any) -> Any:
-        from .plotting import profile_figure
-
-        return profile_figure(ds, **kwargs)
-
-    @classmethod
-    def study(cls, runs: Any) -> Any:
-        return _analysis.study(runs)
-
-    @classmethod
-    def study_table(cls, study: Any) -> str:
-        return _analysis.convergence_table(study)
-
-    @classmethod
-    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
-        from .plotting import convergence_figure
-
-        return convergence_figure(study, **kwargs)
 
 
 @register("moving")

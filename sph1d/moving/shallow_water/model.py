@@ -267,11 +267,7 @@ class ShallowWaterModel(MovingModel):
     def error_table(cls, ds: Any) -> str:
         return error_table(ds)
 
-    @classmethod
-    def figure(cls, ds: Any, **kwargs: Any) -> Any:
-        from .plotting import profile_figure
-
-        return profile_figure(ds, **kwargs)
+    PLOTTING: ClassVar[str | None] = "sph1d.moving.shallow_water.plotting"
 
 
 def energy_of(ds: Any) -> np.ndarray:

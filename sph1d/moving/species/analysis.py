@@ -160,6 +160,10 @@ def l1_norms(ds: Any) -> Any:
     return xr.merge(parts)
 
 
+#: the name the model interface reads (:meth:`sph1d.model.Model.norms`)
+norms = l1_norms
+
+
 def study(runs: Sequence[tuple[Any, Any]]) -> Any:
     """Each species' convergence study (its own model's), named ``<species>_...``, on ``particles``.
 

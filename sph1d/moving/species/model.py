@@ -421,24 +421,8 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         )
         return out
 
-    # -- results -----------------------------------------------------------------------------
-    @classmethod
-    def check_result(cls, ds: Any) -> None:
-        _analysis.check_result(ds)
-
-    @classmethod
-    def error_table(cls, ds: Any) -> str:
-        return _analysis.error_table(ds)
-
-    @classmethod
-    def norms(cls, ds: Any) -> Any:
-        return _analysis.l1_norms(ds)
-
-    @classmethod
-    def figure(cls, ds: Any, **kwargs: Any) -> Any:
-        from .plotting import profile_figure
-
-        return profile_figure(ds, **kwargs)
+    # -- results (the defaults read _analysis and PLOTTING) -----------------------------------
+    PLOTTING: ClassVar[str | None] = "sph1d.moving.species.plotting"
 
     def check_study(self) -> None:
         """A study needs an exact solution to measure against: the case's ``[exact]``."""
@@ -447,17 +431,3 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
                 f"{self.source}: a convergence study measures errors against the exact solution, and this"
                 " species case names none ([exact] name = ...)"
             )
-
-    @classmethod
-    def study(cls, runs: Any) -> Any:
-        return _analysis.study(runs)
-
-    @classmethod
-    def study_table(cls, study: Any) -> str:
-        return _analysis.study_table(study)
-
-    @classmethod
-    def study_figure(cls, study: Any, **kwargs: Any) -> Any:
-        from .plotting import convergence_figure
-
-        return convergence_figure(study, **kwargs)
