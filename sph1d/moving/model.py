@@ -37,11 +37,12 @@ import numpy as np
 
 from .. import integrators as shared_integrators
 from .. import kernels
-from ..case import Reader, component_table, for_engine
+from ..case import Reader
 from ..errors import SPH1DError
 from ..model import Model, Progress, integrator_refusal, register
 from ..registry import Registry
 from ..restart import Restart
+from ..schema import Schema, Section, Table
 from . import analysis as _analysis
 from . import boundaries as moving_boundaries
 from . import density as density_mod
@@ -52,24 +53,6 @@ from .pairs import KernelTable
 from .physics import MovingPhysics
 from .state import MovingState
 from .system import MARGIN, MovingSystem
-
-
-def section_table(component: Any, *, skip: tuple[str, ...] = ()) -> dict[str, Any]:
-    """A component's case section ``{"name": ..., **parameters}``, leaving out parameters that are None."""
-    return {k: v for k, v in component_table(component, skip=skip).items() if v is not None}
-
-
-def read_end(rd: Reader, where: str, table: Mapping[str, Any]) -> moving_boundaries.MovingBoundary:
-    """One end of the tube from its ``[boundary.SIDE]`` table, by the moving engine's names.
-
-    A moving end registered through the fixed-particle group ``sph1d.boundaries`` (before the
-    moving engine had its own) is still taken; a fixed-particle treatment is refused with the
-    names that fit (:func:`sph1d.case.for_engine`).
-    """
-    end: moving_boundaries.MovingBoundary = for_engine(
-        rd, where, table, moving_boundaries.registry, ENGINE, role="boundary"
-    )
-    return end
 
 
 @attrs.frozen
@@ -95,13 +78,22 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
     PHYSICS: ClassVar[type[MovingPhysics]] = MovingPhysics
     #: the order of the case sections (None: the engine's around the physics')
     ORDER: ClassVar[tuple[str, ...] | None] = None
-    ENGINE_COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
-        "density": (density_mod.registry, ()),
-        "kernel": (kernels.registry, ()),
-        "boundary.left": (moving_boundaries.registry, ()),
-        "boundary.right": (moving_boundaries.registry, ()),
-        "integrator": (shared_integrators.registry, ()),
-    }
+    #: the engine's sections of a case (:mod:`sph1d.schema`): the document is written from them
+    #: and the physics' own, the component sections read with ``SCHEMA.read``
+    SCHEMA: ClassVar[Schema] = Schema(
+        (
+            Table(
+                "domain", {"left": "x_left", "right": "x_right", "particles": "particles", "masses": "masses"}
+            ),
+            Section("density", density_mod.registry, default="summation"),
+            Section("kernel", kernels.registry, skip=("h",)),
+            Section("boundary.left", moving_boundaries.registry, "left", engine=ENGINE, kind="boundary"),
+            Section("boundary.right", moving_boundaries.registry, "right", engine=ENGINE, kind="boundary"),
+            Section("integrator", shared_integrators.registry, engine=ENGINE),
+            Table("output", {"time": "times", "window": "window"}),
+        )
+    )
+    ENGINE_COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = SCHEMA.registries()
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -146,9 +138,9 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
             raise rd.fail(f"[domain] masses = {masses!r}", "expected 'lattice' or 'nominal'")
 
         physics = physics_cls.from_document(rd, doc, a, b)
-        dens = rd.component("[density]", rd.table(doc, "density", required=False) or {"name": "summation"},
-                            density_mod.registry)  # fmt: skip
-        kern = rd.component("[kernel]", rd.table(doc, "kernel"), kernels.registry, h=dens.eta * (b - a) / n)
+        read = cls.SCHEMA.read
+        dens = read(rd, doc, "density")
+        kern = read(rd, doc, "kernel", h=dens.eta * (b - a) / n)
         if kern.support * dens.eta <= 1.0:
             raise rd.fail(
                 f"[density] eta = {dens.eta!r}",
@@ -166,19 +158,13 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
 
         bnd = rd.table(doc, "boundary")
         rd.only("[boundary]", bnd, ["left", "right"])
-        sides = {}
-        for side in ("left", "right"):
-            t = bnd.get(side)
-            if not isinstance(t, dict):
-                raise rd.fail(f"[boundary.{side}]", "missing section (a table with a 'name')")
-            sides[side] = read_end(rd, f"[boundary.{side}]", t)
+        sides = {side: read(rd, doc, f"boundary.{side}") for side in ("left", "right")}
         periodic = [sides[s].periodic for s in ("left", "right")]
         if periodic[0] != periodic[1]:
             raise rd.fail("[boundary]", "periodic must be used at both ends or at neither")
         physics.check_domain(rd, a, b, periodic[0])
 
-        integ_table = rd.table(doc, "integrator")
-        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, ENGINE)
+        integ = read(rd, doc, "integrator")
 
         out = rd.table(doc, "output")
         rd.only("[output]", out, ["time", "window"])
@@ -222,32 +208,15 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         doc = {
             "title": self.title,
             "model": {"name": type(self).registered_name},
-            "domain": {
-                "left": self.x_left,
-                "right": self.x_right,
-                "particles": self.particles,
-                "masses": self.masses,
-            },
+            **self.SCHEMA.document(self),
             **self.physics.document(),
-            "density": section_table(self.density),
-            "kernel": section_table(self.kernel, skip=("h",)),
-            "boundary": {"left": section_table(self.left), "right": section_table(self.right)},
-            "integrator": section_table(self.integrator),
-            "output": {"time": [float(t) for t in self.times], "window": list(self.window)},
         }
         order = self.sections(type(self.physics))
         return {k: doc[k] for k in sorted(doc, key=lambda k: order.index(k) if k in order else len(order))}
 
     def components(self) -> dict[str, Any]:
         """Each component by its role, in the order of the sections, for provenance attributes."""
-        roles = {
-            **self.physics.components(),
-            "density": self.density,
-            "kernel": self.kernel,
-            "boundary_left": self.left,
-            "boundary_right": self.right,
-            "integrator": self.integrator,
-        }
+        roles = {**self.physics.components(), **self.SCHEMA.components(self)}
         order = self.sections(type(self.physics))
 
         def rank(role: str) -> int:

@@ -84,6 +84,7 @@ import attrs
 import numpy as np
 
 from ..registry import Registry
+from ..schema import Schema
 
 if TYPE_CHECKING:
     from ..case import Reader
@@ -426,6 +427,10 @@ class MovingPhysics:
     #: what an unstable run's message advises
     HINT: ClassVar[str] = "reduce [integrator] cfl"
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
+    #: the physics' component sections, declared once (:mod:`sph1d.schema`): a class that
+    #: declares them gets its ``SECTIONS``, ``COMPONENTS``, :meth:`document` and
+    #: :meth:`components` from them, and reads each with ``cls.SCHEMA.read(rd, doc, key)``
+    SCHEMA: ClassVar[Schema] = Schema()
     EXACT_KEYWORDS: ClassVar[frozenset[str]] = frozenset()
     #: set on each registered physics class by :data:`registry`
     registered_name: ClassVar[str]
@@ -433,6 +438,12 @@ class MovingPhysics:
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Check the declaration :attr:`EXACT_KEYWORDS` against :data:`EXACT_ARGUMENTS` and ``exact``."""
         super().__init_subclass__(**kwargs)
+        if "SCHEMA" in vars(cls):
+            keys = tuple(dict.fromkeys(s.key.partition(".")[0] for s in cls.SCHEMA.items))
+            if "SECTIONS" not in vars(cls):
+                cls.SECTIONS = keys
+            if "COMPONENTS" not in vars(cls):
+                cls.COMPONENTS = cls.SCHEMA.registries()
         where = f"{cls.__module__}.{cls.__qualname__}"
         declared = cls.EXACT_KEYWORDS
         if not isinstance(declared, frozenset) or not declared <= EXACT_ARGUMENTS.keys():
@@ -470,17 +481,20 @@ class MovingPhysics:
             raise rd.fail("[physics]", str(exc)) from None
 
     def document(self) -> dict[str, Any]:
-        """Its sections of the resolved case, re-runnable (by default ``[physics]``: its attrs fields).
+        """Its sections of the resolved case, re-runnable (by default those of :attr:`SCHEMA`, or
+        with none declared ``[physics]``: its attrs fields).
 
         The generic model puts the physics' registered ``name`` first in that section.
         """
+        if self.SCHEMA.items:
+            return self.SCHEMA.document(self)
         from ..registry import parameters
 
         return {"physics": {k: v for k, v in parameters(self).items() if v is not None}}
 
     def components(self) -> dict[str, Any]:
         """Its components by role, for provenance (the generic model adds the physics itself)."""
-        return {}
+        return self.SCHEMA.components(self)
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         """Refuse (``raise rd.fail(...)``) a tube or boundaries the physics' problem cannot use."""

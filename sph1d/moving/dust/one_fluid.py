@@ -86,9 +86,9 @@ import numpy as np
 from ...case import Reader
 from ...errors import CaseError
 from ...registry import Registry
+from ...schema import Schema, Section
 from ...validators import finite as _finite
 from ...validators import positive as _positive
-from ..model import section_table
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import exact as exact_mod
 
@@ -444,15 +444,16 @@ class DustOneFluidPhysics(MovingPhysics):
     DENSITY: ClassVar[str] = "density"
     EVOLVED: ClassVar[Mapping[str, str]] = {"epsilon": "dust fraction", "dv": "differential velocity"}
     TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {"dust_mass": ("M_d", "dust mass")}
-    SECTIONS: ClassVar[tuple[str, ...]] = ("problem", "drag", "viscosity")
     HINT: ClassVar[str] = (
         "reduce [integrator] cfl, or check [viscosity]: too little lets particles cross at a shock"
     )
-    COMPONENTS: ClassVar[Mapping[str, Any]] = {
-        "problem": (problems, ()),
-        "drag": (drags, ()),
-        "viscosity": (viscosities, ()),
-    }
+    SCHEMA: ClassVar[Schema] = Schema(
+        (
+            Section("problem", problems),
+            Section("drag", drags),
+            Section("viscosity", viscosities, default="none"),
+        )
+    )
 
     @property
     def cs(self) -> float:
@@ -463,27 +464,14 @@ class DustOneFluidPhysics(MovingPhysics):
     def from_document(
         cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float
     ) -> DustOneFluidPhysics:
-        prob = rd.component("[problem]", rd.table(doc, "problem"), problems)
-        drag = rd.component("[drag]", rd.table(doc, "drag"), drags)
-        visc = rd.component(
-            "[viscosity]", rd.table(doc, "viscosity", required=False) or {"name": "none"}, viscosities
-        )
+        read = cls.SCHEMA.read
+        prob, drag, visc = read(rd, doc, "problem"), read(rd, doc, "drag"), read(rd, doc, "viscosity")
         try:
             prob.check(left, right, "[problem]")
         except CaseError as exc:
             raise CaseError(f"{rd.source}: {exc}") from None
         physics = TerminalVelocityPhysics if drag.formulation == "terminal_velocity" else DustOneFluidPhysics
         return physics(prob, drag, visc)
-
-    def document(self) -> dict[str, Any]:
-        return {
-            "problem": section_table(self.problem),
-            "drag": section_table(self.drag),
-            "viscosity": section_table(self.viscosity),
-        }
-
-    def components(self) -> dict[str, Any]:
-        return {"problem": self.problem, "drag": self.drag, "viscosity": self.viscosity}
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         name = type(self.problem).registered_name  # type: ignore[attr-defined]

@@ -21,7 +21,7 @@ import numpy as np
 
 from ...case import Reader
 from ...errors import CaseError
-from ..model import section_table
+from ...schema import Schema, Section
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import eos as eos_mod
 from . import forces, gsph, problems, schemes, switches
@@ -53,19 +53,21 @@ class GasPhysics(MovingPhysics):
     DENSITY: ClassVar[str] = "density"
     EVOLVED: ClassVar[Mapping[str, str]] = {"u": "internal energy"}
     TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {"energy": ("E", "energy")}
-    SECTIONS: ClassVar[tuple[str, ...]] = ("problem", "eos", "scheme", "viscosity", "switch", "conductivity")
     HINT: ClassVar[str] = (
         "reduce [integrator] cfl, or check [viscosity] alpha: too little lets particles cross at a"
         " shock, too much damps faster than the step can follow"
     )
-    COMPONENTS: ClassVar[Mapping[str, Any]] = {
-        "problem": (problems.registry, ()),
-        "eos": (eos_mod.registry, ()),
-        "scheme": (schemes.registry, ()),
-        "viscosity": (forces.viscosities, ()),
-        "switch": (switches.registry, ()),
-        "conductivity": (forces.conductivities, ()),
-    }
+    SCHEMA: ClassVar[Schema] = Schema(
+        (
+            Section("problem", problems.registry),
+            Section("eos", eos_mod.registry),
+            Section("scheme", schemes.registry, default="sph"),
+            # no default of its own: the scheme's (from_document)
+            Section("viscosity", forces.viscosities),
+            Section("switch", switches.registry, default="none"),
+            Section("conductivity", forces.conductivities, default="none"),
+        )
+    )
 
     #: whether the compiled loops compute this class's own formulas: a subclass that redefines
     #: derive (forces) without a derive_compiled (forces_compiled) of its own gets numpy's loops,
@@ -83,23 +85,14 @@ class GasPhysics(MovingPhysics):
     # -- the case ----------------------------------------------------------------------------
     @classmethod
     def from_document(cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float) -> GasPhysics:
-        eos = rd.component("[eos]", rd.table(doc, "eos"), eos_mod.registry)
-        prob = rd.component("[problem]", rd.table(doc, "problem"), problems.registry)
+        read = cls.SCHEMA.read
+        eos = read(rd, doc, "eos")
+        prob = read(rd, doc, "problem")
         prob.check(eos, left, right, "[problem]")
-        scheme = rd.component(
-            "[scheme]", rd.table(doc, "scheme", required=False) or {"name": "sph"}, schemes.registry
-        )
-        visc = rd.component(
-            "[viscosity]", rd.table(doc, "viscosity", required=False) or {"name": scheme.default_viscosity},
-            forces.viscosities,
-        )  # fmt: skip
-        switch = rd.component(
-            "[switch]", rd.table(doc, "switch", required=False) or {"name": "none"}, switches.registry
-        )
-        cond = rd.component(
-            "[conductivity]", rd.table(doc, "conductivity", required=False) or {"name": "none"},
-            forces.conductivities,
-        )  # fmt: skip
+        scheme = read(rd, doc, "scheme")
+        visc = read(rd, doc, "viscosity", default=scheme.default_viscosity)
+        switch = read(rd, doc, "switch")
+        cond = read(rd, doc, "conductivity")
         refusal = scheme.refuse(eos, visc, cond, switch)
         if refusal is not None:
             section, reason = refusal
@@ -111,26 +104,6 @@ class GasPhysics(MovingPhysics):
                 raise rd.fail("[switch]", why)
             return SwitchedGasPhysics(eos, visc, cond, prob, scheme, switch)
         return cls(eos, visc, cond, prob, scheme, switch)
-
-    def document(self) -> dict[str, Any]:
-        return {
-            "problem": section_table(self.problem),
-            "eos": section_table(self.eos),
-            "scheme": section_table(self.scheme),
-            "viscosity": section_table(self.viscosity),
-            "switch": section_table(self.switch),
-            "conductivity": section_table(self.conductivity),
-        }
-
-    def components(self) -> dict[str, Any]:
-        return {
-            "problem": self.problem,
-            "eos": self.eos,
-            "scheme": self.scheme,
-            "viscosity": self.viscosity,
-            "switch": self.switch,
-            "conductivity": self.conductivity,
-        }
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         name = getattr(type(self.posed), "registered_name", type(self.posed).__name__)

@@ -144,7 +144,7 @@ def check_damping(model: ShallowWaterModel, system: MovingSystem, state: MovingS
 
 def section_text(component: Any) -> str:
     """``name = 'x', a = 1`` for a message."""
-    from ..model import section_table
+    from ...schema import section_table
 
     return ", ".join(f"{k} = {v!r}" for k, v in section_table(component).items())
 

@@ -60,7 +60,7 @@ import numpy as np
 
 from ...case import Reader
 from ...errors import CaseError
-from ..model import section_table
+from ...schema import Schema, Section
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import bed as bed_mod
 from . import dissipation as dissipation_mod
@@ -123,16 +123,18 @@ class ShallowWaterPhysics(MovingPhysics):
     DENSITY: ClassVar[str] = "depth"
     EVOLVED: ClassVar[Mapping[str, str]] = {}
     TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {"mass": ("M", "water volume")}
-    SECTIONS: ClassVar[tuple[str, ...]] = ("problem", "bed", "friction", "viscosity")
     HINT: ClassVar[str] = (
         "reduce [integrator] cfl, or check [viscosity]: too little lets particles cross at a bore"
     )
-    COMPONENTS: ClassVar[Mapping[str, Any]] = {
-        "problem": (problems.registry, ()),
-        "bed": (bed_mod.registry, ()),
-        "friction": (friction_mod.registry, ()),
-        "viscosity": (dissipation_mod.registry, ()),
-    }
+    SCHEMA: ClassVar[Schema] = Schema(
+        (
+            Section("problem", problems.registry),
+            # a problem with a bed of its own keeps it out of the case (from_document)
+            Section("bed", bed_mod.registry, include=lambda ph: ph.problem.takes_bed),
+            Section("friction", friction_mod.registry, default="none"),
+            Section("viscosity", dissipation_mod.registry, default="signal_velocity"),
+        )
+    )
 
     @property
     def g(self) -> float:
@@ -143,7 +145,8 @@ class ShallowWaterPhysics(MovingPhysics):
     def from_document(
         cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float
     ) -> ShallowWaterPhysics:
-        prob = rd.component("[problem]", rd.table(doc, "problem"), problems.registry)
+        read = cls.SCHEMA.read
+        prob = read(rd, doc, "problem")
         name = type(prob).registered_name
         given = rd.table(doc, "bed", required=False)
         if prob.takes_bed:
@@ -151,7 +154,7 @@ class ShallowWaterPhysics(MovingPhysics):
                 raise rd.fail(
                     "[bed]", f"missing section: the {name} problem needs a bed (expression or table)"
                 )
-            bed = rd.component("[bed]", given, bed_mod.registry)
+            bed = read(rd, doc, "bed")
         else:
             own = prob.own_bed(left, right)
             if given and not (given.get("name") == own.registered_name and len(given) == 1):
@@ -161,43 +164,20 @@ class ShallowWaterPhysics(MovingPhysics):
                     " leave [bed] out",
                 )
             bed = own
-        fric = rd.component(
-            "[friction]", rd.table(doc, "friction", required=False) or {"name": "none"}, friction_mod.registry
-        )
+        fric = read(rd, doc, "friction")
         if fric.active and not prob.allows_friction:
             raise rd.fail(
                 f"[friction] name = {type(fric).registered_name!r}",
                 f"the {name} problem's exact solution is for a frictionless bed; use name = 'none' (the"
                 " lake_at_rest and uniform_flow problems take friction)",
             )
-        visc = rd.component(
-            "[viscosity]", rd.table(doc, "viscosity", required=False) or {"name": "signal_velocity"},
-            dissipation_mod.registry,
-        )  # fmt: skip
+        visc = read(rd, doc, "viscosity")
         try:
             prob.check(left, right, bed, "[problem]")
             _check_scale(prob, bed, left, right)
         except CaseError as exc:
             raise CaseError(f"{rd.source}: {exc}") from None
         return cls(prob, bed, visc, fric, (_open_end(doc, "left"), _open_end(doc, "right")), (left, right))
-
-    def document(self) -> dict[str, Any]:
-        doc = {
-            "problem": section_table(self.problem),
-            "friction": section_table(self.friction),
-            "viscosity": section_table(self.viscosity),
-        }
-        if self.problem.takes_bed:
-            doc["bed"] = section_table(self.bed)
-        return doc
-
-    def components(self) -> dict[str, Any]:
-        return {
-            "problem": self.problem,
-            "bed": self.bed,
-            "friction": self.friction,
-            "viscosity": self.viscosity,
-        }
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         name = getattr(type(self.problem), "registered_name", type(self.problem).__name__)

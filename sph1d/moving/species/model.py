@@ -42,9 +42,10 @@ from ...case import Reader, for_engine
 from ...errors import CaseError, SPH1DError
 from ...model import Model, Progress, integrator_refusal, register
 from ...restart import Restart
+from ...schema import section_table
 from ..engine import ENGINE
 from ..integrators import MovingIntegrator
-from ..model import MovingModel, section_table
+from ..model import MovingModel
 from ..state import MovingState
 from . import analysis as _analysis
 from . import interactions as interactions_mod
