@@ -126,7 +126,7 @@ def _mark_title(original: Mapping[str, Any], document: dict[str, Any], sections:
             if key not in before or before[key] != value:
                 changed.append(f"{key}={value}")
     if changed:
-        note = ", ".join(changed)
+        note = ", ".join(dict.fromkeys(changed))  # a nested section's key is also its parent's
         if len(note) > TITLE_NOTE:
             note = note[: TITLE_NOTE - 3] + "..."
         document["title"] = f"{title} [--set {note}]"

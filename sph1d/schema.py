@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from .case import Reader
     from .engine import Engine
 
-__all__ = ["Schema", "Section", "Table", "plain", "section_table"]
+__all__ = ["Derived", "Schema", "Section", "Table", "plain", "section_table"]
 
 
 def plain(value: Any) -> Any:
@@ -101,7 +101,8 @@ class Section:
     the holder's components, for provenance). With an ``engine``, a name
     that serves another engine is refused with the names that fit
     (:func:`sph1d.case.for_engine`; ``kind`` is the role it names, default
-    the registry's kind).
+    the registry's kind). A ``short`` section may be given as its name alone
+    (``correction = "none"``), and is written so when it has no parameters.
     """
 
     key: str
@@ -113,11 +114,14 @@ class Section:
     include: Callable[[Any], bool] | None = None
     engine: Engine | None = None
     kind: str | None = None
+    short: bool = False
 
     @property
     def where(self) -> str:
-        """The section as messages name it: ``[boundary.left]``."""
-        return f"[{self.key}]"
+        """The section as messages name it: ``[boundary.left]``, or ``[laplacian] correction`` for a
+        short one (a key of its parent's table, often a bare name)."""
+        parent, _, own = self.key.rpartition(".")
+        return f"[{parent}] {own}" if self.short and parent else f"[{self.key}]"
 
     @property
     def role(self) -> str:
@@ -128,12 +132,14 @@ class Section:
         """The section's table in ``doc``, ``{"name": default}`` when it is absent and has one."""
         value = _get(doc, self.key)
         name = default if default is not None else self.default
-        if value is None or value == {}:
+        if value is None or (value == {} and name is not None):
             if name is None:
                 if "." in self.key:
                     raise rd.fail(self.where, "missing section (a table with a 'name')")
                 raise CaseError(f"{rd.source}: missing section {self.where}")
             return {"name": name}
+        if self.short and isinstance(value, str):
+            return {"name": value}
         if not isinstance(value, dict):
             raise rd.fail(self.where, f"expected a table with a 'name', got {value!r}")
         return dict(value)
@@ -147,9 +153,10 @@ class Section:
             return for_engine(rd, self.where, table, self.registry, self.engine, role=self.kind)
         return rd.component(self.where, table, self.registry, **injected)
 
-    def write(self, holder: Any) -> dict[str, Any]:
-        """The resolved section of ``holder``'s component."""
-        return section_table(getattr(holder, self.attribute or self.role), skip=self.skip)
+    def write(self, holder: Any) -> Any:
+        """The resolved section of ``holder``'s component (its name alone if ``short`` and parameterless)."""
+        table = section_table(getattr(holder, self.attribute or self.role), skip=self.skip)
+        return table["name"] if self.short and len(table) == 1 else table
 
 
 @attrs.frozen
@@ -175,10 +182,26 @@ class Table:
 
 
 @attrs.frozen
+class Derived:
+    """A section the holder writes itself, by its method ``method`` (None: left out of the document).
+
+    For the sections whose form depends on the case (a fixed-particle case's boundaries per
+    field, its output times in seconds or dimensionless): the schema still fixes where they
+    sit in the document.
+    """
+
+    key: str
+    method: str
+
+    def write(self, holder: Any) -> Any:
+        return getattr(holder, self.method)()
+
+
+@attrs.frozen
 class Schema:
     """The sections of a case (or of a physics' part of it), in the order of the resolved document."""
 
-    items: tuple[Section | Table, ...] = ()
+    items: tuple[Section | Table | Derived, ...] = ()
 
     def __add__(self, other: Schema) -> Schema:
         return Schema((*self.items, *other.items))
@@ -211,7 +234,9 @@ class Schema:
         for item in self.items:
             if isinstance(item, Section) and item.include is not None and not item.include(holder):
                 continue
-            _put(doc, item.key, item.write(holder))
+            value = item.write(holder)
+            if value is not None:
+                _put(doc, item.key, value)
         return doc
 
     def components(self, holder: Any) -> dict[str, Any]:

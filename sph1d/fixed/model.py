@@ -30,11 +30,12 @@ import attrs
 import numpy as np
 
 from .. import integrators, kernels
-from ..case import TINY, Reader, component_table, for_engine
+from ..case import TINY, Reader, for_engine
 from ..errors import CaseError, SPH1DError
 from ..integrators.base import check_operator, declared_needs
 from ..model import Model, integrator_refusal, register
 from ..registry import Registry, parameters
+from ..schema import Derived, Schema, Section, section_table
 from . import analysis as _analysis
 from . import boundaries, corrections, laplacians, operators, physics
 from . import physics as _physics  # the module, where a class body's ``physics`` is the field
@@ -91,17 +92,28 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
         factory=dict, eq=False
     )
 
+    #: the case's sections in the order of the resolved document (:mod:`sph1d.schema`); the
+    #: domain, boundaries and output times take a form that depends on the case, so this model
+    #: writes them itself (``_domain_section``, ...)
+    SCHEMA: ClassVar[Schema] = Schema(
+        (
+            Derived("domain", "_domain_section"),
+            Section("physics", _physics.registry, skip=("depth",)),
+            Section("kernel", kernels.registry, skip=("h",)),
+            Section("laplacian", laplacians.registry, extra=("correction",)),
+            Section("laplacian.correction", corrections.registry, "correction", default="none", short=True),
+            Section(
+                "gradient", operators.gradients, default="corrected", include=lambda m: m.writes_gradient
+            ),
+            Derived("boundary", "_boundary_section"),
+            Section("integrator", integrators.registry, engine=ENGINE),
+            Derived("output", "_output_section"),
+        )
+    )
     #: component sections: registry, and keys that are not parameters of the component
     COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
-        "physics": (_physics.registry, ()),
-        "kernel": (kernels.registry, ()),
-        "laplacian": (laplacians.registry, ("correction",)),
-        "gradient": (operators.gradients, ()),
-        "boundary.bottom": (boundaries.registry, ()),
-        "boundary.top": (boundaries.registry, ()),
-        "boundary.left": (boundaries.registry, ()),
-        "boundary.right": (boundaries.registry, ()),
-        "integrator": (integrators.registry, ()),
+        **SCHEMA.registries(),
+        **{f"boundary.{side}": (boundaries.registry, ()) for side in ("bottom", "top", "left", "right")},
     }
     SECTIONS: ClassVar[list[str]] = [
         "title", "description", "model", "domain", "physics", "kernel", "laplacian", "gradient",
@@ -130,9 +142,10 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
                 " (lengths are in metres)",
             )
 
-        phys = rd.component("[physics]", ptab, physics.registry, depth=depth)
+        read = cls.SCHEMA.read
+        phys = read(rd, doc, "physics", depth=depth)
         _check_scales(rd, phys, extent, ratio * dy)
-        kern = rd.component("[kernel]", rd.table(doc, "kernel"), kernels.registry, h=ratio * dy)
+        kern = read(rd, doc, "kernel", h=ratio * dy)
         if kern.support * ratio <= 1.0:
             raise rd.fail(
                 f"[domain] smoothing_ratio = {ratio!r}",
@@ -142,21 +155,16 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
             )
 
         lap = rd.table(doc, "laplacian")
-        corr = lap.pop("correction", "none")
-        corr_table = corr if isinstance(corr, dict) else {"name": corr}
+        lap.pop("correction", None)
         laplacian = rd.component("[laplacian]", lap, laplacians.registry)
-        correction = rd.component("[laplacian] correction", corr_table, corrections.registry)
-        grad = rd.component(
-            "[gradient]",
-            rd.table(doc, "gradient", required=False) or {"name": "corrected"},
-            operators.gradients,
-        )
+        correction = read(rd, doc, "laplacian.correction")
+        grad = read(rd, doc, "gradient")
 
         field_boundaries = _read_boundaries(rd, rd.table(doc, "boundary"), phys, kern, depth)
         first = field_boundaries[phys.field_names()[0]]
         _refuse_contradicting_values(rd, phys, first)
 
-        integ = for_engine(rd, "[integrator]", rd.table(doc, "integrator"), integrators.registry, ENGINE)
+        integ = read(rd, doc, "integrator")
         _check_needs(rd, integ, capabilities(phys), advects=_advects(phys))
 
         out = rd.table(doc, "output")
@@ -200,54 +208,48 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
         """The (low, high) treatments of ``field``."""
         return self.field_boundaries.get(field) or (self.bottom, self.top)
 
-    def document(self) -> dict[str, Any]:
-        """The fully resolved case (every component parameter), re-runnable as is."""
-        corr = component_table(self.correction)
+    @property
+    def writes_gradient(self) -> bool:
+        """Whether the resolved case names its gradient: not the default, or a physics that uses it."""
         ph = self.physics
-        names = ph.field_names()
-        if len(names) == 1:
-            bnd: dict[str, Any] = {
-                side: component_table(bc) for side, bc in zip(ph.sides, (self.bottom, self.top), strict=True)
-            }
-        else:
-            bnd = {
-                f: {
-                    side: component_table(bc)
-                    for side, bc in zip(ph.sides, self.boundaries_of(f), strict=True)
-                }
-                for f in names
-            }
-        doc: dict[str, Any] = {
-            "title": self.title,
-            "model": {"name": "fixed"},
-            "domain": {
-                ph.extent: self.depth,
-                "particles": self.particles,
-                "smoothing_ratio": self.smoothing_ratio,
-            },
-            "physics": component_table(ph, skip=("depth",)),
-            "kernel": component_table(self.kernel, skip=("h",)),
-            "laplacian": {
-                **component_table(self.laplacian),
-                "correction": corr["name"] if len(corr) == 1 else corr,
-            },
-            "boundary": bnd,
-            "integrator": component_table(self.integrator),
-            "output": (
-                {"t_star": [float(t) for t in self.t_star]}
-                if self.dimensionless_times
-                else {"time": [float(t) for t in self.times]}
-            ),
-        }
-        if (
+        return (
             type(self.gradient) is not operators.CorrectedGradient
             or ph.linear is False
-            or ph.advective_speed()
-        ):
-            doc["gradient"] = component_table(self.gradient)
+            or bool(ph.advective_speed())
+        )
+
+    def document(self) -> dict[str, Any]:
+        """The fully resolved case (every component parameter), re-runnable as is (from :attr:`SCHEMA`)."""
+        doc: dict[str, Any] = {"title": self.title, "model": {"name": "fixed"}, **self.SCHEMA.document(self)}
         if self.description is not None:
             doc["description"] = self.description
         return doc
+
+    def _domain_section(self) -> dict[str, Any]:
+        return {
+            self.physics.extent: self.depth,
+            "particles": self.particles,
+            "smoothing_ratio": self.smoothing_ratio,
+        }
+
+    def _boundary_section(self) -> dict[str, Any]:
+        """``{side: table}``, or ``{field: {side: table}}`` for a physics of several fields."""
+        ph = self.physics
+        names = ph.field_names()
+        if len(names) == 1:
+            return {
+                side: section_table(bc) for side, bc in zip(ph.sides, (self.bottom, self.top), strict=True)
+            }
+        return {
+            f: {side: section_table(bc) for side, bc in zip(ph.sides, self.boundaries_of(f), strict=True)}
+            for f in names
+        }
+
+    def _output_section(self) -> dict[str, Any]:
+        """The output times as the case gave them: ``t_star`` (dimensionless) or ``time`` (s)."""
+        if self.dimensionless_times:
+            return {"t_star": [float(t) for t in self.t_star]}
+        return {"time": [float(t) for t in self.times]}
 
     def components(self) -> dict[str, Any]:
         """Each component by its role, for provenance attributes."""
@@ -258,7 +260,7 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
             "laplacian": self.laplacian,
             "correction": self.correction,
         }
-        if "gradient" in self.document():
+        if self.writes_gradient:
             out["gradient"] = self.gradient
         names = ph.field_names()
         for f in names:

@@ -94,6 +94,7 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         )
     )
     ENGINE_COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = SCHEMA.registries()
+    COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = ENGINE_COMPONENTS
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

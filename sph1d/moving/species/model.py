@@ -38,11 +38,11 @@ import numpy as np
 
 from ... import integrators as shared_integrators
 from ... import model as model_mod
-from ...case import Reader, for_engine
+from ...case import Reader
 from ...errors import CaseError, SPH1DError
 from ...model import Model, Progress, integrator_refusal, register
 from ...restart import Restart
-from ...schema import section_table
+from ...schema import Derived, Schema, Section, Table, section_table
 from ..engine import ENGINE
 from ..integrators import MovingIntegrator
 from ..model import MovingModel
@@ -130,6 +130,21 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
     )  # fmt: skip
     analysis: ClassVar[Any] = _analysis
     COMPONENTS: ClassVar[Mapping[str, Any]] = _Sections()
+    #: the case's sections (:mod:`sph1d.schema`); what the species share and what each holds
+    #: comes from the species' own models, so this model writes those sections itself
+    SCHEMA: ClassVar[Schema] = Schema(
+        (
+            Table("domain", {"left": "x_left", "right": "x_right", "masses": "masses"}),
+            Derived("kernel", "_kernel_section"),
+            Derived("density", "_density_section"),
+            Derived("boundary", "_boundary_section"),
+            Derived("species", "_species_section"),
+            Derived("interaction", "_interaction_section"),
+            Section("exact", solutions_mod.registry, "solution", include=lambda m: m.solution is not None),
+            Section("integrator", shared_integrators.registry, engine=ENGINE),
+            Derived("output", "_output_section"),
+        )
+    )
 
     @property
     def particles(self) -> int:  # type: ignore[override]
@@ -164,7 +179,7 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         shared = {k: doc[k] for k in SHARED if k in doc}
         out = rd.table(doc, "output")
         integ_table = rd.table(doc, "integrator")
-        integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, ENGINE)
+        integ = cls.SCHEMA.read(rd, doc, "integrator")
 
         table = rd.table(doc, "species")
         if len(table) < 1:
@@ -186,9 +201,8 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
 
         couplings = cls._couplings(rd, doc, species)
         solution = None
-        ex = rd.table(doc, "exact", required=False)
-        if ex:
-            solution = rd.component("[exact]", ex, solutions_mod.registry)
+        if rd.table(doc, "exact", required=False):
+            solution = cls.SCHEMA.read(rd, doc, "exact")
         first = species[0].model
         model = cls(
             source, title, description, a, b, masses, shared, tuple(species), couplings, solution, integ,
@@ -298,44 +312,55 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
 
     # -- provenance --------------------------------------------------------------------------
     def document(self) -> dict[str, Any]:
-        """The fully resolved case: shared sections, each species' own sections in full, interactions."""
+        """The fully resolved case (from :attr:`SCHEMA`): shared sections, each species' own, interactions."""
         doc: dict[str, Any] = {"title": self.title}
         if self.description is not None:
             doc["description"] = self.description
         doc["model"] = {"name": "species"}
-        doc["domain"] = {"left": self.x_left, "right": self.x_right, "masses": self.masses}
+        doc.update(self.SCHEMA.document(self))
+        return {k: doc[k] for k in sorted(doc, key=self.ORDER.index)}
+
+    def _members(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The shared sections (as the first species resolved them) and each species' own table."""
         species: dict[str, Any] = {}
         for sp in self.species:
             own = sp.model.document()
             entry: dict[str, Any] = {"model": own["model"]["name"], "particles": sp.model.particles}
-            for key, value in own.items():
-                if key in (*TOP_ONLY, "model"):
-                    continue
-                entry[key] = value
+            entry.update({k: v for k, v in own.items() if k not in (*TOP_ONLY, "model")})
             species[sp.name] = entry
         first = self.species[0].model.document()
-        for key in SHARED:  # what the first species resolved, as the shared default of the others
-            if key in first:
-                doc[key] = first[key]
-        for entry in species.values():
+        shared = {key: first[key] for key in SHARED if key in first}
+        for entry in species.values():  # a species keeps only what differs from the shared default
             for key in SHARED:
-                if key in entry and entry[key] == doc.get(key):
+                if key in entry and entry[key] == shared.get(key):
                     del entry[key]
-        doc["species"] = species
-        if self.couplings:
-            doc["interaction"] = {
-                c.name: {
-                    **section_table(c.interaction),
-                    "between": [self.names[c.first], self.names[c.second]],
-                }
-                for c in self.couplings
-            }
-        if self.solution is not None:
-            doc["exact"] = section_table(self.solution)
-        doc["integrator"] = section_table(self.integrator)
-        doc["output"] = first["output"]
-        order = self.ORDER
-        return {k: doc[k] for k in sorted(doc, key=order.index)}
+        return shared, species
+
+    def _shared_section(self, key: str) -> Any:
+        return self._members()[0].get(key)
+
+    def _density_section(self) -> Any:
+        return self._shared_section("density")
+
+    def _kernel_section(self) -> Any:
+        return self._shared_section("kernel")
+
+    def _boundary_section(self) -> Any:
+        return self._shared_section("boundary")
+
+    def _species_section(self) -> dict[str, Any]:
+        return self._members()[1]
+
+    def _interaction_section(self) -> dict[str, Any] | None:
+        if not self.couplings:
+            return None
+        return {
+            c.name: {**section_table(c.interaction), "between": [self.names[c.first], self.names[c.second]]}
+            for c in self.couplings
+        }
+
+    def _output_section(self) -> dict[str, Any]:
+        return dict(self.species[0].model.document()["output"])
 
     def components(self) -> dict[str, Any]:
         """Each component by its role, ``<species>_<role>`` for the species' own."""
