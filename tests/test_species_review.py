@@ -45,6 +45,25 @@ def test_a_different_eta_for_one_species_is_not_called_a_different_kernel():
     sph1d.run(doc)
 
 
+def test_a_species_section_overlays_the_shared_one_key_by_key():
+    # [species.dust.density] eta = 1.5 replaced the shared [density] whole: "missing key 'name'"
+    doc = box_doc()
+    doc["species"]["dust"]["density"] = {"eta": 1.5}
+    case = sph1d.load_case(doc)
+    dens = case.member("dust").density
+    assert type(dens).registered_name == "summation" and dens.eta == 1.5
+    assert dens.tolerance == case.member("gas").density.tolerance == 1e-12  # the shared one's
+    assert case.member("gas").density.eta == 1.0
+    # another component takes none of the shared one's parameters
+    doc["species"]["dust"]["density"] = {"name": "continuity"}
+    assert type(sph1d.load_case(doc).member("dust").density).registered_name == "continuity"
+    # the ends side by side: one end given keeps the shared other (it was a missing [boundary.right])
+    doc = box_doc()
+    doc["species"]["dust"]["boundary"] = {"left": {"name": "periodic"}}
+    dust = sph1d.load_case(doc).member("dust")
+    assert type(dust.right).registered_name == "periodic"
+
+
 def test_different_kernel_shapes_are_refused_naming_both():
     doc = box_doc()
     doc["species"]["dust"]["kernel"] = {"name": "quintic"}

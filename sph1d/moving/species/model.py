@@ -62,6 +62,21 @@ OWN_KEYS = ("model", "particles")
 TOP_ONLY = ("domain", "integrator", "output", "title", "description")
 
 
+def overlay(shared: Any, own: Any) -> Any:
+    """A species' own section over the shared one: its keys replace the shared ones'.
+
+    ``[species.dust.density] eta = 1.5`` keeps the shared ``name`` and changes ``eta``; a
+    species that names another component (``name = "continuity"``) gets that component alone,
+    since the shared parameters belong to the shared one. Tables of tables (``[boundary]``)
+    are overlaid side by side.
+    """
+    if not (isinstance(shared, dict) and isinstance(own, dict)):
+        return own
+    if "name" in own and own.get("name") != shared.get("name"):
+        return own
+    return {**shared, **{k: overlay(shared.get(k), v) for k, v in own.items()}}
+
+
 class _Sections(Mapping[str, Any]):
     """The component sections of a species case, for ``--set SECTION.name=OTHER``.
 
@@ -258,7 +273,7 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
             "model": {"name": model_name},
             "domain": {"left": a, "right": b, "particles": particles, "masses": masses},
             **{k: v for k, v in shared.items()},
-            **{k: v for k, v in spec.items() if k not in OWN_KEYS},
+            **{k: overlay(shared.get(k), v) for k, v in spec.items() if k not in OWN_KEYS},
             "integrator": dict(integrator),
             "output": dict(output),
         }
