@@ -265,3 +265,13 @@ def test_a_damaged_gas_result_is_refused_when_opened(tmp_path, damage, words):
         results.open_result(tmp_path / "bad.nc")
     results.write(ds, tmp_path / "good.nc")
     assert results.open_result(tmp_path / "good.nc").attrs["sph1d_model"] == "gas"
+
+
+@pytest.mark.parametrize("case", ["sod", "dustybox"])
+def test_a_particle_count_beyond_any_machine_is_refused_when_the_case_is_read(case):
+    # it reached numpy's allocator when the particles were placed (a MemoryError, or a ValueError
+    # for 2**63)
+    key = "domain.particles" if case == "sod" else "species.gas.particles"
+    for n in (10**7 + 1, 2**63):
+        with pytest.raises(CaseError, match=r"particles = \d+: must be at most 10000000"):
+            sph1d.load_case(case, [f"{key}={n}"])

@@ -115,15 +115,6 @@ OPEN_DEFECTS: dict[tuple[str, str, str], str] = {
     # a gamma of 1.8e308 or a tube 1e-310 m long gives non-finite smoothing lengths, and the pair
     # search a negative count (np.bincount: "'list' argument must have no negative elements")
     ("ValueError", "sph1d/moving/pairs.py", "gather_pairs"): "non-finite h in the pair search",
-    # the gas model has no upper bound on [domain] particles: 1e11 asks numpy for 662 GiB, 2**63
-    # for more than it can address
-    ("ValueError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
-    ("MemoryError", "sph1d/moving/gas/problems.py", "place"): "no upper bound on gas particles",
-    # the same, in the placements the gas problems share (two states, a sine wave)
-    ("ValueError", "sph1d/moving/gas/problems.py", "two_lattices"): "no upper bound on gas particles",
-    ("MemoryError", "sph1d/moving/gas/problems.py", "two_lattices"): "no upper bound on gas particles",
-    ("ValueError", "sph1d/moving/gas/problems.py", "sine_lattice"): "no upper bound on gas particles",
-    ("MemoryError", "sph1d/moving/gas/problems.py", "sine_lattice"): "no upper bound on gas particles",
     # the exact Riemann solution (computed when the case is read) overflows on a huge velocity:
     # sod --set problem.right_velocity=-1e150 ('Numerical result out of range' in solve())
     # and a gamma of 1.8e308 divides by zero in it

@@ -54,6 +54,11 @@ from .physics import MovingPhysics
 from .state import MovingState
 from .system import MARGIN, MovingSystem
 
+#: the most particles a moving-particle case may ask for, far beyond what a 1D study needs (the
+#: bundled ones use 1e2 to 1e4 per species); more is refused when the case is read, instead of
+#: failing in numpy's allocator when the particles are placed (1e11 asked it for 662 GiB)
+MAX_PARTICLES = 10**7
+
 
 @attrs.frozen
 class MovingModel(Model[tuple[MovingSystem, MovingState]]):
@@ -133,7 +138,7 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         b = rd.number("[domain]", dom, "right", positive=False)
         if not b > a:
             raise rd.fail(f"[domain] right = {b!r}", f"must exceed left = {a!r}")
-        n = rd.integer("[domain]", dom, "particles", minimum=8)
+        n = rd.integer("[domain]", dom, "particles", minimum=8, maximum=MAX_PARTICLES)
         masses = dom.get("masses", "lattice")
         if masses not in ("lattice", "nominal"):
             raise rd.fail(f"[domain] masses = {masses!r}", "expected 'lattice' or 'nominal'")
