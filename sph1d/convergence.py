@@ -148,9 +148,31 @@ def convergence(
         runs = [done[k] for k in sorted(done)]
         stopped = _stopped_study(signals.unwrap(caught), base, runs, len(ns), output)
         raise stopped from stopped.__cause__  # the interruption itself, for the exit status
-    study = type(base).study([done[k] for k in sorted(done)])
+    study = _with_command(type(base).study([done[k] for k in sorted(done)]), ns, overrides)
     if output is not None:
         results.write(study, output)
+    return study
+
+
+def _with_command(
+    study: xr.Dataset, ns: Sequence[int], overrides: list[str] | dict[str, Any] | None
+) -> xr.Dataset:
+    """The study's history names its resolutions and overrides, as ``sph1d convergence`` takes them.
+
+    The models' studies record ``sph1d convergence (SOURCE)``, which did not say which particle
+    counts or ``--set`` values made the study.
+    """
+    import shlex
+
+    words = ["sph1d", "convergence", "--particles", ",".join(str(n) for n in ns)]
+    items = overrides.items() if isinstance(overrides, dict) else None
+    for item in [f"{k}={v!r}" for k, v in items] if items is not None else list(overrides or []):
+        words += ["--set", item]
+    history = str(study.attrs.get("history", ""))
+    head, sep, last = history.rpartition("\n")
+    if ": sph1d convergence (" in last:
+        last = last.replace(": sph1d convergence (", f": {shlex.join(words)} (", 1)
+        study.attrs["history"] = head + sep + last
     return study
 
 

@@ -144,3 +144,11 @@ def test_cli_convergence_bad_input(argv, message, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_the_study_history_names_its_resolutions_and_overrides():
+    # it said "sph1d convergence (bundled:poiseuille)": not which particle counts or --set made it
+    study = convergence("poiseuille", [10, 20], ["kernel.name=quintic"])
+    last = study.attrs["history"].splitlines()[-1]
+    command = "sph1d convergence --particles 10,20 --set kernel.name=quintic"
+    assert last.endswith(f": {command} (bundled:poiseuille)")
