@@ -64,6 +64,22 @@ def test_a_species_section_overlays_the_shared_one_key_by_key():
     assert type(dust.right).registered_name == "periodic"
 
 
+def test_coupled_species_with_periodic_and_walled_ends_are_refused(monkeypatch):
+    # the drag pairs across the periodic end acted on the periodic species only: momentum drifted.
+    # No bundled problem takes both kinds of ends; a plugin's may, as this one does.
+    from sph1d.moving.gas.states import Uniform
+
+    monkeypatch.setattr(Uniform, "needs_periodic", False)
+    doc = box_doc()
+    doc["species"]["dust"]["boundary"] = {
+        "left": {"name": "reflecting_wall"},
+        "right": {"name": "reflecting_wall"},
+    }
+    with pytest.raises(CaseError, match=r"'gas' has periodic ends and 'dust' has non-periodic ends") as info:
+        sph1d.load_case(doc)
+    assert "\n" not in str(info.value)
+
+
 def test_different_kernel_shapes_are_refused_naming_both():
     doc = box_doc()
     doc["species"]["dust"]["kernel"] = {"name": "quintic"}

@@ -312,6 +312,15 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
                 )
             inter = rd.component(where, interactions_mod.parameters_of(table), interactions_mod.registry)
             i, j = names.index(between[0]), names.index(between[1])
+            ends = [bool(species[k].model.left.periodic) for k in (i, j)]
+            if ends[0] != ends[1]:  # one sees the other's periodic images, the other does not see back
+                kinds = ["periodic ends" if e else "non-periodic ends" for e in ends]
+                raise rd.fail(
+                    f"{where} between = {between!r}",
+                    f"species {between[0]!r} has {kinds[0]} and {between[1]!r} has {kinds[1]}: the pairs"
+                    " across the periodic end would act on one species only, an exchange that does not"
+                    " conserve momentum; give both species the same ends",
+                )
             why = inter.refusal((between[0], between[1]), (species[i].model, species[j].model))
             if why is not None:
                 raise rd.fail(f"{where} name = {type(inter).registered_name!r}", why)
