@@ -275,3 +275,14 @@ def test_a_particle_count_beyond_any_machine_is_refused_when_the_case_is_read(ca
     for n in (10**7 + 1, 2**63):
         with pytest.raises(CaseError, match=r"particles = \d+: must be at most 10000000"):
             sph1d.load_case(case, [f"{key}={n}"])
+
+
+def test_a_lattice_calibrated_result_records_the_mass_it_carries():
+    # masses = "lattice" gives each particle xi / eta of its nominal mass (0.176 % less for the cubic
+    # at eta = 1.2); the result says so, and the problem's mass is recovered from it
+    ds = sph1d.run("sod", ["domain.particles=80", "output.time=[0.01]", "output.window=[-0.4, 0.4]"])
+    factor = ds.attrs["sph1d_mass_factor"]
+    assert factor == pytest.approx(1 - 1.76e-3, abs=1e-5)
+    assert float(ds["mass"].sum()) / factor == pytest.approx(0.5 * 1.0 + 0.5 * 0.125, rel=1e-12)
+    nominal = sph1d.run("sod", ["domain.particles=80", "output.time=[0.01]", "domain.masses='nominal'"])
+    assert nominal.attrs["sph1d_mass_factor"] == 1.0

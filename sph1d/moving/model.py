@@ -376,6 +376,9 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
                 "sph1d_window": [float(w) for w in self.window],
                 "sph1d_periodic": int(bool(self.left.periodic and self.right.periodic)),
                 "sph1d_search_margin": MARGIN,
+                # masses = "lattice": each particle carries this fraction of its nominal mass, so
+                # that a uniform state sums to its nominal density (1 for "nominal")
+                "sph1d_mass_factor": self.mass_factor(),
             }
         )
         # the totals at t = 0, so conservation is measured from the start whatever times were asked
