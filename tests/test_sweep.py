@@ -8,6 +8,7 @@ so a run takes milliseconds and a test's time is the cluster's start.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -179,6 +180,13 @@ def test_a_convergence_study_is_a_sweep_over_particles(tmp_path, capsys):
 @pytest.fixture
 def cluster(tmp_path):
     """A `dask scheduler` and two `dask worker` processes on 127.0.0.1; its address."""
+    with _cluster(tmp_path, 2) as address:
+        yield address
+
+
+@contextlib.contextmanager
+def _cluster(tmp_path, workers):
+    """A `dask scheduler` with ``workers`` `dask worker` processes on 127.0.0.1; its address."""
     info = tmp_path / "scheduler.json"
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     procs = [
@@ -194,7 +202,7 @@ def cluster(tmp_path):
             assert procs[0].poll() is None and time.monotonic() < deadline, "the scheduler did not start"
             time.sleep(0.1)
         address = json.loads(info.read_text())["address"]
-        for _ in range(2):
+        for _ in range(workers):
             procs.append(
                 subprocess.Popen(
                     [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
@@ -204,8 +212,9 @@ def cluster(tmp_path):
             )  # fmt: skip
         from distributed import Client
 
-        with Client(address, timeout="30s") as client:
-            client.wait_for_workers(2, timeout=60)
+        if workers:
+            with Client(address, timeout="30s") as client:
+                client.wait_for_workers(workers, timeout=60)
         yield address
     finally:
         for p in reversed(procs):
@@ -249,6 +258,83 @@ def test_an_unreachable_scheduler_is_an_input_error(tmp_path, capsys):
     )
     assert code == 2 and err.count("\n") == 1 and "cannot reach a dask scheduler" in err
     assert not (tmp_path / "o.nc").exists()
+
+
+def test_a_scheduler_without_workers_is_refused_after_a_stated_wait(tmp_path, capsys, monkeypatch):
+    # the sweep waited silently for ever: the tasks were taken and never run
+    from sph1d.sweep import engine
+
+    monkeypatch.setattr(engine, "WORKER_WAIT_SECONDS", 1.0)
+    spec = _write(tmp_path / "s.toml", 'case = "heat_neumann"\n[sweep]\n"domain.particles" = [10, 20]\n')
+    with _cluster(tmp_path, 0) as address:
+        code, _, err = _cli(["sweep", spec, "-o", tmp_path / "o.nc", "--scheduler", address], capsys)
+    last = err.strip().splitlines()[-1]  # after the sweep's progress lines, one line of error
+    assert code == 2 and "Traceback" not in err and last.startswith("sph1d: error: --scheduler"), err
+    assert "has no workers (none joined within 1 s); start some with 'dask worker" in last
+    assert "waiting up to 1 s" in err
+    assert not (tmp_path / "o.nc").exists()
+
+
+@contextlib.contextmanager
+def _listener(greeting: bytes | None):
+    """A TCP service on 127.0.0.1 that accepts, then says ``greeting`` (None: nothing, b"": hangs up)."""
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+    held = []
+
+    def serve():
+        with contextlib.suppress(OSError):
+            conn, _ = server.accept()
+            if greeting == b"":
+                conn.close()
+                return
+            held.append(conn)
+            if greeting is not None:
+                conn.sendall(greeting)
+
+    threading.Thread(target=serve, daemon=True).start()
+    try:
+        yield server.getsockname()[1]
+    finally:
+        for conn in held:
+            conn.close()
+        server.close()
+
+
+@pytest.mark.parametrize(
+    ("greeting", "message"),
+    [
+        (None, "said nothing within 0.5 s of connecting"),  # a silent listener: hung past 120 s
+        (b"SSH-2.0-OpenSSH_9.6\r\n", "greets with b'SSH-2.0-', not a dask handshake"),  # 7.21 EiB
+        (b"", "closed the connection without a greeting"),
+    ],
+)
+def test_a_service_that_is_not_a_dask_scheduler_is_refused_in_one_line(
+    tmp_path, capsys, monkeypatch, greeting, message
+):
+    from sph1d.sweep import engine
+
+    monkeypatch.setattr(engine, "GREETING_SECONDS", 0.5)
+    spec = _write(tmp_path / "s.toml", 'case = "heat_neumann"\n[sweep]\n"domain.particles" = [10, 20]\n')
+    with _listener(greeting) as port:
+        code, _, err = _cli(
+            ["sweep", spec, "-o", tmp_path / "o.nc", "--scheduler", f"tcp://127.0.0.1:{port}"], capsys
+        )
+    assert code == 2 and err.count("\n") == 1, err
+    assert message in err and "not a dask scheduler" in err
+    assert not (tmp_path / "o.nc").exists()
+
+
+def test_a_host_name_the_resolver_cannot_encode_is_refused_in_one_line(tmp_path, capsys):
+    spec = _write(tmp_path / "s.toml", 'case = "heat_neumann"\n[sweep]\n"domain.particles" = [10, 20]\n')
+    code, _, err = _cli(
+        ["sweep", spec, "-o", tmp_path / "o.nc", "--scheduler", f"tcp://{'a' * 300}:8786"], capsys
+    )
+    assert code == 2 and err.count("\n") == 1 and "not a host name" in err, err
 
 
 # -- interrupted, then resumed ------------------------------------------------------------------------

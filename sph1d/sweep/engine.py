@@ -363,12 +363,53 @@ def check_scheduler(scheduler: str) -> None:
     if not host or port is None:
         raise SweepError(f"--scheduler {scheduler!r}: not an address tcp://HOST:PORT (the port is missing)")
     try:
-        socket.create_connection((host, port), timeout=10).close()
+        conn = socket.create_connection((host, port), timeout=10)
+    except UnicodeError as exc:  # a label the IDNA codec refuses (longer than 63 characters, say)
+        raise SweepError(f"--scheduler {scheduler!r}: not a host name ({exc})") from None
     except OSError as exc:
         raise SweepError(
             f"--scheduler {scheduler!r}: cannot reach a dask scheduler there ({exc.strerror or exc});"
             " start one with 'dask scheduler' and give the address it prints (tcp://HOST:PORT)"
         ) from None
+    with conn:
+        why = _greeting_refusal(conn)
+    if why is not None:
+        raise SweepError(f"--scheduler {scheduler!r}: {why}; give the address 'dask scheduler' prints")
+
+
+#: how long a scheduler may take to greet a new connection, and the largest length its first frame
+#: header may announce (a dask scheduler writes its handshake, a few hundred bytes, on accepting)
+GREETING_SECONDS = 5.0
+GREETING_MAX = 2**32
+
+
+def _greeting_refusal(conn: Any) -> str | None:
+    """Why what listens on ``conn`` is not a dask scheduler (None if it greets like one).
+
+    distributed's TCP comm writes its handshake as soon as it accepts a connection, framed by an
+    8-byte little-endian length. A silent listener (an HTTP server, a stopped process) would
+    leave the client waiting past its timeout, and another protocol's greeting (SSH's
+    ``SSH-2.0-``) read as a length made dask try to allocate exabytes.
+    """
+    conn.settimeout(GREETING_SECONDS)
+    head = b""
+    try:
+        while len(head) < 8:
+            chunk = conn.recv(8 - len(head))
+            if not chunk:
+                return "the service there closed the connection without a greeting: not a dask scheduler"
+            head += chunk
+    except TimeoutError:
+        return (
+            f"the service there said nothing within {GREETING_SECONDS:g} s of connecting, where a dask"
+            " scheduler greets at once: not a dask scheduler (or one too busy to answer)"
+        )
+    except OSError as exc:
+        return f"the connection failed while reading the greeting ({exc.strerror or exc})"
+    length = int.from_bytes(head, "little")
+    if not 0 < length < GREETING_MAX:
+        return f"the service there greets with {head!r}, not a dask handshake: not a dask scheduler"
+    return None
 
 
 def connect(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
@@ -379,7 +420,7 @@ def connect(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
     if scheduler is not None:
         try:
             return Client(scheduler, timeout="20s"), None
-        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        except Exception as exc:  # whatever the client met there, the address is the input at fault
             raise SweepError(
                 f"--scheduler {scheduler!r}: cannot reach a dask scheduler there ({type(exc).__name__}:"
                 f" {exc}); start one with 'dask scheduler' and give the address it prints (tcp://HOST:PORT)"
@@ -396,6 +437,29 @@ def connect(workers: int | None, scheduler: str | None) -> tuple[Any, Any]:
         silence_logs=logging.CRITICAL,
     )
     return Client(cluster), cluster
+
+
+#: how long a sweep waits for the first worker of an existing cluster that has none
+WORKER_WAIT_SECONDS = 60.0
+
+
+def _wait_for_workers(client: Any, scheduler: str | None, note: Note | None) -> None:
+    """Wait (saying so) for a worker of an existing cluster that has none; refuse after a while.
+
+    A scheduler without workers takes the tasks and never runs them: the sweep waited silently.
+    A cluster that is still starting its workers (a batch queue) gets :data:`WORKER_WAIT_SECONDS`.
+    """
+    if client.scheduler_info().get("workers"):
+        return
+    if note is not None:
+        note(f"the scheduler at {scheduler} has no workers yet: waiting up to {WORKER_WAIT_SECONDS:g} s")
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
+    except Exception:
+        raise SweepError(
+            f"--scheduler {scheduler!r}: the scheduler there has no workers (none joined within"
+            f" {WORKER_WAIT_SECONDS:g} s); start some with 'dask worker {scheduler}'"
+        ) from None
 
 
 def _distributed(
@@ -420,6 +484,8 @@ def _distributed(
     futures: dict[Any, Run] = {}
     token = uuid.uuid4().hex[:8]  # task keys unique to this call, even on a cluster shared with others
     try:
+        if cluster is None:
+            _wait_for_workers(client, scheduler, note)
         with contextlib.suppress(Exception):  # a worker that cannot warm up fails its task, saying why
             client.run(warm_worker, sorted({type(r.case).registered_name for r in pending}))
         took = time.monotonic() - begun
