@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import sph1d
-from sph1d import results
+from sph1d import cli, results
 from sph1d.case import DroppedParameterWarning
 from sph1d.casefile import read_case
 from sph1d.errors import CaseError, ParameterError, ResultError
@@ -286,3 +286,9 @@ def test_a_lattice_calibrated_result_records_the_mass_it_carries():
     assert float(ds["mass"].sum()) / factor == pytest.approx(0.5 * 1.0 + 0.5 * 0.125, rel=1e-12)
     nominal = sph1d.run("sod", ["domain.particles=80", "output.time=[0.01]", "domain.masses='nominal'"])
     assert nominal.attrs["sph1d_mass_factor"] == 1.0
+
+
+def test_a_gas_density_whose_square_overflows_is_refused_before_the_run(tmp_path):
+    with pytest.raises(CaseError, match=r"initial density ranges over \[0.125, 1e\+200\]"):
+        sph1d.run("sod", ["problem.left_density=1e200", "domain.particles=80"])
+    assert cli.main(["run", "sod", "--set", "problem.left_density=1e200"]) == 2

@@ -169,3 +169,14 @@ def test_a_boolean_is_not_a_number_for_any_component(override):
     with pytest.raises(sph1d.errors.CaseError, match=r"is not a number") as info:
         sph1d.load_case("dustybox", [override])
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("density", [1e-300, 1e200])
+def test_a_density_whose_square_a_float_cannot_hold_is_refused_before_the_run(density):
+    # 1e-300 ran to "the time-step limit is nan" at step 0: rho**2 underflowed, and 0 / 0 in the forces
+    doc = box_doc()
+    doc["species"]["dust"]["problem"]["density"] = density
+    with pytest.raises(
+        CaseError, match=r"\[species.dust\] the initial density ranges over .* \[1e-150, 1e\+150\]"
+    ):
+        sph1d.run(doc)

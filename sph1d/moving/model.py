@@ -38,7 +38,7 @@ import numpy as np
 from .. import integrators as shared_integrators
 from .. import kernels
 from ..case import Reader
-from ..errors import SPH1DError
+from ..errors import CaseError, SPH1DError
 from ..model import Model, Progress, integrator_refusal, register
 from ..registry import Registry
 from ..restart import Restart
@@ -58,6 +58,24 @@ from .system import MARGIN, MovingSystem
 #: bundled ones use 1e2 to 1e4 per species); more is refused when the case is read, instead of
 #: failing in numpy's allocator when the particles are placed (1e11 asked it for 662 GiB)
 MAX_PARTICLES = 10**7
+
+
+#: the densities the pair forces can divide by: they divide by rho**2 (grad-h SPH, the Maxwell
+#: stress, the drag), which a float holds only between about 1e-154 and 1e154
+DENSITY_RANGE = (1e-150, 1e150)
+
+
+def _check_density_range(source: str, physics: MovingPhysics, density: np.ndarray) -> None:
+    """Refuse an initial density whose square a float cannot hold (a 0/0 in the first force pass)."""
+    lo, hi = DENSITY_RANGE
+    d = np.asarray(density, dtype=float)
+    if d.size and not (np.all(d >= lo) and np.all(d <= hi)):
+        name = type(physics).DENSITY
+        raise CaseError(
+            f"{source}: the initial {name} ranges over [{d.min():.4g}, {d.max():.4g}]: the pair forces"
+            f" divide by its square, which a float holds only for values in [{lo:g}, {hi:g}]; give the"
+            " problem in units that bring it into that range"
+        )
 
 
 @attrs.frozen
@@ -258,6 +276,7 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         probe = attrs.evolve(system, density=summation) if self.density.evolves else system
         if probe is not system:
             probe.frozen, probe.frozen_state = system.frozen, dict(system.frozen_state or {})
+        _check_density_range(self.source, self.physics, init.density)
         ev = probe.evaluate(x, v, evolved, h0)
         system.h_hint = ev.h
         start = {k: np.asarray(f, dtype=float) for k, f in evolved.items()}

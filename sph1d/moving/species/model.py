@@ -413,7 +413,12 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
     def setup(self) -> tuple[CoupledLoop, list[MovingState]]:
         systems, states = [], []
         for sp in self.species:
-            system, state = sp.model.setup()
+            try:
+                system, state = sp.model.setup()
+            except CaseError as exc:  # a species' own input: named as its section
+                message, prefix = str(exc), f"{self.source}: "
+                body = message[len(prefix) :] if message.startswith(prefix) else message
+                raise CaseError(f"{self.source}: [species.{sp.name}] {body}") from None
             systems.append(system)
             states.append(state)
         return CoupledLoop(self.names, tuple(systems), self.integrator, self.couplings), states
