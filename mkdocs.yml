@@ -97,6 +97,7 @@ nav:
       - Core:
           - sph1d.runner: api/runner.md
           - sph1d.case: api/case.md
+          - sph1d.schema: api/schema.md
           - sph1d.model: api/model.md
           - sph1d.system: api/system.md
           - sph1d.results: api/results.md
