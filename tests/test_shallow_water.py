@@ -119,6 +119,24 @@ def test_ritter_first_order_within_the_bound():
     assert math.log(rel[150] / rel[300]) / math.log(2) > 0.8
 
 
+def test_ritters_front_lags_by_the_water_half_a_particle_holds():
+    # the last particle sits where the exact water beyond it is about half its volume m: with
+    # Ritter's d = xi**2 / (9 g t**2) behind the front that is a lag L = (27 g t**2 m / 2)**(1/3),
+    # order 1/3 in N (measured 0.781, 0.623, 0.496 m at N = 300, 600, 1200; the estimate 0.735,
+    # 0.583, 0.463: docs/shallow_water.md, "Where the front is")
+    lags = {}
+    for n in (300, 600):
+        case = load_case("dam_break_dry", [f"domain.particles={n}", "output.time=[6.0]"])
+        p = case.physics.problem
+        front = p.dam + 2.0 * math.sqrt(p.g * p.left_depth) * 6.0
+        ds = sph1d.run(case)
+        lags[n] = front - float(np.nanmax(ds["x"].values[-1]))
+        m = float(ds["mass"].values[0])
+        estimate = (27.0 * p.g * 6.0**2 * m / 2.0) ** (1.0 / 3.0)
+        assert estimate < lags[n] < 1.1 * estimate
+    assert math.log(lags[300] / lags[600]) / math.log(2) == pytest.approx(1 / 3, abs=0.03)
+
+
 def test_thacker_after_five_periods():
     # measured: relative L1 depth error at t = 5 T of 0.82 % at 100 particles, order 1.0 (50 to 200)
     ds = sph1d.run("thacker", ["domain.particles=50", "output.time=[10.030333403553235]"])
