@@ -33,7 +33,7 @@ import attrs
 import numpy as np
 
 from ...errors import SimulationError
-from .gradients import minmod, van_leer
+from .gradients import minmod, monotonized_central, van_leer
 from .solvers import ExactSolver, sample
 
 Initial = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -49,6 +49,11 @@ class FiniteVolumeSolution:
     pressure: np.ndarray
     t: float
     steps: int
+
+
+#: slope limiters of the reconstruction: minmod (the most robust), van Leer's harmonic mean, and
+#: the monotonized central ("mc"), the sharpest at a contact (the references use it)
+LIMITERS = {"minmod": minmod, "van_leer": van_leer, "mc": monotonized_central}
 
 
 def _ghosts(w: np.ndarray, ends: tuple[str, str]) -> np.ndarray:
@@ -90,7 +95,9 @@ def solve(
         if e not in ("wall", "transmissive"):
             raise ValueError(f"ends must be 'wall' or 'transmissive', got {e!r}")
     g = gamma
-    phi = {"minmod": minmod, "van_leer": van_leer}[limiter]
+    if limiter not in LIMITERS:
+        raise ValueError(f"limiter must be one of {', '.join(map(repr, LIMITERS))}, got {limiter!r}")
+    phi = LIMITERS[limiter]
     dx = (right - left) / cells
     x = left + (np.arange(cells) + 0.5) * dx
     rho, u, p = (np.asarray(a, dtype=float) for a in initial(x))

@@ -60,4 +60,16 @@ def van_leer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.where(ab > 0.0, 2.0 * ab / (a + b), 0.0)
 
 
+def monotonized_central(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """van Leer's monotonized central limiter: ``minmod(2 a, 2 b, (a + b) / 2)``.
+
+    The sharpest of the three at a contact (it keeps the central slope unless one side is
+    less than a third of the other); van Leer 1977, J. Comput. Phys. 23:276.
+    """
+    central = 0.5 * (a + b)
+    bound = 2.0 * np.minimum(np.abs(a), np.abs(b))
+    return np.where(a * b > 0.0, np.sign(central) * np.minimum(np.abs(central), bound), 0.0)
+
+
+#: the limiters of GSPH's reconstruction (the finite-volume references add ``monotonized_central``)
 LIMITERS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {"minmod": minmod, "van_leer": van_leer}
