@@ -142,6 +142,62 @@ def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[st
     return xr.Dataset(out, coords={"time": ds["time"]}, attrs={"window": list(window)})
 
 
+def grid_weights(x: np.ndarray, window: Sequence[float]) -> np.ndarray:
+    """Each particle's share of ``window``: its cell between the midpoints to its neighbours, clipped.
+
+    The first and last particles' cells end at the particles themselves (Spheral's
+    ``Pnorm.computeGridWeighting``, LLNL Spheral ``src/SimulationControl/Pnorm.py``). Particles
+    without a position (NaN) weigh 0.
+    """
+    x = np.asarray(x, dtype=float)
+    present = np.flatnonzero(np.isfinite(x))
+    order = present[np.argsort(x[present], kind="stable")]
+    xs = x[order]
+    mids = 0.5 * (xs[1:] + xs[:-1])
+    lo = np.clip(np.concatenate([xs[:1], mids]), window[0], window[1])
+    hi = np.clip(np.concatenate([mids, xs[-1:]]), window[0], window[1])
+    w = np.zeros(x.size)
+    w[order] = hi - lo
+    return w
+
+
+def grid_l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[str] | None = None) -> Any:
+    """Per output time, Spheral's grid L1 norm of each field: ``sum_a w_a |q_a - q_exact,a| / sum_a w_a``.
+
+    ``w_a`` are the particles' cells inside ``window`` (:func:`grid_weights`), so this is the
+    mean of ``|q - q_exact|`` over the window, the error held constant over each particle's
+    cell; Spheral's functional tests (``tests/functional/Hydro/Noh``) keep their reference L1
+    errors in this norm (``Pnorm.gridpnorm(1, rmin, rmax)``). ``window`` defaults to the case's.
+    """
+    import xarray as xr
+
+    physics = physics_of(ds)
+    if window is None:
+        window = [float(w) for w in np.atleast_1d(ds.attrs["sph1d_window"])]
+    if fields is None:
+        fields = [name for name in physics.FIELDS if f"{name}_exact" in ds]
+    x = ds["x"].values
+    weights = [grid_weights(x[k], window) for k in range(ds.sizes["time"])]
+    out = {}
+    for name in fields:
+        if f"{name}_exact" not in ds:
+            raise ResultError(f"the result has no exact solution for {name!r}")
+        err = np.abs(ds[name].values - ds[f"{name}_exact"].values)
+        vals = [
+            float(np.sum(w * np.where(w > 0, e, 0.0)) / max(float(w.sum()), 1e-300))
+            for w, e in zip(weights, err, strict=True)
+        ]
+        out[f"l1_{name}"] = (
+            "time",
+            np.array(vals),
+            {
+                "long_name": f"mean |error| of the {name} over [{window[0]:g}, {window[1]:g}] (grid L1)",
+                "units": ds[name].attrs.get("units", ""),
+            },
+        )
+    return xr.Dataset(out, coords={"time": ds["time"]}, attrs={"window": list(window)})
+
+
 def _period(ds: Any) -> float | None:
     """The length of a periodic result's tube, ``None`` if its ends are not periodic."""
     if not int(ds.attrs.get("sph1d_periodic", 0)):

@@ -14,9 +14,10 @@ boundaries, integrator, output); the physics adds
 
 from __future__ import annotations
 
-from typing import ClassVar, cast
+from typing import Any, ClassVar, cast
 
 import attrs
+import numpy as np
 
 from ...model import register
 from ..model import MovingModel
@@ -57,3 +58,21 @@ class GasModel(MovingModel):
     @property
     def conductivity(self) -> forces.Conductivity:
         return self.gas.conductivity
+
+    def to_dataset(self, times: np.ndarray, states: list[dict[str, np.ndarray]]) -> Any:
+        """The engine's result, with ``sph1d_energy_error``: ``(E(t_last) - E(0)) / |E(0)|``.
+
+        ``E = sum m (v**2 / 2 + u)``, kinetic plus thermal, over the particles still in the tube
+        (with an open end the energy that left with the outflow counts as a change); ``E(0)`` is
+        the engine's ``sph1d_initial_energy``. A scheme that conserves energy (every bundled one
+        between walls or on a periodic tube) keeps it at rounding level.
+        """
+        ds = super().to_dataset(times, states)
+        e0 = float(ds.attrs["sph1d_initial_energy"])
+        if times.size:
+            m = ds["mass"].values
+            v = ds["velocity"].values[-1]
+            u = ds["internal_energy"].values[-1]
+            e = float(np.nansum(m * (0.5 * v * v + u)))
+            ds.attrs["sph1d_energy_error"] = (e - e0) / abs(e0) if e0 != 0 else e - e0
+        return ds
