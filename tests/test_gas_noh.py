@@ -30,12 +30,14 @@ SPHERAL = {
 GSPH = ["scheme.name='gsph'", "scheme.riemann='hllc'", "viscosity.name='none'", "conductivity.name='none'"]
 #: scheme: (overrides, measured grid L1 of density, velocity, internal energy at t = 0.6)
 MEASURED = {
-    "sph": ([], (0.05465, 0.02334, 0.01086)),
+    "sph": ([], (0.04853, 0.02140, 0.00981)),
+    "sph, no conductivity": (["conductivity.name='none'"], (0.04761, 0.02006, 0.00711)),
     "sph + cullen_dehnen": (
         ["switch.name='cullen_dehnen'", "switch.alpha_min=0.1"],
-        (0.05440, 0.02329, 0.01083),
+        (0.04844, 0.02126, 0.00977),
     ),
-    "gsph (hllc, van leer)": (GSPH, (0.05350, 0.02252, 0.00913)),
+    # GSPH with the van Leer limiter turns an internal energy negative at h = dx; minmod runs
+    "gsph (hllc, minmod)": ([*GSPH, "scheme.limiter='minmod'"], (0.04976, 0.02248, 0.00903)),
 }
 FIELDS = ("density", "velocity", "internal_energy")
 
@@ -63,11 +65,109 @@ def test_planar_noh_in_spherals_norm(scheme):
     got = [float(g[f"l1_{f}"][-1]) for f in FIELDS]
     assert all(e <= 1.02 * m for e, m in zip(got, measured, strict=True)), (got, measured)
     assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
-    # below Spheral's SPH reference in velocity (every scheme here) and, for GSPH, in all three
-    assert got[1] < SPHERAL["SPH"][1]
-    if scheme.startswith("gsph"):
-        assert all(e < r for e, r in zip(got, SPHERAL["SPH"], strict=True)), got
+    # every scheme here is below Spheral's SPH reference in all three; without conductivity the
+    # density is below Spheral's best (GSPH's)
+    assert all(e < r for e, r in zip(got, SPHERAL["SPH"], strict=True)), got
+    if scheme == "sph, no conductivity":
+        assert got[0] < SPHERAL["GSPH"][0]
     # the shocked plateau: density 4 to 1 % between the wall heating and the shock's smeared front
     x, rho = ds["x"].values[-1], ds["density"].values[-1]
     plateau = (x > 0.05) & (x < 0.15)
     assert np.abs(rho[plateau] - 4.0).max() < 0.04
+
+
+# -- cylindrical and spherical Noh --------------------------------------------------------------
+
+#: case: (grid L1 of density, velocity, internal energy measured at t = 0.6, the bundled set-up)
+CURVILINEAR = {
+    "noh_cylindrical": (0.3184, 0.02267, 0.01367),
+    "noh_spherical": (2.097, 0.02367, 0.01682),
+}
+#: Spheral's SPH reference on its spherical Noh (Noh-spherical-1d.py): L1 density, velocity
+SPHERAL_SPHERICAL = (2.69, 0.0243)
+
+
+def test_the_curvilinear_noh_exact_solution_conserves_mass_and_has_the_known_jumps():
+    from sph1d.moving.gas.eos import IdealGas
+    from sph1d.moving.gas.suite import Noh
+
+    noh, gas = Noh(pressure=1e-12), IdealGas(5.0 / 3.0)
+    for geometry, k in (("cylindrical", 1), ("spherical", 2)):
+        r = np.linspace(5e-6, 0.4, 80001)  # by t = 0.6 the gas from r <= 1 lies inside r <= 0.4
+        ex = noh.exact_in(geometry, r, 0.6, gas, 0.0, 1.0)
+        assert ex["density"][r < 0.199].min() == pytest.approx(4.0 ** (k + 1))
+        np.testing.assert_allclose(ex["density"][r > 0.201], (1.0 + 0.6 / r[r > 0.201]) ** k)
+        assert ex["internal_energy"][0] == 0.5 and ex["velocity"][-1] == -1.0
+        mass = np.trapezoid(ex["density"] * r**k, r)  # the mass initially inside r = 1: 1 / (k + 1)
+        assert mass == pytest.approx(1.0 / (k + 1), rel=2e-4)
+
+
+@pytest.mark.parametrize("case", list(CURVILINEAR))
+def test_curvilinear_noh_in_spherals_norm(case):
+    ds = sph1d.run(case)
+    assert ds.attrs["sph1d_geometry"] == case.removeprefix("noh_")
+    g = grid_l1_norms(ds)
+    got = [float(g[f"l1_{f}"][-1]) for f in FIELDS]
+    assert all(e <= 1.02 * m for e, m in zip(got, CURVILINEAR[case], strict=True)), got
+    assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13  # measured 2e-16, 3e-16: the hoop work cancels
+    x = ds["x"].values
+    assert x.min() > 0.0 and np.all(np.diff(x, axis=1) > 0)  # nobody crossed the centre or a neighbour
+    if case == "noh_spherical":  # below Spheral's SPH reference in density and velocity
+        assert got[0] < SPHERAL_SPHERICAL[0] and got[1] < SPHERAL_SPHERICAL[1]
+
+
+@pytest.mark.parametrize("geometry", ["cylindrical", "spherical"])
+def test_a_uniform_gas_at_rest_stays_at_rest_to_the_resolution_error(geometry):
+    """The hoop term balances the gradient of ``r**k p``: the motions left fall with resolution."""
+    speeds = []
+    for n in (100, 200):
+        overrides = [
+            f"domain.geometry='{geometry}'", f"domain.particles={n}", "problem.speed=1e-12",
+            "problem.pressure=0.6", "output.time=[0.1]", "output.window=[0.0, 0.5]",
+        ]  # fmt: skip
+        ds = sph1d.run("noh_spherical", overrides)  # c = 1; by t = 0.1 sound has crossed 0.1
+        x, v = ds["x"].values[-1], ds["velocity"].values[-1]
+        speeds.append(float(np.abs(v[x > 0.1]).max()))
+        assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
+    # measured: cylinder 3.7e-3, 1.9e-3; sphere 2.7e-3, 8.3e-4 (of c = 1)
+    assert speeds[0] < 5e-3 and speeds[1] < 0.6 * speeds[0], speeds
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["domain.geometry='conical'"], "expected one of 'planar', 'cylindrical', 'spherical'"),
+        ([*GSPH, "domain.geometry='spherical'"], "[scheme] name = 'gsph' is planar"),
+        (["switch.name='cullen_dehnen'", "domain.geometry='spherical'"], "'morris_monaghan' or 'none'"),
+        (["domain.geometry='spherical'", "problem.centre=0.5"], "off the plane the centre is r = 0"),
+        (["domain.geometry='spherical'", "domain.left=-1.0"], "starts at the centre: left = 0"),
+        (["domain.geometry='spherical'", "boundary.left.name='open'"], "the centre of a spherical geometry"),
+        (["domain.geometry='spherical'", "boundary.right.name='buffer'"], "buffer particles have no radius"),
+    ],
+)
+def test_what_a_curvilinear_gas_cannot_do_is_refused_before_the_run(overrides, message):
+    from sph1d.errors import CaseError
+
+    with pytest.raises(CaseError, match=r"geometry|left|centre|boundary") as err:
+        sph1d.load_case("noh_planar", overrides)
+    assert message in str(err.value)
+    assert "noh_planar" in str(err.value)
+
+
+def test_a_riemann_problem_has_no_spherical_exact_solution_and_is_refused():
+    from sph1d.errors import CaseError
+
+    with pytest.raises(CaseError, match="exact solution in planar geometry only, not spherical"):
+        sph1d.load_case("sod", ["domain.geometry='spherical'", "domain.left=0.0", "problem.interface=0.25"])
+
+
+def test_the_spherical_gas_on_numpy_loops_and_with_a_switch(monkeypatch):
+    """The hoop terms wrap the compiled and the numpy forces alike; a Morris-Monaghan switch runs too."""
+    compiled = grid_l1_norms(sph1d.run("noh_spherical"))
+    monkeypatch.setenv("SPH1D_MOVING_BACKEND", "numpy")
+    numpy_loops = grid_l1_norms(sph1d.run("noh_spherical"))
+    for f in FIELDS:  # the same numbers up to the order of the pair sums, which the shock amplifies
+        assert float(numpy_loops[f"l1_{f}"][-1]) == pytest.approx(float(compiled[f"l1_{f}"][-1]), rel=1e-3)
+    monkeypatch.delenv("SPH1D_MOVING_BACKEND")
+    ds = sph1d.run("noh_spherical", ["switch.name='morris_monaghan'"])
+    assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13

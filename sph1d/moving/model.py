@@ -90,6 +90,8 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
     integrator: MovingIntegrator
     times: np.ndarray = attrs.field(eq=False)
     window: tuple[float, float]
+    #: ``[domain] geometry``: "planar", or "cylindrical" / "spherical" (x is then the radius)
+    geometry: str = "planar"
 
     #: the physics (a subclass names its own)
     PHYSICS: ClassVar[type[MovingPhysics]] = MovingPhysics
@@ -135,7 +137,7 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         title, _ = rd.heading(doc, list(cls.sections(physics_cls)))
 
         dom = rd.table(doc, "domain")
-        rd.only("[domain]", dom, ["left", "right", "particles", "masses"])
+        rd.only("[domain]", dom, ["left", "right", "particles", "masses", "geometry"])
         a = rd.number("[domain]", dom, "left", positive=False)
         b = rd.number("[domain]", dom, "right", positive=False)
         if not b > a:
@@ -176,6 +178,9 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         if periodic[0] != periodic[1]:
             raise rd.fail("[boundary]", "periodic must be used at both ends or at neither")
         physics.check_domain(rd, a, b, periodic[0])
+        geometry = dom.get("geometry", "planar")
+        if geometry != "planar":
+            physics = cls.curvilinear(rd, physics, geometry, a, sides)
 
         integ_table = rd.table(doc, "integrator")
         integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, ENGINE)
@@ -213,8 +218,45 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         physics.check_output(rd, times, (float(window[0]), float(window[1])), a, b, reach)
         return cls(
             source, title, a, b, n, masses, physics, dens, kern, sides["left"], sides["right"], integ, times,
-            (float(window[0]), float(window[1])),
+            (float(window[0]), float(window[1])), geometry,
         )  # fmt: skip
+
+    @classmethod
+    def curvilinear(
+        cls, rd: Reader, physics: MovingPhysics, geometry: Any, left: float, sides: Mapping[str, Any]
+    ) -> MovingPhysics:
+        """The physics in ``[domain] geometry`` (cylindrical or spherical), or the reason it cannot be.
+
+        The tube is then ``0 <= r <= right``: its left end is the centre, a reflecting wall (the
+        mirror images across r = 0 are the particles on the other side of the axis or centre, so no
+        particle crosses it), and neither end may be a buffer (its frozen particles have no radius).
+        """
+        where = f"[domain] geometry = {geometry!r}"
+        if not isinstance(geometry, str) or geometry not in physics_mod.GEOMETRIES:
+            raise rd.fail(where, f"expected one of {', '.join(map(repr, physics_mod.GEOMETRIES))}")
+        why = physics.geometry_refusal(geometry)
+        if why is not None:
+            raise rd.fail(where, why)
+        if left != 0.0:
+            raise rd.fail(
+                f"[domain] left = {left!r}",
+                f"a {geometry} tube starts at the centre: left = 0 (x is the radius)",
+            )
+        for side, end in sides.items():
+            name = getattr(type(end), "registered_name", type(end).__name__)
+            if side == "left" and not isinstance(end, moving_boundaries.ReflectingWall):
+                raise rd.fail(
+                    f"[boundary.left] name = {name!r}",
+                    f"the centre of a {geometry} geometry is a reflecting wall (the particles' mirror"
+                    " images across r = 0, so none crosses it): use 'reflecting_wall'",
+                )
+            if isinstance(end, moving_boundaries.Buffer):
+                raise rd.fail(
+                    f"[boundary.{side}] name = {name!r}",
+                    f"buffer particles have no radius in a {geometry} geometry; use 'reflecting_wall' or"
+                    " 'open'",
+                )
+        return physics.in_geometry(geometry)
 
     # -- provenance ---------------------------------------------------------
     def document(self) -> dict[str, Any]:
@@ -227,6 +269,7 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
                 "right": self.x_right,
                 "particles": self.particles,
                 "masses": self.masses,
+                **({} if self.geometry == "planar" else {"geometry": self.geometry}),
             },
             **self.physics.document(),
             "density": section_table(self.density),
@@ -329,8 +372,7 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         """The result fields of a state: positions, the physics' fields, smoothing lengths."""
         return {
             "x": s.x,
-            **self.physics.output(s.rho, s.v, s.evolved),
-            **self.physics.located(s.x),
+            **self.physics.output_at(s.x, s.rho, s.v, s.evolved),
             "smoothing_length": s.h,
         }
 
@@ -403,9 +445,11 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
                 "sph1d_search_margin": MARGIN,
             }
         )
+        if self.geometry != "planar":
+            ds.attrs["sph1d_geometry"] = self.geometry
         # the totals at t = 0, so conservation is measured from the start whatever times were asked
         init = physics.initial(place.x, a, b)
-        fields0 = {**physics.output(init.density, init.v, init.evolved), **physics.located(place.x)}
+        fields0 = physics.output_at(place.x, init.density, init.v, init.evolved)
         ds.attrs["sph1d_initial_momentum"] = float(np.sum(m * init.v))
         for name, per_particle in physics.totals(m, fields0).items():
             ds.attrs[f"sph1d_initial_{name}"] = float(np.sum(per_particle))

@@ -427,6 +427,8 @@ class MovingPhysics:
     HINT: ClassVar[str] = "reduce [integrator] cfl"
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
     EXACT_KEYWORDS: ClassVar[frozenset[str]] = frozenset()
+    #: the ``[domain] geometry`` values the physics can run in (:data:`GEOMETRIES` names them all)
+    GEOMETRIES: ClassVar[tuple[str, ...]] = ("planar",)
     #: set on each registered physics class by :data:`registry`
     registered_name: ClassVar[str]
 
@@ -484,6 +486,21 @@ class MovingPhysics:
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         """Refuse (``raise rd.fail(...)``) a tube or boundaries the physics' problem cannot use."""
+
+    def geometry_refusal(self, geometry: str) -> str | None:
+        """Why this physics, with its components, cannot run in ``geometry`` (None if it can).
+
+        By default a physics runs in the geometries it declares (:attr:`GEOMETRIES`).
+        """
+        if geometry in self.GEOMETRIES:
+            return None
+        return f"{type(self).__name__} is written for {' or '.join(self.GEOMETRIES)} geometry only"
+
+    def in_geometry(self, geometry: str) -> MovingPhysics:
+        """The same physics in ``geometry`` (one it accepts); the planar physics is itself."""
+        if geometry != "planar":
+            raise NotImplementedError(f"{type(self).__name__} declares no {geometry} form")
+        return self
 
     # -- initial state and exact solution ----------------------------------------------------
     def place(self, left: float, right: float, n: int) -> Placement:
@@ -552,6 +569,16 @@ class MovingPhysics:
         """:meth:`forces` on the engine's compiled path; by default :meth:`forces`."""
         return self.forces(pairs, particles)
 
+    def derive_at(
+        self, x: np.ndarray, rho: np.ndarray, evolved: Mapping[str, np.ndarray], compiled: bool = False
+    ) -> dict[str, np.ndarray]:
+        """:meth:`derive` (:meth:`derive_compiled` if ``compiled``) for real particles at ``x``.
+
+        The engine calls this; a physics whose per-particle quantities depend on where the
+        particle is (a curvilinear geometry: the radius) overrides it.
+        """
+        return self.derive_compiled(rho, evolved) if compiled else self.derive(rho, evolved)
+
     def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
         """States that stop a run: ``(what went wrong, particle indices)``, e.g. a negative energy."""
         return []
@@ -579,6 +606,12 @@ class MovingPhysics:
         """
         return {}
 
+    def output_at(
+        self, x: np.ndarray, rho: np.ndarray, v: np.ndarray, evolved: Mapping[str, np.ndarray]
+    ) -> dict[str, np.ndarray]:
+        """The result fields of the particles at ``x``: :meth:`output`, then :meth:`located`."""
+        return {**self.output(rho, v, evolved), **self.located(x)}
+
     @classmethod
     def totals(cls, m: Any, fields: Mapping[str, Any]) -> dict[str, Any]:
         """Per-particle contributions to each of :attr:`TOTALS`, from the result fields and masses.
@@ -587,6 +620,10 @@ class MovingPhysics:
         """
         return {}
 
+
+#: the values of ``[domain] geometry``, and the power ``k`` of the radius in each (the area of a
+#: shell of radius r is proportional to r**k)
+GEOMETRIES: Mapping[str, int] = {"planar": 0, "cylindrical": 1, "spherical": 2}
 
 #: parameter kinds that can be passed by keyword
 _KEYWORD = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)

@@ -278,8 +278,7 @@ class MovingSystem(System):
         physics = self.physics
         h, rho_r, omega_r = dens.h, dens.rho, dens.omega
         # a physics may have a compiled form of its per-particle formulas (the same operations)
-        derive = physics.derive_compiled if compiled else physics.derive
-        derived_r = derive(rho_r, evolved)
+        derived_r = physics.derive_at(x, rho_r, evolved, compiled)
         fs_rho, fs_h, fs_om, fs_derived, f_v, f_evolved = self._frozen_values(rho_r, h, omega_r)
 
         def extend(real: np.ndarray, frozen: np.ndarray) -> np.ndarray:

@@ -25,6 +25,7 @@ from ..model import section_table
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import eos as eos_mod
 from . import forces, gsph, problems, schemes, switches
+from .geometry import CurvilinearForces, hoop, power, shell_mean
 
 
 @attrs.frozen
@@ -43,6 +44,11 @@ class GasPhysics(MovingPhysics):
     problem: problems.Problem | None = None
     scheme: schemes.Scheme = attrs.field(factory=schemes.StandardSPH)
     switch: switches.Switch = attrs.field(factory=switches.NoSwitch)
+    #: ``[domain] geometry`` (set by the engine through :meth:`in_geometry`; x is the radius
+    #: unless planar, and the density the engine sums is ``r**k rho``: :mod:`.geometry`)
+    geometry: str = attrs.field(default="planar", kw_only=True)
+
+    GEOMETRIES: ClassVar[tuple[str, ...]] = ("planar", "cylindrical", "spherical")
 
     FIELDS: ClassVar[Mapping[str, Field]] = {
         "density": Field("kg m-3", "density"),
@@ -143,6 +149,33 @@ class GasPhysics(MovingPhysics):
                 " buffer",
             )
 
+    @property
+    def k(self) -> int:
+        """The power of the radius in a shell's area: 0 planar, 1 cylindrical, 2 spherical."""
+        return power(self.geometry)
+
+    def geometry_refusal(self, geometry: str) -> str | None:
+        """The curvilinear form is grad-h SPH without a switch, for a problem solved in that geometry."""
+        if geometry == "planar":
+            return None
+        scheme = type(self.scheme)
+        if scheme is not schemes.StandardSPH:
+            return (
+                f"[scheme] name = {getattr(scheme, 'registered_name', scheme.__name__)!r} is planar (its"
+                f" pairs' Riemann problems take p and rho, not the area-weighted r**k p and r**k rho of the"
+                f" {geometry} form); use [scheme] name = 'sph'"
+            )
+        if isinstance(self.switch, switches.CullenDehnen):
+            return (
+                "[switch] name = 'cullen_dehnen' measures the rate of change of"
+                f" div v from the planar pressure acceleration, without the {geometry} hoop term; use"
+                " 'morris_monaghan' or 'none'"
+            )
+        return self.posed.geometry_refusal(geometry)
+
+    def in_geometry(self, geometry: str) -> GasPhysics:
+        return attrs.evolve(self, geometry=geometry)
+
     # -- initial state and exact solution ----------------------------------------------------
     @property
     def forces_use_velocity(self) -> bool:
@@ -161,18 +194,24 @@ class GasPhysics(MovingPhysics):
         return self.problem
 
     def place(self, left: float, right: float, n: int) -> Placement:
-        return self.posed.place(left, right, n)
+        """The problem's particles; off the plane each mass ``rho dr`` becomes its shell's ``rho r**k dr``."""
+        placed = self.posed.place(left, right, n)
+        if self.k == 0:
+            return placed
+        return Placement(placed.x, placed.m * shell_mean(placed.x, left, right, self.k))
 
     def initial(self, x: np.ndarray, left: float, right: float) -> Initial:
         v, u = self.posed.initial(x, self.eos, left, right)
         rho = self.posed.initial_density(x, self.eos, left, right)
+        if self.k:
+            rho = rho * x**self.k  # the engine sums r**k rho
         evolved = {"u": u}
         if "alpha" in self.EVOLVED:
             evolved["alpha"] = self.switch.initial(x.size, getattr(self.viscosity, "alpha", 1.0))
         return Initial(v, evolved, rho)
 
     def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray] | None:
-        return self.posed.exact(x, t, self.eos, left, right)
+        return self.posed.exact_in(self.geometry, x, t, self.eos, left, right)
 
     def valid_until(self, left: float, right: float, reach: float) -> float:
         return self.posed.valid_until(left, right, self.eos, reach)
@@ -209,8 +248,25 @@ class GasPhysics(MovingPhysics):
         p, c = ideal_gas(np.asarray(rho, dtype=float), np.asarray(evolved["u"], dtype=float), self.eos.gamma)
         return {"p": p, "c": c}
 
+    def derive_at(
+        self, x: np.ndarray, rho: np.ndarray, evolved: Mapping[str, np.ndarray], compiled: bool = False
+    ) -> dict[str, np.ndarray]:
+        """:meth:`derive`; off the plane from ``rho = sigma / r**k``, with ``P = r**k p`` for ``p``."""
+        if self.k == 0:
+            return super().derive_at(x, rho, evolved, compiled)
+        rk = x**self.k
+        out = super().derive_at(x, rho / rk, evolved, compiled)
+        return {**out, "p": out["p"] * rk}
+
+    def curvilinear(self, planar: Forces, particles: Particles) -> Forces:
+        """The planar forces, plus the hoop terms off the plane (:class:`.geometry.CurvilinearForces`)."""
+        if self.k == 0:
+            return planar
+        g = hoop(particles, self.k)
+        return CurvilinearForces(planar.acceleration + g, planar, g)
+
     def forces(self, pairs: Interactions, particles: Particles) -> Forces:
-        return self.scheme.forces(pairs, particles, self)
+        return self.curvilinear(self.scheme.forces(pairs, particles, self), particles)
 
     def forces_compiled(self, pairs: Interactions, particles: Particles) -> Forces:
         """:meth:`forces` in compiled loops (:mod:`sph1d.moving.gas.compiled`) for the components
@@ -230,11 +286,13 @@ class GasPhysics(MovingPhysics):
             self.viscosity, self.conductivity
         ):
             if not self.switch.active:
-                return compiled.gas_forces(pairs, particles, self.viscosity, self.conductivity)
+                planar = compiled.gas_forces(pairs, particles, self.viscosity, self.conductivity)
+                return self.curvilinear(planar, particles)
             if isinstance(self.viscosity, forces.SignalVelocityViscosity):
-                return compiled.switched_gas_forces(
+                switched = compiled.switched_gas_forces(
                     pairs, particles, self.viscosity, self.conductivity, self.switch
                 )
+                return self.curvilinear(switched, particles)
         return self.forces(pairs, particles)
 
     def invalid(self, evolved: Mapping[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
@@ -249,6 +307,12 @@ class GasPhysics(MovingPhysics):
     ) -> dict[str, np.ndarray]:
         u = evolved["u"]
         return {"density": rho, "velocity": v, "pressure": self.eos.pressure(rho, u), "internal_energy": u}
+
+    def output_at(
+        self, x: np.ndarray, rho: np.ndarray, v: np.ndarray, evolved: Mapping[str, np.ndarray]
+    ) -> dict[str, np.ndarray]:
+        """The result fields; off the plane the density is ``sigma / r**k`` (the engine sums sigma)."""
+        return super().output_at(x, rho if self.k == 0 else rho / x**self.k, v, evolved)
 
     @classmethod
     def totals(cls, m: Any, fields: Mapping[str, Any]) -> dict[str, Any]:

@@ -52,6 +52,26 @@ class Problem:
 
     needs_periodic: ClassVar[bool] = False
     forbids_periodic: ClassVar[bool] = False
+    #: the ``[domain] geometry`` values whose exact solution :meth:`exact_in` gives
+    GEOMETRIES: ClassVar[tuple[str, ...]] = ("planar",)
+
+    def geometry_refusal(self, geometry: str) -> str | None:
+        """Why the problem cannot be posed in ``geometry`` (None if it can)."""
+        if geometry in self.GEOMETRIES:
+            return None
+        name = getattr(type(self), "registered_name", type(self).__name__)
+        return (
+            f"[problem] name = {name!r} has an exact solution in {' and '.join(self.GEOMETRIES)} geometry"
+            f" only, not {geometry}"
+        )
+
+    def exact_in(
+        self, geometry: str, x: np.ndarray, t: float, eos: Eos, left: float, right: float
+    ) -> dict[str, np.ndarray] | None:
+        """:meth:`exact` in ``geometry`` (x the radius off the plane); planar by default."""
+        if geometry != "planar":
+            raise NotImplementedError(f"{type(self).__name__} has no {geometry} exact solution")
+        return self.exact(x, t, eos, left, right)
 
     def check(self, eos: Eos, left: float, right: float, where: str) -> None:
         """Raise :class:`CaseError` if this problem cannot be set up with this eos and domain."""

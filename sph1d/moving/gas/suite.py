@@ -46,7 +46,7 @@ import numpy as np
 from ...errors import CaseError
 from ...validators import optional_float as _optional_float
 from ...validators import positive as _positive
-from ..physics import Placement
+from ..physics import GEOMETRIES, Placement
 from .eos import Eos, IdealGas
 from .problems import Problem, register
 from .riemann import RiemannSolution, State, solve
@@ -102,6 +102,36 @@ class Noh(Problem):
     centre: float | None = attrs.field(default=None, converter=_optional_float)
 
     forbids_periodic: ClassVar[bool] = True
+    GEOMETRIES: ClassVar[tuple[str, ...]] = ("planar", "cylindrical", "spherical")
+
+    def geometry_refusal(self, geometry: str) -> str | None:
+        if geometry != "planar" and self.centre is not None:
+            return (
+                f"[problem] centre = {self.centre!r}: off the plane the centre is r = 0; leave 'centre' out"
+            )
+        return super().geometry_refusal(geometry)
+
+    def exact_in(self, geometry, x, t, eos, left, right):
+        """Off the plane (``k`` = 1, 2; Noh 1987): the gas is at rest behind the shock at
+        ``r_s = V t (gamma - 1) / 2``, with ``rho = rho_0 ((gamma + 1) / (gamma - 1))**(k + 1)`` and
+        ``u = V**2 / 2``; ahead it runs in at ``V``, compressed by the convergence to
+        ``rho_0 (1 + V t / r)**k``, adiabatically from the initial pressure (the limit of a cold gas:
+        the initial pressure's own energy is left out behind the shock).
+        """
+        k = GEOMETRIES[geometry]
+        if k == 0:
+            return self.exact(x, t, eos, left, right)
+        g = _ideal(eos, "[problem] noh").gamma
+        x = np.asarray(x, dtype=float)
+        rho0, big_v = self.density, self.speed
+        behind = x < 0.5 * (g - 1.0) * big_v * t
+        with np.errstate(divide="ignore"):
+            ahead_rho = rho0 * (1.0 + big_v * t / x) ** k
+        rho = np.where(behind, rho0 * ((g + 1.0) / (g - 1.0)) ** (k + 1), ahead_rho)
+        u0 = self.pressure / ((g - 1.0) * rho0)
+        u = np.where(behind, 0.5 * big_v**2, u0 * (rho / rho0) ** (g - 1.0))
+        v = np.where(behind, 0.0, -big_v)
+        return {"density": rho, "velocity": v, "pressure": (g - 1.0) * rho * u, "internal_energy": u}
 
     def where(self, left: float) -> float:
         return left if self.centre is None else self.centre

@@ -1,0 +1,122 @@
+"""Spheral's Noh problems in docs/gas_dynamics.md: grid L1 per scheme beside Spheral's references, figures.
+
+Runs ``noh_planar`` with every scheme of the gas model (grad-h SPH as bundled, without
+conductivity, with the Cullen-Dehnen and Morris-Monaghan switches, at the suite's eta = 1.2;
+GSPH with HLLC and each reconstruction) and ``noh_cylindrical`` and ``noh_spherical`` as
+bundled and with alpha = 1, prints markdown tables of Spheral's grid L1 norm
+(:func:`sph1d.moving.analysis.grid_l1_norms`: the mean error over [0.05, 0.35] at t = 0.6) with
+the total energy error and the steps, and draws density and velocity against the exact solution
+in each geometry to ``docs/figures/gas_noh_<geometry>.png``.
+
+    python3 docs/make_noh_tables.py                # about a minute
+    python3 docs/make_noh_tables.py --no-figures
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+import sph1d
+from sph1d.errors import SPH1DError
+from sph1d.moving.analysis import grid_l1_norms
+
+FIELDS = ("density", "velocity", "internal_energy")
+GSPH = ['scheme.name="gsph"', 'scheme.riemann="hllc"', 'viscosity.name="none"', 'conductivity.name="none"']
+PLANAR = {
+    "sph (bundled: alpha = 1, conductivity, eta = 1.0)": [],
+    "sph, no conductivity": ['conductivity.name="none"'],
+    "sph + cullen_dehnen (alpha_min 0.1)": ['switch.name="cullen_dehnen"', "switch.alpha_min=0.1"],
+    "sph + morris_monaghan": ['switch.name="morris_monaghan"'],
+    "sph, eta = 1.2 (the suite's)": ["density.eta=1.2"],
+    "gsph, hllc, muscl minmod": [*GSPH, 'scheme.limiter="minmod"'],
+    "gsph, hllc, muscl van leer": GSPH,
+    "gsph, hllc, muscl van leer, eta = 1.2": [*GSPH, "density.eta=1.2"],
+    "gsph, hllc, constant": [*GSPH, 'scheme.reconstruction="constant"'],
+    "gsph, exact, constant": [*GSPH, 'scheme.riemann="exact"', 'scheme.reconstruction="constant"'],
+}
+CURVED = {
+    "sph (bundled: alpha = 0.5, alpha_u = 2, eta = 1.0)": [],
+    "sph, alpha = 1, alpha_u = 1": ["viscosity.alpha=1.0", "conductivity.alpha_u=1.0"],
+    "sph, alpha = 1, alpha_u = 1, eta = 1.2": [
+        "viscosity.alpha=1.0",
+        "conductivity.alpha_u=1.0",
+        "density.eta=1.2",
+    ],
+    "sph + morris_monaghan (alpha_max 0.5)": ['switch.name="morris_monaghan"'],
+    "sph, bundled, 200 particles": ["domain.particles=200"],
+}
+SPHERAL = {
+    "noh_planar": "Spheral SPH 0.0538 / 0.0245 / 0.0106; GSPH 0.0484 / 0.0226 / 0.0125;"
+    " CRKSPH 0.0506 / 0.00775 / 0.00505",
+    "noh_spherical": "Spheral SPH 2.69 / 0.0243 / -",
+    "noh_cylindrical": "no Spheral reference in 1D",
+}
+FIGURES = Path(__file__).resolve().parent / "figures"
+
+
+def table(case: str, variants: dict[str, list[str]]) -> tuple[str, dict]:
+    lines = [
+        f"**{case}** (grid L1 over [0.05, 0.35] at t = 0.6; {SPHERAL[case]})",
+        "",
+        "| scheme | L1 density | L1 velocity | L1 internal energy | dE/E | steps |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    runs = {}
+    for label, overrides in variants.items():
+        try:
+            ds = sph1d.run(case, overrides)
+        except SPH1DError as exc:
+            lines.append(f"| {label} | failed: {str(exc).split(':', 3)[-1].strip()[:90]} | | | | |")
+            continue
+        g = grid_l1_norms(ds)
+        e = [float(g[f"l1_{f}"][-1]) for f in FIELDS]
+        lines.append(
+            f"| {label} | {e[0]:.4g} | {e[1]:.4g} | {e[2]:.4g} | {ds.attrs['sph1d_energy_error']:.1e}"
+            f" | {ds.attrs['sph1d_steps']} |"
+        )
+        runs[label] = ds
+    return "\n".join(lines), runs
+
+
+def figure(case: str, ds) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6))
+    x = ds["x"].values[-1]
+    fine = np.linspace(1e-4, 0.45, 4000)
+    model = sph1d.load_case(case)
+    exact = model.physics.exact(fine, float(ds["time"][-1]), model.x_left, model.x_right)
+    for ax, name in zip(axes, ("density", "velocity"), strict=True):
+        ax.plot(fine, exact[name], "k-", lw=1.0, label="exact")
+        ax.plot(x, ds[name].values[-1], "C0.", ms=3.0, label=f"SPH, {x.size} particles")
+        ax.axvspan(0.05, 0.35, color="0.92", zorder=0)
+        ax.set_xlim(0.0, 0.45)
+        ax.set_xlabel("r" if case != "noh_planar" else "x")
+        ax.set_ylabel(name)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"{case}, t = {float(ds['time'][-1]):g} (shaded: the L1 window)", fontsize=10)
+    fig.tight_layout()
+    FIGURES.mkdir(exist_ok=True)
+    fig.savefig(FIGURES / f"gas_{case}.png", dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--no-figures", action="store_true")
+    args = parser.parse_args()
+    for case, variants in (("noh_planar", PLANAR), ("noh_cylindrical", CURVED), ("noh_spherical", CURVED)):
+        text, runs = table(case, variants)
+        print(text, "\n", flush=True)
+        if not args.no_figures:
+            figure(case, next(iter(runs.values())))
+
+
+if __name__ == "__main__":
+    main()
