@@ -402,6 +402,11 @@ class MovingPhysics:
         ``--set SECTION.name=OTHER``).
     ``HINT``
         the advice an unstable run's message ends with.
+    ``GEOMETRIES``
+        the ``[domain] geometry`` values it runs in (``("planar",)`` by default); off the
+        plane the engine asks :meth:`geometry_refusal`, then runs :meth:`in_geometry`, and
+        hands the positions (the radii) to :meth:`derive_at` and :meth:`output_at` (the gas:
+        :mod:`sph1d.moving.gas.geometry`).
     ``EXACT_KEYWORDS``
         what :meth:`exact` takes besides ``x, t, left, right``, as keywords (a
         subset of :data:`EXACT_ARGUMENTS`): ``"ids"``, the particles' identities
