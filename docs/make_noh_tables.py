@@ -1,4 +1,4 @@
-"""Spheral's Noh problems in docs/gas_dynamics.md: grid L1 per scheme beside Spheral's references, figures.
+"""Spheral's Noh problems and the Sedov blast in docs/gas_dynamics.md: L1 per scheme, references, figures.
 
 Runs ``noh_planar`` with every scheme of the gas model (grad-h SPH as bundled, without
 conductivity, with the Cullen-Dehnen and Morris-Monaghan switches, at the suite's eta = 1.2;
@@ -6,7 +6,9 @@ GSPH with HLLC and each reconstruction) and ``noh_cylindrical`` and ``noh_spheri
 bundled and with alpha = 1, prints markdown tables of Spheral's grid L1 norm
 (:func:`sph1d.moving.analysis.grid_l1_norms`: the mean error over [0.05, 0.35] at t = 0.6) with
 the total energy error and the steps, and draws density and velocity against the exact solution
-in each geometry to ``docs/figures/gas_noh_<geometry>.png``.
+in each geometry to ``docs/figures/gas_noh_<geometry>.png``; then runs ``sedov_spherical`` and
+prints its density peak against the exact shock radius, its L1 errors and energy error, and draws
+it to ``docs/figures/gas_sedov_spherical.png``.
 
     python3 docs/make_noh_tables.py                # about a minute
     python3 docs/make_noh_tables.py --no-figures
@@ -107,6 +109,48 @@ def figure(case: str, ds) -> None:
     plt.close(fig)
 
 
+def sedov(figures: bool) -> str:
+    from sph1d.moving.analysis import l1_norms
+
+    ds = sph1d.run("sedov_spherical")
+    x, rho = ds["x"].values[-1], ds["density"].values[-1]
+    exact = 1.0328  # xi_0 (E t^2 / rho_0)^(1/5) at t = 1
+    n = l1_norms(ds)
+    peak = x[np.argmax(rho)]
+    text = (
+        f"sedov_spherical, {x.size} particles, t = 1: density peak {rho.max():.4g} at r = {peak:.5g}"
+        f" ({peak / exact - 1:+.2%} of the exact shock radius {exact}); L1 over"
+        f" {list(n.attrs['window'])}: density {float(n.l1_density[-1]):.4g}, velocity"
+        f" {float(n.l1_velocity[-1]):.4g}, pressure {float(n.l1_pressure[-1]):.4g}; dE/E"
+        f" {ds.attrs['sph1d_energy_error']:.1e}; {ds.attrs['sph1d_steps']} steps,"
+        f" {ds.attrs['sph1d_pair_evaluations']} pair evaluations"
+    )
+    if figures:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        model = sph1d.load_case("sedov_spherical")
+        fine = np.linspace(1e-3, 1.2, 4000)
+        fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6))
+        for k, t in enumerate(ds["time"].values):
+            ex = model.physics.exact(fine, float(t), model.x_left, model.x_right)
+            for ax, name in zip(axes, ("density", "pressure"), strict=True):
+                ax.plot(fine, ex[name], "k-", lw=1.0, label="exact" if k == 0 else None)
+                ax.plot(ds["x"].values[k], ds[name].values[k], f"C{k}.", ms=3.0, label=f"SPH, t = {t:g}")
+        for ax, name in zip(axes, ("density", "pressure"), strict=True):
+            ax.set_xlabel("r")
+            ax.set_ylabel(name)
+            ax.set_xlim(0.0, 1.2)
+        axes[0].legend(fontsize=8)
+        fig.suptitle(f"sedov_spherical, {x.size} radial particles", fontsize=10)
+        fig.tight_layout()
+        fig.savefig(FIGURES / "gas_sedov_spherical.png", dpi=110)
+        plt.close(fig)
+    return text
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--no-figures", action="store_true")
@@ -116,6 +160,7 @@ def main() -> None:
         print(text, "\n", flush=True)
         if not args.no_figures:
             figure(case, next(iter(runs.values())))
+    print(sedov(not args.no_figures))
 
 
 if __name__ == "__main__":

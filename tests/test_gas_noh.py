@@ -171,3 +171,45 @@ def test_the_spherical_gas_on_numpy_loops_and_with_a_switch(monkeypatch):
     monkeypatch.delenv("SPH1D_MOVING_BACKEND")
     ds = sph1d.run("noh_spherical", ["switch.name='morris_monaghan'"])
     assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
+
+
+# -- the Sedov-Taylor blast ----------------------------------------------------------------------
+
+
+def test_the_sedov_taylor_similarity_solution_has_its_known_constant_mass_and_energy():
+    from sph1d.moving.gas.sedov import similarity
+
+    # Kamm & Timmes 2007: xi_0 = 1.0328 (gamma = 1.4) and 1.1517 (gamma = 5/3) in a sphere
+    assert similarity(1.4).xi0 == pytest.approx(1.0328, abs=1e-4)
+    assert similarity(5.0 / 3.0).xi0 == pytest.approx(1.1517, abs=1e-4)
+    s = similarity(1.4)
+    big_r = s.radius(1.0, 1.0, 1.0)
+    r = np.linspace(1e-6, big_r, 200001)
+    ex = s.profile(r, 1.0, 1.0, 1.0, 0.0)
+    shell = 4.0 * np.pi * r**2
+    # the shocked gas is the gas the shock swept up, and holds the energy released
+    assert np.trapezoid(ex["density"] * shell, r) == pytest.approx(4.0 / 3.0 * np.pi * big_r**3, rel=1e-4)
+    energy = (0.5 * ex["density"] * ex["velocity"] ** 2 + ex["pressure"] / 0.4) * shell
+    assert np.trapezoid(energy, r) == pytest.approx(1.0, rel=1e-4)
+    assert ex["density"][-1] == pytest.approx(6.0)  # the strong shock's compression
+
+
+def test_the_spherical_sedov_blast_peaks_at_the_exact_shock_radius_and_conserves_energy():
+    ds = sph1d.run("sedov_spherical")
+    for k, t in enumerate(ds["time"].values):  # measured -0.50 % at t = 0.25, -0.27 % at 1; the goal: 2 %
+        x, rho = ds["x"].values[k], ds["density"].values[k]
+        assert abs(x[np.argmax(rho)] / (1.0328 * t**0.4) - 1.0) < 0.02
+    assert rho.max() > 5.3  # measured 5.54 of the exact 6, which the kernel smooths
+    assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13  # measured 0.0
+    g = ds.sph1d.norms()
+    measured = {"density": 0.01600, "velocity": 0.00305, "pressure": 0.00058}  # over [0.5, 1.2]
+    for f, m in measured.items():
+        assert float(g[f"l1_{f}"][-1]) <= 1.05 * m, (f, float(g[f"l1_{f}"][-1]))
+
+
+def test_a_planar_or_cylindrical_sedov_is_refused_before_the_run():
+    from sph1d.errors import CaseError
+
+    for geometry in ("planar", "cylindrical"):
+        with pytest.raises(CaseError, match=f"exact solution in spherical geometry only, not {geometry}"):
+            sph1d.load_case("sedov_spherical", [f"domain.geometry='{geometry}'"])

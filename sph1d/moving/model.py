@@ -181,6 +181,8 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         geometry = dom.get("geometry", "planar")
         if geometry != "planar":
             physics = cls.curvilinear(rd, physics, geometry, a, sides)
+        elif (why := physics.geometry_refusal(geometry)) is not None:  # a problem posed off the plane only
+            raise rd.fail("[domain] geometry = 'planar' (the default)", why)
 
         integ_table = rd.table(doc, "integrator")
         integ = for_engine(rd, "[integrator]", integ_table, shared_integrators.registry, ENGINE)

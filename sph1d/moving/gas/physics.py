@@ -157,7 +157,7 @@ class GasPhysics(MovingPhysics):
     def geometry_refusal(self, geometry: str) -> str | None:
         """The curvilinear form is grad-h SPH without a switch, for a problem solved in that geometry."""
         if geometry == "planar":
-            return None
+            return self.posed.geometry_refusal(geometry)
         scheme = type(self.scheme)
         if scheme is not schemes.StandardSPH:
             return (

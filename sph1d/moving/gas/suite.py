@@ -188,6 +188,86 @@ class Noh(Problem):
         return c, c + 0.4 * (right - c)
 
 
+@register("sedov")
+@attrs.frozen
+class Sedov(Problem):
+    """Sedov-Taylor blast: energy E at the centre of cold gas at rest; spherical (``[domain] geometry``).
+
+    energy (1: the whole sphere's, 4 pi times the energy per steradian the particles carry),
+    density (1), pressure (1e-6: the ambient gas, cold next to the blast's), deposit (2: the
+    innermost cells, from r = 0, whose particles share the energy at one specific internal energy).
+    The exact solution is the self-similar one (:mod:`~sph1d.moving.gas.sedov`), shock at
+    ``xi_0 (E t**2 / rho_0)**(1/5)``, ``xi_0 = 1.0328`` for ``gamma = 1.4``.
+    """
+
+    references: ClassVar[str] = (
+        "Sedov L.I. 1959, Similarity and Dimensional Methods in Mechanics, Academic Press; Kamm J.R. &"
+        " Timmes F.X. 2007, LA-UR-07-2849"
+    )
+
+    energy: float = attrs.field(default=1.0, converter=float, validator=_positive)
+    density: float = attrs.field(default=1.0, converter=float, validator=_positive)
+    pressure: float = attrs.field(default=1e-6, converter=float, validator=_positive)
+    deposit: int = attrs.field(default=2)
+
+    forbids_periodic: ClassVar[bool] = True
+    GEOMETRIES: ClassVar[tuple[str, ...]] = ("spherical",)
+
+    @deposit.validator
+    def _deposit(self, attribute: attrs.Attribute, value: int) -> None:
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"deposit must be a whole number of cells >= 1, got {value!r}")
+
+    def similarity(self, eos: Eos) -> Any:
+        from .sedov import similarity
+
+        return similarity(_ideal(eos, "[problem] sedov").gamma, 2)
+
+    def check(self, eos, left, right, where):
+        _ideal(eos, where)
+        if left != 0.0:
+            raise CaseError(f"{where}: the blast is at the centre r = 0; [domain] left = {left!r}")
+
+    def place(self, left, right, n):
+        dx = (right - left) / n
+        return Placement(left + (np.arange(n) + 0.5) * dx, np.full(n, self.density * dx))
+
+    def initial(self, x, eos, left, right):
+        dx = (right - left) / x.size
+        u0 = eos.internal_energy(np.full(x.shape, self.density), np.full(x.shape, self.pressure))
+        # the energy per steradian over the mass per steradian of the innermost cells, r < deposit dx
+        u_blast = (self.energy / (4.0 * math.pi)) / (self.density * (self.deposit * dx) ** 3 / 3.0)
+        return np.zeros_like(x), np.where(np.arange(x.size) < self.deposit, u_blast, u0)
+
+    def initial_density(self, x, eos, left, right):
+        return np.full(np.shape(x), self.density)
+
+    def exact(self, x, t, eos, left, right):
+        raise CaseError("the Sedov blast is solved in spherical geometry only")  # refused before a run
+
+    def exact_in(self, geometry, x, t, eos, left, right):
+        if t == 0.0:
+            u = self.initial(np.asarray(x, dtype=float), eos, left, right)[1]
+            rho = np.full(np.shape(x), self.density)
+            return {"density": rho, "velocity": np.zeros_like(rho), "pressure": eos.pressure(rho, u),
+                    "internal_energy": u}  # fmt: skip
+        return self.similarity(eos).profile(x, t, self.energy, self.density, self.pressure)
+
+    def shock_radius(self, eos: Eos, t: float) -> float:
+        return float(self.similarity(eos).radius(t, self.energy, self.density))
+
+    def valid_until(self, left, right, eos, reach):
+        """When the shock meets the outer end less a kernel reach.
+
+        ``((L - reach) / xi_0)**(5/2) (rho_0 / E)**(1/2)``.
+        """
+        xi0 = self.similarity(eos).xi0
+        return (max(right - reach, 0.0) / xi0) ** 2.5 * math.sqrt(self.density / self.energy)
+
+    def default_window(self, left, right):
+        return left, right
+
+
 class ReferenceProblem(Problem):
     """A problem whose solution is a shipped reference (finite volumes) at its ``TIMES``."""
 
