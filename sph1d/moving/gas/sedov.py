@@ -2,9 +2,10 @@
 
 Energy ``E`` released at the centre of gas at rest of density ``rho_0`` and no pressure drives a
 strong shock to ``R(t) = xi_0 (E t**2 / rho_0)**(1 / (k + 3))``, ``dR/dt = delta R / t`` with
-``delta = 2 / (k + 3)`` (``k`` = 2 for a sphere; Sedov 1959, Taylor 1950; Kamm & Timmes 2007, LA-UR-07-2849, give the closed
-form). Behind it ``v = dR/dt phi(xi)``, ``rho = rho_0 psi(xi)``, ``p = rho_0 (dR/dt)**2 pi(xi)`` with
-``xi = r / R``. Put into the Lagrangian Euler equations (``R R'' / R'**2 = (delta - 1) / delta``)
+``delta = 2 / (k + 3)`` (``k`` = 2 for a sphere; Sedov 1959; Taylor 1950, Proc. R. Soc. A 201:159;
+Kamm & Timmes 2007, LA-UR-07-2849, give the closed form). Behind it ``v = dR/dt phi(xi)``,
+``rho = rho_0 psi(xi)``, ``p = rho_0 (dR/dt)**2 pi(xi)`` with ``xi = r / R``. Put into the
+Lagrangian Euler equations (``R R'' / R'**2 = (delta - 1) / delta``)
 these are the ordinary differential equations
 
     (phi - xi) psi' + psi (phi' + k phi / xi) = 0
