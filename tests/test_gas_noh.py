@@ -112,6 +112,7 @@ def test_curvilinear_noh_in_spherals_norm(case):
     assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13  # measured 2e-16, 3e-16: the hoop work cancels
     x = ds["x"].values
     assert x.min() > 0.0 and np.all(np.diff(x, axis=1) > 0)  # nobody crossed the centre or a neighbour
+    assert "radial dP" in ds.sph1d.error_table()  # no wall impulse: the hoop terms change P too
     if case == "noh_spherical":  # below Spheral's SPH reference in density and velocity
         assert got[0] < SPHERAL_SPHERICAL[0] and got[1] < SPHERAL_SPHERICAL[1]
 

@@ -252,7 +252,14 @@ def error_table(ds: Any) -> str:
         f"L1 errors over [{w[0]:g}, {w[1]:g}] (integral of |q - q_exact| dx); changes of the total {names}"
         f" since {since}, relative to |{sym0}|"
     )
-    if _period(ds) is None:
+    geometry = ds.attrs.get("sph1d_geometry", "planar")
+    if geometry != "planar":  # the hoop terms are a source of the radial momentum
+        heads["momentum"] = "radial dP"
+        first_line += (
+            f"; in {geometry} geometry the radial momentum P is no conserved quantity (the pressure's hoop"
+            f" term is its source): the 'radial dP' column is its change relative to |{sym0}|"
+        )
+    elif _period(ds) is None:
         heads["momentum"] = "wall impulse"
         first_line += (
             "; the ends are not periodic, so the momentum P changes by the impulse the ends give the fluid"
