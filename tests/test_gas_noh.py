@@ -4,10 +4,11 @@ Spheral (LLNL) keeps reference L1 errors of its schemes on its planar Noh proble
 (``tests/functional/Hydro/Noh/Noh-planar-1d.py``, ``LnormRef``: 100 particles, t = 0.6, the mean
 error over [0.05, 0.35]); ``noh_planar`` is that set-up. The errors below were measured here
 (docs/gas_dynamics.md, "Spheral's Noh problems"). A run is deterministic up to the order of the
-pair sums (numpy and compiled loops; rounding differences that a shock amplifies move these
-errors by 1e-5 relative), so a run must come within 2 % of its measured error: a change of the
-scheme that costs accuracy fails, one of rounding does not. Every scheme conserves the total
-energy to rounding between walls (|dE/E| <= 1e-13, Spheral's own acceptance bound).
+pair sums (the numpy and compiled loops give these errors to 15 digits; elsewhere rounding that a
+shock amplifies moved L1 errors by 1e-5 relative), so a run must come within 2 % of its measured
+error: a change of the scheme that costs accuracy fails, one of rounding does not. Every scheme
+conserves the total energy to rounding between walls (|dE/E| <= 1e-13, Spheral's own acceptance
+bound).
 """
 
 from __future__ import annotations
