@@ -164,18 +164,22 @@ class Table:
     """A plain case section: its keys and the holder's attributes that hold their values.
 
     ``fields`` maps each key to an attribute name; ``optional`` lists the keys
-    left out of the document when their attribute is None.
+    left out of the document when their attribute is None, ``defaults`` those left out when
+    their value is the default a reader assumes (``geometry = "planar"``).
     """
 
     key: str
     fields: Mapping[str, str]
     optional: tuple[str, ...] = ()
+    defaults: Mapping[str, Any] = attrs.field(factory=dict)
 
     def write(self, holder: Any) -> dict[str, Any]:
         out = {}
         for key, attribute in self.fields.items():
             value = getattr(holder, attribute)
             if value is None and key in self.optional:
+                continue
+            if key in self.defaults and value == self.defaults[key]:
                 continue
             out[key] = plain(value)
         return out
