@@ -46,6 +46,16 @@ markdown_extensions:
   - pymdownx.highlight
   - pymdownx.superfences
   - pymdownx.details
+  # maths: $...$ inline, $$...$$ on its own lines, typeset by MathJax (mkdocs-material's setup)
+  - pymdownx.arithmatex:
+      generic: true
+
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
+
+extra_css:
+  - stylesheets/extra.css
 
 plugins:
   - search
@@ -56,6 +66,9 @@ plugins:
       allow_errors: false
       include_source: true
       ignore_h1_titles: true
+      # the notebook has no maths of its own; without this it loads MathJax 2, which clashes
+      # with the site's MathJax 3 (mkdocs.yml extra_javascript): load the site's config instead
+      custom_mathjax_url: javascripts/mathjax.js
   - mkdocstrings:
       default_handler: python
       handlers:
@@ -69,8 +82,13 @@ plugins:
             show_root_heading: true
             show_root_full_path: true
             show_symbol_type_heading: true
+            # signatures on their own, formatted by ruff (the docs extra installs it) to the column,
+            # each annotation a link to its type's page
             show_signature_annotations: true
             separate_signature: true
+            signature_crossrefs: true
+            line_length: 80
+            modernize_annotations: true
             members_order: source
             filters: ["!^_"]
             merge_init_into_class: true
@@ -80,6 +98,7 @@ nav:
   - Home: index.md
   - User guide: user-guide.md
   - Tutorial: tutorial.ipynb
+  - Gallery: gallery.md
   - Architecture: architecture.md
   - Numerics: numerics.md
   - Components: components.md
