@@ -57,6 +57,49 @@ def l1(
     return float(np.trapezoid(err[inside], xs[inside]))
 
 
+#: how many points a figure draws an exact solution on (a line that resolves a shock or a front)
+EXACT_POINTS = 1000
+
+
+def exact_on_grid(
+    ds: Any, time: int = -1, points: int = EXACT_POINTS
+) -> tuple[np.ndarray, dict[str, np.ndarray]] | None:
+    """A moving-particle run's exact solution on ``points`` evenly spaced x over its tube, at output ``time``.
+
+    ``(x, fields)``, the fields by result name with the position-only ones (the shallow-water
+    bed, :meth:`MovingPhysics.located <sph1d.moving.physics.MovingPhysics.located>`) among
+    them; ``None`` where it cannot be had away from the particles: a physics whose exact
+    solution takes each particle's identity or initial position (a Lagrangian solution,
+    :attr:`MovingPhysics.EXACT_KEYWORDS <sph1d.moving.physics.MovingPhysics.EXACT_KEYWORDS>`),
+    one without an exact solution, or a case that cannot be rebuilt here (a plugin that is not
+    installed). The solution is the one stored at the particles (``<field>_exact``), evaluated
+    elsewhere.
+    """
+    from ..case import case_of
+    from ..errors import SPH1DError
+    from .physics import MovingPhysics
+
+    if isinstance(points, bool) or not isinstance(points, int | np.integer) or not 2 <= points <= 10**6:
+        raise ResultError(f"points = {points!r}: an exact profile takes a whole number of points, 2 to 1e6")
+    try:
+        case: Any = case_of(ds)
+    except SPH1DError:
+        return None
+    physics = getattr(case, "physics", None)
+    if not isinstance(physics, MovingPhysics) or type(physics).EXACT_KEYWORDS:
+        return None
+    a, b = float(case.x_left), float(case.x_right)  # the tube of the case, as the run had it
+    t = float(ds["time"].isel(time=time))
+    if not np.isfinite(t):
+        return None
+    x = np.linspace(a, b, int(points))
+    values = physics.exact(x, t, a, b)
+    if values is None:
+        return None
+    fields = {**values, **physics.located(x)}
+    return x, {k: np.broadcast_to(np.asarray(v, dtype=float), x.shape) for k, v in fields.items()}
+
+
 def physics_of(ds: Any) -> Any:
     """The :class:`~sph1d.moving.physics.MovingPhysics` class of the model that wrote a result.
 

@@ -18,10 +18,13 @@ def profile_figure(
 
     ``fields`` default to the physics' fields (:attr:`MovingPhysics.FIELDS
     <sph1d.moving.physics.MovingPhysics.FIELDS>`), two per row. The exact
-    solution is the one stored at the particles (``<field>_exact``), drawn as a
-    line through the sorted particle positions.
+    solution is a line on :data:`~sph1d.moving.analysis.EXACT_POINTS` points over
+    the whole tube (:func:`~sph1d.moving.analysis.exact_on_grid`), so that a shock,
+    a contact or a front is drawn where it is, not only where particles are; a
+    solution that can only be had at the particles (a Lagrangian one) is drawn
+    through their sorted positions (``<field>_exact``).
     """
-    from .analysis import physics_of
+    from .analysis import exact_on_grid, physics_of
 
     physics = physics_of(ds)
     names = list(physics.FIELDS) if fields is None else list(fields)
@@ -30,10 +33,13 @@ def profile_figure(
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
     x = ds["x"].isel(time=time).values
     order = np.argsort(x)
+    grid = exact_on_grid(ds, time)
     for ax, name in zip(axes.flat, names, strict=False):
         field = physics.FIELDS.get(name)
         label = field.long_name if field is not None else name
-        if f"{name}_exact" in ds:
+        if grid is not None and name in grid[1]:
+            ax.plot(grid[0], grid[1][name], "-", color="k", lw=0.9, label="exact solution")
+        elif f"{name}_exact" in ds:
             ax.plot(x[order], ds[f"{name}_exact"].isel(time=time).values[order], "-", color="k", lw=0.9,
                     label="exact solution")  # fmt: skip
         ax.plot(x, ds[name].isel(time=time).values, "o", ms=2.2, color="tab:blue", alpha=0.7,

@@ -6,13 +6,44 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis import EXACT_POINTS
 from .analysis import names_of
+
+
+def exact_on_grid(
+    ds: Any, name: str, time: int, points: int = EXACT_POINTS
+) -> tuple[np.ndarray, dict[str, Any]] | None:
+    """Species ``name``'s coupled exact solution (``[exact]``) on ``points`` x over the tube, at ``time``.
+
+    None when the case has no ``[exact]`` or cannot be rebuilt here (a plugin that is not
+    installed); then the values stored at the particles are drawn.
+    """
+    from ...case import case_of
+    from ...errors import SPH1DError
+
+    try:
+        case: Any = case_of(ds)
+        solution, member = getattr(case, "solution", None), case.member(name)
+    except (SPH1DError, AttributeError, KeyError):
+        return None
+    if solution is None:
+        return None
+    x = np.linspace(float(member.x_left), float(member.x_right), points)
+    found = solution.exact(case, name, x, float(ds["time"].values[time]))
+    if found is None:
+        return None
+    return x, {k: np.broadcast_to(np.asarray(v, dtype=float), x.shape) for k, v in found.items()}
 
 
 def profile_figure(
     ds: Any, *, time: int | None = None, fields: tuple[str, ...] = ("density", "velocity")
 ) -> Any:
-    """One row per species, one column per field, at output ``time`` (an index; default: every time)."""
+    """One row per species, one column per field, at output ``time`` (an index; default: every time).
+
+    The exact solution is a line on :data:`~sph1d.moving.analysis.EXACT_POINTS` points over the
+    tube (:func:`exact_on_grid`), or, where it cannot be had there, through the values stored at
+    the particles.
+    """
     import matplotlib.pyplot as plt
 
     names = names_of(ds)
@@ -20,6 +51,7 @@ def profile_figure(
                              squeeze=False, layout="constrained")  # fmt: skip
     indices = range(ds.sizes["time"]) if time is None else [time]
     colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, max(len(indices), 1)))
+    grids: dict[tuple[str, int], Any] = {}
     for row, name in enumerate(names):
         x_all = ds[f"{name}_x"].values
         for col, field in enumerate(fields):
@@ -33,7 +65,10 @@ def profile_figure(
                 order = np.argsort(x)
                 t = float(ds["time"].values[k])
                 ax.plot(x[order], q[order], "o", ms=2.5, color=colour, label=f"SPH, t = {t:g} s")
-                if f"{var}_exact" in ds:
+                grid = grids.setdefault((name, k), exact_on_grid(ds, name, k))
+                if grid is not None and field in grid[1]:
+                    ax.plot(grid[0], grid[1][field], "-", lw=1.0, color=colour)
+                elif f"{var}_exact" in ds:
                     ax.plot(x[order], ds[f"{var}_exact"].values[k][order], "-", lw=1.0, color=colour)
             units = ds[var].attrs.get("units", "")
             ax.set_xlabel("x [m]")
