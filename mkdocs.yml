@@ -119,6 +119,7 @@ nav:
           - sph1d.model: api/model.md
           - sph1d.system: api/system.md
           - sph1d.results: api/results.md
+          - sph1d.animation: api/animation.md
           - sph1d.restart: api/restart.md
           - sph1d.cost: api/cost.md
           - sph1d.signals: api/signals.md

@@ -29,6 +29,7 @@ __version__ = "0.1.0"
 _SUBMODULES = {
     # the core
     "accessor",
+    "animation",
     "boundaries",
     "case",
     "casefile",

@@ -551,6 +551,35 @@ def plot_file(result: str | Path, output: str | Path | None = None) -> Path:
     return out
 
 
+def animate_file(result: str | Path, output: str | Path | None = None, fps: float | None = None) -> Path:
+    """Read an sph1d run and write its animation, one frame per output time; default ``RESULT.gif``."""
+    import importlib.util
+
+    from .animation import FPS, animate
+    from .files import check_writable
+    from .model import model_of
+    from .results import open_result
+
+    if importlib.util.find_spec("matplotlib") is None:
+        raise ResultError(
+            "'sph1d animate' draws with matplotlib, which is not installed: pip install 'sph1d[plot]'"
+        )
+    ds = open_result(result)
+    out = Path(output) if output is not None else Path(result).with_suffix(".gif")
+    if out.suffix.lower() != ".gif":
+        raise ResultError(f"animation {str(out)!r}: sph1d writes animated GIFs; give a name ending in .gif")
+    check_writable(out, inputs=(result,))
+    with _reading(result, model_of(ds), "its animation"):
+        animate(ds, out, fps=FPS if fps is None else fps, name=str(result))
+    return out
+
+
+def cmd_animate(args: argparse.Namespace) -> int:
+    out = animate_file(args.result, args.output, args.fps)
+    print(f"animation written to {_safe(out)}")
+    return 0
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     out = plot_file(args.result, args.output)
     print(f"figure written to {_safe(out)}")
@@ -571,6 +600,21 @@ def _add_case_options(s: argparse.ArgumentParser, what: str) -> None:
     )
     s.add_argument("-o", "--output", metavar="OUT.nc", help=f"write the {what} to this netCDF file")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress output on stderr")
+
+
+def _fps(text: str) -> float:
+    """``--fps F``: a number from 0.1 to 50 (argparse reports a bad one with exit status 2)."""
+    from .animation import FPS_RANGE
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (FPS_RANGE[0] <= value <= FPS_RANGE[1]):
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: frames per second, a number from {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g}"
+        )
+    return value
 
 
 def _workers(text: str) -> int:
@@ -680,6 +724,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("result", help="a result .nc from 'sph1d run -o' or 'sph1d convergence -o'")
     s.add_argument("-o", "--output", metavar="FIG.png", help="the figure file (default: RESULT.png)")
     s.set_defaults(func=cmd_plot)
+
+    s = sub.add_parser("animate", help="animate a run's output times, one frame each, as a GIF")
+    s.add_argument("result", help="a result .nc from 'sph1d run -o' with two or more output times")
+    s.add_argument("-o", "--output", metavar="MOVIE.gif", help="the animation file (default: RESULT.gif)")
+    s.add_argument("--fps", type=_fps, default=None, help="frames per second (default 4)")
+    s.set_defaults(func=cmd_animate)
     return p
 
 
