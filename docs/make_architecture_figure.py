@@ -31,7 +31,7 @@ LAYERS = {
 BOXES = [
     ("case file (TOML)", "cases/*.toml, a path, or a result's sph1d_case", "core"),
     ("validated case: a Model", "every section checked against the registries", "engine"),
-    ("System, with capabilities", "LinearSystem | NonlinearSystem (fixed), GasSystem (moving)", "engine"),
+    ("System, with capabilities", "LinearSystem | NonlinearSystem (fixed), MovingSystem (moving)", "engine"),
     ("integrator: one time loop", "yields (t, state) at each output time, landing on it", "integrator"),
     ("xarray Dataset", "(time, particle), exact solution beside, CF attributes", "engine"),
     ("netCDF file", "written atomically; NAME.partial.nc if the run stopped", "core"),
