@@ -101,6 +101,27 @@ def _log_ticks(ax: Any) -> None:
         axis.set_minor_formatter(NullFormatter())
 
 
+#: at most this many resolutions get a tick each (more would crowd the axis)
+MAX_RESOLUTION_TICKS = 8
+
+
+def _resolution_ticks(axis: Any, values: Any) -> None:
+    """A log axis' labelled ticks at a study's own resolutions (``N`` or ``dy / H``), the decades unlabelled.
+
+    The 1-2-5 ticks of :func:`_log_ticks` may label none of the resolutions (N = 25 is dy/H = 0.04,
+    between 0.02 and 0.05); with more than :data:`MAX_RESOLUTION_TICKS` of them the axis keeps those.
+    """
+    from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
+
+    ticks = sorted({float(v) for v in np.ravel(values) if v > 0 and math.isfinite(v)})
+    if not 2 <= len(ticks) <= MAX_RESOLUTION_TICKS:
+        return
+    axis.set_major_locator(FixedLocator(ticks))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+    axis.set_minor_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    axis.set_minor_formatter(NullFormatter())
+
+
 def _fit_title(fig: Any, title: Any, width: float) -> None:
     """Wrap the Text ``title`` at word boundaries until it is at most ``width`` pixels wide."""
     import textwrap

@@ -85,6 +85,13 @@ def coordinate(ds: Any) -> str:
     return c
 
 
+def spacing(ds: Any) -> tuple[str, str]:
+    """The particle spacing's symbol and the extent it is measured against: ``("dy", "H")`` for a
+    film, ``("dx", "L")`` for a physics on x (a run's or a study's ``sph1d_coordinate``)."""
+    c = str(ds.attrs.get("sph1d_coordinate", "y"))
+    return (f"d{c}", _EXTENT[c]) if c in _EXTENT else ("dy", "H")
+
+
 def check_result(ds: Any) -> None:
     """The attributes and variables the fixed model's analysis reads, each checked, one line if wrong."""
     _check_attributes(ds)
@@ -389,6 +396,7 @@ def convergence_table(ds: Any) -> str:
     if not is_convergence(ds):
         raise ResultError(f"{ds.attrs.get('title', 'this result')}: not a convergence study")
     s = str(ds.attrs.get("sph1d_value_scale_name", "scale"))
+    d = spacing(ds)[0]
     t_last = float(ds["t_star"].values[-1])
 
     def block(title: str, linf: Any, l2: Any) -> list[str]:
@@ -396,7 +404,7 @@ def convergence_table(ds: Any) -> str:
         p_2 = observed_order(l2, ds["dy"].values)
         out = [
             title,
-            f"{'N':>6} {'dy [m]':>10} {'max|err|/' + s:>13} {'order':>6} {'rms err/' + s:>12} {'order':>6}",
+            f"{'N':>6} {d + ' [m]':>10} {'max|err|/' + s:>13} {'order':>6} {'rms err/' + s:>12} {'order':>6}",
         ]
         for k, n in enumerate(ds["particles"].values):
             out.append(
@@ -521,6 +529,11 @@ def study(runs: Any) -> Any:
             "sph1d_depth": float(ds0.attrs["sph1d_depth"]),
             "sph1d_smoothing_ratio": float(ds0.attrs["sph1d_smoothing_ratio"]),
             "sph1d_particles": np.array(ns),
+            **(
+                {"sph1d_coordinate": str(ds0.attrs["sph1d_coordinate"])}
+                if "sph1d_coordinate" in ds0.attrs
+                else {}
+            ),
             "fitted_order_linf": fitted_order(linf_a[:, -1], dy),
             "fitted_order_l2": fitted_order(l2_a[:, -1], dy),
             "comment": "errors against the exact solution at each resolution; sph1d_case is the case at the"

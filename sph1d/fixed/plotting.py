@@ -24,6 +24,7 @@ from ..plotting import (
     _keep_annotations_inside,
     _log_ticks,
     _reference_slopes,
+    _resolution_ticks,
     _resolutions,
     _set_title,
     _tex,
@@ -136,19 +137,22 @@ def convergence_figure(ds: Any, *, ax: Any = None, title: str | None = None, tim
         if key == "linf" and ok.sum() >= 2 and np.isfinite(p):
             # the fitted power law, dashed, through the finest point
             xf = np.array([x[ok].min(), x[ok].max()])
-            ax.loglog(xf, e[ok][-1] * (xf / x[ok][-1]) ** p, "--", color=line.get_color(), lw=0.9, alpha=0.7)
+            ax.loglog(xf, e[ok][-1] * (xf / x[ok][-1]) ** p, "--", color=line.get_color(), lw=0.9, alpha=0.7,
+                      label=f"fitted power law, order {p:.2f}, through the finest point")  # fmt: skip
     linf = errors("linf")
     if not np.any(linf > 0):
         ax.text(0.5, 0.5, "error is zero (exact to round-off)", transform=ax.transAxes, ha="center")
     _reference_slopes(ax, x, linf)
     ax.margins(x=0.08, y=0.12)
     _log_ticks(ax)
+    _resolution_ticks(ax.xaxis, x)
     ok = linf > 0
     notes = [
         ax.annotate(f"N={int(n)}", (xi, ei), textcoords="offset points", xytext=(4, 5), fontsize=7)
         for xi, ei, n in zip(x[ok], linf[ok], ds["particles"].values[ok], strict=True)
     ]
-    ax.set_xlabel("$dy$ / $H$")
+    d, extent = analysis.spacing(ds)
+    ax.set_xlabel(f"${d}$ / ${extent}$")
     if time is None:
         ax.set_ylabel(f"largest error / {s} over the output times")
     else:
@@ -248,7 +252,8 @@ def comparison_figure(
             ax.loglog(xs, 0.3 * lowest * (xs / x0) ** p, ls, color="0.5", lw=0.9, label=f"slope {p}")
     _log_ticks(ax)
     s = _tex(str(studies[0][1].attrs.get("sph1d_value_scale_name", "scale"))) if studies else ""
-    ax.set_xlabel("$dy$ / $H$")
+    d, extent = analysis.spacing(studies[0][1]) if studies else ("dy", "H")
+    ax.set_xlabel(f"${d}$ / ${extent}$")
     ax.set_ylabel(f"max |error| / {s}" + (" over the output times" if over_time else " at the last output"))
     ax.grid(True, which="major", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.85)

@@ -8,7 +8,15 @@ from typing import Any
 
 import numpy as np
 
-from ..plotting import _case_name, _figure, _log_ticks, _resolutions, _set_suptitle, _set_title
+from ..plotting import (
+    _case_name,
+    _figure,
+    _log_ticks,
+    _resolution_ticks,
+    _resolutions,
+    _set_suptitle,
+    _set_title,
+)
 
 
 def profile_figure(
@@ -77,6 +85,7 @@ def convergence_figure(ds: Any, *, time: int = -1, title: str | None = None) -> 
         ax.loglog(n, e, marker=next(markers, "o"), ms=4, label=label)
     ax.margins(x=0.08, y=0.1)
     _log_ticks(ax)
+    _resolution_ticks(ax.xaxis, n)
     t = float(ds["time"].isel(time=time))
     ax.set_xlabel("particles $N$")
     ax.set_ylabel(r"L1 error $\int |q - q_\mathrm{exact}|\,dx$" + f" at $t$ = {t:g} s")
