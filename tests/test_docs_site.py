@@ -97,3 +97,20 @@ def test_the_landing_page_shows_a_figure_and_three_steps():
     nav = str(_config()["nav"])
     for target in re.findall(r"\]\(([\w/-]+\.(?:md|ipynb))\)", page):
         assert target in nav, f"index.md links {target}, which is not in the site's nav"
+
+
+def test_the_gallery_script_writes_a_case_section(tmp_path):
+    """docs/make_gallery.py on one case: its section, figure and error table, and no other case."""
+    pytest.importorskip("matplotlib")
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("make_gallery", DOCS / "make_gallery.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.main(["heat_dirichlet", "--out", str(tmp_path)]) == 0
+    page = (tmp_path / "gallery.md").read_text(encoding="utf-8")
+    assert re.findall(r"^## (\S+)$", page, flags=re.M) == ["heat_dirichlet"]
+    assert "max|err|/dT" in page and "![heat_dirichlet" in page
+    assert (tmp_path / "figures" / "gallery" / "heat_dirichlet.png").stat().st_size > 10_000
+    with pytest.raises(SystemExit):
+        module.main(["no_such_case", "--out", str(tmp_path)])
