@@ -88,3 +88,13 @@ def test_species_draw_the_coupled_solution_on_the_grid():
     lines = _lines(fig)
     assert len(lines) == 4  # density and velocity of the gas and of the dust
     assert all(line.size == EXACT_POINTS for line in lines)
+
+
+def test_a_case_attribute_that_is_not_the_numbers_case_draws_the_stored_values(sod):
+    """A result whose sph1d_case was edited (another right state) keeps to the numbers it holds."""
+    edited = sod.copy()
+    case = sod.attrs["sph1d_case"]
+    edited.attrs["sph1d_case"] = case.replace("right_density = 0.125", "right_density = 0.25")
+    assert edited.attrs["sph1d_case"] != sod.attrs["sph1d_case"]
+    assert exact_on_grid(sod) is not None and exact_on_grid(edited) is None
+    assert all(line.size == sod.sizes["particle"] for line in _lines(plotting.plot(edited)))

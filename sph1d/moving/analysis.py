@@ -73,7 +73,9 @@ def exact_on_grid(
     :attr:`MovingPhysics.EXACT_KEYWORDS <sph1d.moving.physics.MovingPhysics.EXACT_KEYWORDS>`),
     one without an exact solution, or a case that cannot be rebuilt here (a plugin that is not
     installed). The solution is the one stored at the particles (``<field>_exact``), evaluated
-    elsewhere.
+    elsewhere: evaluated at the particles it must give the stored values (to 1e-9), else (a
+    file whose case attribute is not the case its numbers came from) ``None``, and the figure
+    draws what the file holds.
     """
     from ..case import case_of
     from ..errors import SPH1DError
@@ -92,6 +94,17 @@ def exact_on_grid(
     t = float(ds["time"].isel(time=time))
     if not np.isfinite(t):
         return None
+    xp = ds["x"].isel(time=time).values
+    xp = xp[np.isfinite(xp)]
+    at_particles = physics.exact(xp, t, a, b)
+    if at_particles is None:
+        return None
+    for name, v in at_particles.items():
+        if f"{name}_exact" in ds:
+            stored = ds[f"{name}_exact"].isel(time=time).values
+            stored = stored[np.isfinite(ds["x"].isel(time=time).values)]
+            if not np.allclose(np.broadcast_to(v, xp.shape), stored, rtol=1e-9, atol=1e-12, equal_nan=True):
+                return None
     x = np.linspace(a, b, int(points))
     values = physics.exact(x, t, a, b)
     if values is None:

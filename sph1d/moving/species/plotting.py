@@ -15,8 +15,10 @@ def exact_on_grid(
 ) -> tuple[np.ndarray, dict[str, Any]] | None:
     """Species ``name``'s coupled exact solution (``[exact]``) on ``points`` x over the tube, at ``time``.
 
-    None when the case has no ``[exact]`` or cannot be rebuilt here (a plugin that is not
-    installed); then the values stored at the particles are drawn.
+    None when the case has no ``[exact]``, cannot be rebuilt here (a plugin that is not
+    installed), or, evaluated at the particles, does not give the values stored there (to 1e-9:
+    a case attribute that is not the numbers' case); then the values stored at the particles
+    are drawn.
     """
     from ...case import case_of
     from ...errors import SPH1DError
@@ -28,8 +30,21 @@ def exact_on_grid(
         return None
     if solution is None:
         return None
+    t = float(ds["time"].values[time])
+    xp = ds[f"{name}_x"].values[time]
+    present = np.isfinite(xp)
+    at_particles = solution.exact(case, name, xp[present], t)
+    if at_particles is None:
+        return None
+    for field, v in at_particles.items():
+        var = f"{name}_{field}_exact"
+        if var in ds:
+            stored = ds[var].values[time][present]
+            expected = np.broadcast_to(v, stored.shape)
+            if not np.allclose(expected, stored, rtol=1e-9, atol=1e-12, equal_nan=True):
+                return None
     x = np.linspace(float(member.x_left), float(member.x_right), points)
-    found = solution.exact(case, name, x, float(ds["time"].values[time]))
+    found = solution.exact(case, name, x, t)
     if found is None:
         return None
     return x, {k: np.broadcast_to(np.asarray(v, dtype=float), x.shape) for k, v in found.items()}
