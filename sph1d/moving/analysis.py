@@ -57,6 +57,62 @@ def l1(
     return float(np.trapezoid(err[inside], xs[inside]))
 
 
+#: how many points a figure draws an exact solution on (a line that resolves a shock or a front)
+EXACT_POINTS = 1000
+
+
+def exact_on_grid(
+    ds: Any, time: int = -1, points: int = EXACT_POINTS
+) -> tuple[np.ndarray, dict[str, np.ndarray]] | None:
+    """A moving-particle run's exact solution on ``points`` evenly spaced x over its tube, at output ``time``.
+
+    ``(x, fields)``, the fields by result name with the position-only ones (the shallow-water
+    bed, :meth:`MovingPhysics.located <sph1d.moving.physics.MovingPhysics.located>`) among
+    them; ``None`` where it cannot be had away from the particles: a physics whose exact
+    solution takes each particle's identity or initial position (a Lagrangian solution,
+    :attr:`MovingPhysics.EXACT_KEYWORDS <sph1d.moving.physics.MovingPhysics.EXACT_KEYWORDS>`),
+    one without an exact solution, or a case that cannot be rebuilt here (a plugin that is not
+    installed). The solution is the one stored at the particles (``<field>_exact``), evaluated
+    elsewhere: evaluated at the particles it must give the stored values (to 1e-9), else (a
+    file whose case attribute is not the case its numbers came from) ``None``, and the figure
+    draws what the file holds.
+    """
+    from ..case import case_of
+    from ..errors import SPH1DError
+    from .physics import MovingPhysics
+
+    if isinstance(points, bool) or not isinstance(points, int | np.integer) or not 2 <= points <= 10**6:
+        raise ResultError(f"points = {points!r}: an exact profile takes a whole number of points, 2 to 1e6")
+    try:
+        case: Any = case_of(ds)
+    except SPH1DError:
+        return None
+    physics = getattr(case, "physics", None)
+    if not isinstance(physics, MovingPhysics) or type(physics).EXACT_KEYWORDS:
+        return None
+    a, b = float(case.x_left), float(case.x_right)  # the tube of the case, as the run had it
+    t = float(ds["time"].isel(time=time))
+    if not np.isfinite(t):
+        return None
+    xp = ds["x"].isel(time=time).values
+    xp = xp[np.isfinite(xp)]
+    at_particles = physics.exact(xp, t, a, b)
+    if at_particles is None:
+        return None
+    for name, v in at_particles.items():
+        if f"{name}_exact" in ds:
+            stored = ds[f"{name}_exact"].isel(time=time).values
+            stored = stored[np.isfinite(ds["x"].isel(time=time).values)]
+            if not np.allclose(np.broadcast_to(v, xp.shape), stored, rtol=1e-9, atol=1e-12, equal_nan=True):
+                return None
+    x = np.linspace(a, b, int(points))
+    values = physics.exact(x, t, a, b)
+    if values is None:
+        return None
+    fields = {**values, **physics.located(x)}
+    return x, {k: np.broadcast_to(np.asarray(v, dtype=float), x.shape) for k, v in fields.items()}
+
+
 def physics_of(ds: Any) -> Any:
     """The :class:`~sph1d.moving.physics.MovingPhysics` class of the model that wrote a result.
 
