@@ -63,6 +63,16 @@ def test_the_time_left_leaves_out_the_workers_start():
     assert tally.eta() == pytest.approx(6.0, abs=0.5)  # (10 - 8) s for one run, three left
 
 
+def test_the_time_left_is_set_by_the_runs_after_the_first():
+    # a sweep of 0.1 s runs whose first took 2 s (the workers' first imports) said "~68 s left"
+    now = time.monotonic()
+    tally = Tally(total=32, computed=5, start=now - 2.4, first=now - 0.4, first_count=1)
+    assert tally.eta() == pytest.approx(0.4 / 4 * 27, rel=0.05)  # 0.1 s a run, 27 left
+    # before a second run has finished, the first alone sets it
+    tally = Tally(total=32, computed=1, start=now - 2.0, first=now, first_count=1)
+    assert tally.eta() == pytest.approx(2.0 * 31, rel=0.05)
+
+
 @pytest.fixture
 def runs():
     cases = [

@@ -92,6 +92,10 @@ class Tally:
     to_compute: int = 0
     start: float = attrs.field(factory=time.monotonic)
     startup: float = 0.0
+    #: when the first run finished, and the runs counted then: the runs after it set the rate
+    #: (the first carries the processes' one-time costs, first imports and compiled-code loads)
+    first: float | None = None
+    first_count: int = 0
 
     @property
     def done(self) -> int:
@@ -102,11 +106,18 @@ class Tally:
         return self.total - self.done - self.failed
 
     def eta(self) -> float:
-        """Seconds left at the rate runs have finished so far (NaN before the first)."""
+        """Seconds left at the rate runs have finished so far (NaN before the first).
+
+        Once runs have finished after the first, the rate is theirs: a sweep of 0.1 s runs whose
+        first took 2 s (the workers' first imports) estimated a minute for what took seconds.
+        """
         finished = self.computed + self.failed
         if finished == 0:
             return float("nan")
-        return max(time.monotonic() - self.start - self.startup, 0.0) / finished * self.remaining
+        now = time.monotonic()
+        if self.first is not None and finished > self.first_count:
+            return (now - self.first) / (finished - self.first_count) * self.remaining
+        return max(now - self.start - self.startup, 0.0) / finished * self.remaining
 
 
 Report = Callable[[Outcome, Tally], None]
@@ -188,6 +199,8 @@ def execute(
             if report is not None:
                 report(out, tally)
             yield out
+        if tally.first is None:
+            tally.first, tally.first_count = time.monotonic(), tally.computed + tally.failed
     tally.to_compute = sum(len(groups[r.key]) for r in pending)
     if not pending:
         return
@@ -209,6 +222,8 @@ def execute(
             if report is not None:
                 report(out, tally)
             yield out
+        if tally.first is None:
+            tally.first, tally.first_count = time.monotonic(), tally.computed + tally.failed
 
 
 def complete_in(store: Store | None, runs: Sequence[Run]) -> dict[str, xr.Dataset]:
