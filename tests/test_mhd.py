@@ -1,0 +1,60 @@
+"""SPMHD on moving particles (sph1d.moving.mhd): the Alfven wave's order, conservation, bad input.
+
+The circularly polarised Alfven wave is an exact nonlinear solution; on a uniform lattice the
+SPH scheme is translation invariant, so its error after one period is a phase lag, second
+order in h (the kernel's dispersion ``(kh)**2 / 6`` per radian, less the time step's part).
+Measured (``docs/mhd.md``): max |error| / amplitude over v_y, v_z, B_y, B_z after one period
+is 1.14e-2, 2.85e-3 and 7.12e-4 at 64, 128 and 256 particles (order 2.00).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import sph1d
+
+A = 0.1
+TRANSVERSE = ("velocity_y", "velocity_z", "magnetic_field_y", "magnetic_field_z")
+
+
+def _alfven(n: int, *extra: str):
+    return sph1d.run("alfven_wave", [f"domain.particles={n}", "output.time=[1.0]", *extra])
+
+
+def _error(ds) -> float:
+    return max(float(np.abs(ds[q].values[-1] - ds[f"{q}_exact"].values[-1]).max()) for q in TRANSVERSE) / A
+
+
+@pytest.fixture(scope="module")
+def alfven():
+    return {n: _alfven(n) for n in (64, 128)}
+
+
+def test_the_alfven_wave_converges_at_second_order_and_meets_the_goal_at_256(alfven):
+    e64, e128 = _error(alfven[64]), _error(alfven[128])
+    order = math.log2(e64 / e128)
+    assert order >= 1.8
+    # the goal at 256 particles (5e-3) from the 128-particle error at the slowest order allowed
+    assert e128 * 2.0**-1.8 <= 5e-3
+    assert e128 == pytest.approx(2.85e-3, rel=0.02)  # the figure docs/mhd.md states
+
+
+def test_the_alfven_wave_keeps_its_total_pressure_and_energy(alfven):
+    ds = alfven[128]
+    # |B_perp| uniform: no force along x, the density stays that of the lattice
+    assert np.abs(ds["velocity"].values[-1]).max() < 1e-10
+    assert np.abs(ds["density"].values[-1] - 1.0).max() < 1e-10
+    assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
+
+
+def test_without_the_tensile_correction_the_alfven_wave_clumps():
+    """B_x**2 / 2 = 0.5 > p + B_perp**2 / 2: the uncorrected x-stress pulls particles together."""
+    from sph1d.runner import RunStoppedError
+
+    corrected = sph1d.run("alfven_wave", ["domain.particles=64", "output.time=[3.0]"])
+    assert np.abs(corrected["velocity"].values[-1]).max() < 1e-12
+    with pytest.raises(RunStoppedError, match="crossed each other"):
+        sph1d.run("alfven_wave", ["domain.particles=64", "lorentz.correction='none'", "output.time=[3.0]"])
