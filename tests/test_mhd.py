@@ -55,6 +55,63 @@ def test_without_the_tensile_correction_the_alfven_wave_clumps():
     from sph1d.runner import RunStoppedError
 
     corrected = sph1d.run("alfven_wave", ["domain.particles=64", "output.time=[3.0]"])
-    assert np.abs(corrected["velocity"].values[-1]).max() < 1e-12
+    assert np.abs(corrected["velocity"].values[-1]).max() < 1e-9  # rounding noise, 1e-8 of A (1e-11 measured)
     with pytest.raises(RunStoppedError, match="crossed each other"):
         sph1d.run("alfven_wave", ["domain.particles=64", "lorentz.correction='none'", "output.time=[3.0]"])
+
+
+@pytest.mark.parametrize(
+    ("setting", "says"),
+    [
+        (
+            "problem.density=-1",
+            "[problem]: mhd problem 'alfven_wave': density must be a positive finite number",
+        ),
+        ("problem.pressure=-0.1", "[problem]: pressure = -0.1; an ideal gas needs a positive pressure"),
+        (
+            "eos.gamma=1.0",
+            "[eos]: equation of state 'ideal_gas': gamma must exceed 1 for an ideal gas, got 1.0",
+        ),
+        ("problem.field_x=0", "[problem] field_x = 0.0: an Alfven wave needs B_x != 0"),
+        ("lorentz.correction='half'", "[lorentz] correction = 'half': expected one of 'borve', 'none'"),
+    ],
+)
+def test_bad_input_is_refused_in_one_line_with_exit_2(capsys, setting, says):
+    from sph1d.cli import main
+
+    assert main(["run", "alfven_wave", "--set", setting]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "bundled:alfven_wave: " + says in err, err
+
+
+def test_a_reference_problem_refuses_another_gamma_or_tube(capsys):
+    from sph1d.cli import main
+
+    assert main(["run", "brio_wu", "--set", "eos.gamma=1.4"]) == 2
+    assert (
+        "its reference solution was computed for gamma = 2, not [eos] gamma = 1.4" in capsys.readouterr().err
+    )
+    assert main(["run", "brio_wu", "--set", "domain.right=1.0"]) == 2
+    assert "its reference solution is for the tube [-0.5, 0.5]" in capsys.readouterr().err
+
+
+def test_brio_wu_meets_its_goal_against_the_shipped_reference():
+    """L1 density within 2e-2 of the HLLD reference at the bundled 800 particles (8.65e-3 measured).
+
+    The reference's own L1 density error, from its self-convergence on 4096, 2048 and 1024 cells,
+    is 9.3e-4 (stored with it): a tenth of the SPH error, so the comparison measures the SPH.
+    """
+    from sph1d.moving.mhd.problems import reference
+
+    ds = sph1d.run("brio_wu")
+    l1 = ds.sph1d.norms()
+    assert float(l1["l1_density"][-1]) <= 2e-2
+    assert float(l1["l1_density"][-1]) == pytest.approx(8.65e-3, rel=0.02)  # the figure docs/mhd.md states
+    own = reference("brio_wu")["l1_own"]
+    assert own[0] < 0.2 * float(l1["l1_density"][-1])
+    # energy conserved to rounding until the fast wave's precursor reaches the right wall, whose
+    # mirror images do work then (9.3e-9 measured at t = 0.1)
+    assert abs(ds.attrs["sph1d_energy_error"]) < 1e-7
+    # the compound wave's v_y dip and the slow shock are where they should be
+    vy = ds["velocity_y"].values[-1]
+    assert vy.min() == pytest.approx(-1.584, abs=0.05)

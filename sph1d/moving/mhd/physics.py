@@ -36,11 +36,12 @@ subtract the force ``B (div B)`` with the same SPH ``div B``; its x part, with
 constant, so in 1D the correction (``[lorentz] correction = "borve"``, the
 default) is ``S^xx -> -(P + B**2 / 2)`` in the x-force: a positive pressure,
 momentum still conserved to rounding. The energy equation keeps the physical
-``S^xx`` (a constant pressure does no work in the continuum, but its SPH work
-would heat every compression by ``B_x**2 / rho``), so the total energy then
-changes by the correction's work, ``B_x**2`` times the change of the SPH volume
-``sum m / rho``: zero where the density does not change (the Alfven wave), small
-at a shock. Its transverse part ``-B_perp div B`` is left out: it conserves
+``S^xx`` (a constant pressure does no work in the continuum, but its SPH pdV
+work would heat every compression by ``B_x**2 / rho``); instead each particle
+pays the correction's work ``v_a . f_a`` (at the kick velocity) from its own
+``w``, so the total energy stays conserved to rounding and the heating is the
+size of the correction, which vanishes with ``h`` (in the continuum ``f = -B_x
+div B = 0``). Its transverse part ``-B_perp div B`` is left out: it conserves
 neither momentum nor energy, and ``div B`` in 1D is the SPH gradient of a
 constant, an error of the scheme rather than of the field.
 
@@ -95,11 +96,17 @@ class MhdForces(Forces):
     coef_w: np.ndarray
     quarter_pi: np.ndarray | None
     fixed: dict[str, np.ndarray]
+    correction: np.ndarray | None = None  # the tensile correction's acceleration (None without it)
+
+    WANTS_VELOCITY: ClassVar[bool] = True
 
     def rates(self, pairs, d, div, weight=1.0, v=None):
-        """The evolved fields' increments; ``w``'s x-work at the kick velocities (``d``, ``div``)."""
+        """The evolved fields' increments; ``w``'s x-work at the kick velocities (``d``, ``div``, ``v``)."""
         out = {k: (a if weight == 1.0 else weight * a) for k, a in self.fixed.items()}
         dw = self.coef_w * div + out["w"]
+        if self.correction is not None:
+            assert v is not None
+            dw -= v[: pairs.n] * self.correction  # its work, taken from the particle's own energy
         if self.quarter_pi is not None:
             own = self.quarter_pi * d
             other = own if pairs.ratio is None else own * pairs.ratio
@@ -176,7 +183,7 @@ class MhdPhysics(MovingPhysics):
                 f"[eos] name = {type(eos).registered_name!r}", "the MHD physics needs name = 'ideal_gas'"
             )
         prob = rd.component("[problem]", rd.table(doc, "problem"), problems.registry)
-        prob.check(eos, left, right, "[problem]")
+        prob.check(eos, left, right, f"{rd.source}: [problem]")
 
         def optional(section: str, registry: Any, default: str) -> Any:
             table = rd.table(doc, section, required=False) or {"name": default}
@@ -288,7 +295,7 @@ class MhdPhysics(MovingPhysics):
         perp2 = by * by + bz * bz
         orho2 = 1.0 / (omega * rho * rho)
         coef_w = (p + 0.5 * perp2 - 0.5 * bx * bx) * orho2  # -S^xx / (Omega rho^2)
-        coef_x = coef_w + bx * bx * orho2 if self.lorentz.correction == "borve" else coef_w
+        borve = self.lorentz.correction == "borve" and bx != 0.0
         dissipative = self.viscosity.active or self.conductivity.active or self.resistivity.active
         if dissipative:
             inv_rhobar = 2.0 / (rho[i] + rho[j])
@@ -297,11 +304,14 @@ class MhdPhysics(MovingPhysics):
         if self.viscosity.active:
             w_app = pairs.w_app
             pi = self.viscosity.pi(w_app, pairs.c_sum, inv_rhobar)
-            a_pair = mg * (coef_x[i] + 0.5 * pi)
+            a_pair = mg * (coef_w[i] + 0.5 * pi)
             quarter_pi = 0.25 * pi
         else:
-            a_pair = mg * coef_x[i]
+            a_pair = mg * coef_w[i]
         acc = pairs.antisymmetric(a_pair)
+        correction = pairs.antisymmetric(mg * (bx * bx * orho2)[i]) if borve else None
+        if correction is not None:
+            acc = acc + correction
 
         # transverse: the stress B_x B_perp, the induction equation, and their work on w
         stress_y, stress_z = (bx * by) * orho2, (bx * bz) * orho2
@@ -330,7 +340,7 @@ class MhdPhysics(MovingPhysics):
             cg = self.conductivity.coefficient(p[i], p[j], inv_rhobar) * half_gw
             dw += _exchange(pairs, cg * (u[i] - u[j]))
         fixed = {"vy": ay, "vz": az, "by": dby, "bz": dbz, "w": dw}
-        return MhdForces(acc, coef_w[:n], quarter_pi, fixed)
+        return MhdForces(acc, coef_w[:n], quarter_pi, fixed, correction)
 
     # -- results ---------------------------------------------------------------------------------
     def output(

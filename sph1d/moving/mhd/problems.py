@@ -211,15 +211,16 @@ class ReferenceRiemann(Problem):
         return self.BX
 
     def check(self, eos, left, right, where):
+        name = getattr(type(self), "registered_name", type(self).__name__)
         if abs(eos.gamma - self.GAMMA) > 1e-12:
             raise CaseError(
-                f"[eos] gamma = {eos.gamma!r}: the {self.NAME} reference was computed for"
-                f" gamma = {self.GAMMA:g}"
+                f"{where} name = {name!r}: its reference solution was computed for gamma = {self.GAMMA:g},"
+                f" not [eos] gamma = {eos.gamma!r}"
             )
         if (left, right) != self.EXTENT:
             raise CaseError(
-                f"[domain] left = {left!r}, right = {right!r}: the {self.NAME} reference is for the tube"
-                f" [{self.EXTENT[0]:g}, {self.EXTENT[1]:g}]"
+                f"{where} name = {name!r}: its reference solution is for the tube [{self.EXTENT[0]:g},"
+                f" {self.EXTENT[1]:g}], not [domain] left = {left!r}, right = {right!r}"
             )
 
     def place(self, left, right, n):
