@@ -88,6 +88,7 @@ nav:
   - Performance: performance.md
   - Sweeps: sweeps.md
   - Gas dynamics: gas_dynamics.md
+  - Magnetohydrodynamics: mhd.md
   - Shallow water: shallow_water.md
   - Dust and gas: dust.md
   - Results: results.md
