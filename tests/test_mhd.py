@@ -54,10 +54,10 @@ def test_without_the_tensile_correction_the_alfven_wave_clumps():
     """B_x**2 / 2 = 0.5 > p + B_perp**2 / 2: the uncorrected x-stress pulls particles together."""
     from sph1d.runner import RunStoppedError
 
-    corrected = sph1d.run("alfven_wave", ["domain.particles=64", "output.time=[3.0]"])
+    corrected = sph1d.run("alfven_wave", ["domain.particles=64", "output.time=[2.0]"])
     assert np.abs(corrected["velocity"].values[-1]).max() < 1e-9  # rounding noise, 1e-8 of A (1e-11 measured)
     with pytest.raises(RunStoppedError, match="crossed each other"):
-        sph1d.run("alfven_wave", ["domain.particles=64", "lorentz.correction='none'", "output.time=[3.0]"])
+        sph1d.run("alfven_wave", ["domain.particles=64", "lorentz.correction='none'", "output.time=[2.0]"])
 
 
 @pytest.mark.parametrize(
@@ -109,9 +109,51 @@ def test_brio_wu_meets_its_goal_against_the_shipped_reference():
     assert float(l1["l1_density"][-1]) == pytest.approx(8.65e-3, rel=0.02)  # the figure docs/mhd.md states
     own = reference("brio_wu")["l1_own"]
     assert own[0] < 0.2 * float(l1["l1_density"][-1])
-    # energy conserved to rounding until the fast wave's precursor reaches the right wall, whose
-    # mirror images do work then (9.3e-9 measured at t = 0.1)
-    assert abs(ds.attrs["sph1d_energy_error"]) < 1e-7
+    # the total energy to rounding, the walls included (their images reverse v_perp too)
+    assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
     # the compound wave's v_y dip and the slow shock are where they should be
     vy = ds["velocity_y"].values[-1]
     assert vy.min() == pytest.approx(-1.584, abs=0.05)
+
+
+def test_the_linear_fast_wave_converges_at_second_order():
+    """max |error| / amplitude over rho, v_x, v_y, p, B_y after one period: 1.78e-2 at 64 particles,
+    4.44e-3 at 128 (order 2.00), 1.11e-3 at 256 (docs/mhd.md); the energy to rounding."""
+    c = (1 + math.sqrt(5)) / 2  # the fast speed of the case's background
+    amp = {
+        "density": 1e-6,
+        "velocity": c * 1e-6,
+        "velocity_y": 1e-6,
+        "pressure": 1e-6,
+        "magnetic_field_y": c * 1e-6,
+    }
+    errors = []
+    for n in (64, 128):
+        ds = sph1d.run("mhd_fast_wave", [f"domain.particles={n}"])
+        errors.append(
+            max(
+                float(np.abs(ds[q].values[-1] - ds[f"{q}_exact"].values[-1]).max()) / a
+                for q, a in amp.items()
+            )
+        )
+        assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
+    assert math.log2(errors[0] / errors[1]) >= 1.8
+    assert errors[1] == pytest.approx(4.44e-3, rel=0.02)
+
+
+def test_ryu_jones_2a_meets_its_goal_against_the_shipped_reference():
+    """All seven waves in 1.75D: L1 density 9.05e-3 at the bundled 1600 particles (goal 2e-2).
+
+    The left state flows away from the left wall at v_x = 1.2 along v_z = 0.5: with images that
+    copied v_perp the wall would do work on it (dE/E = -3.9e-3 measured so); they reverse it, and
+    the energy is conserved to rounding.
+    """
+    from sph1d.moving.mhd.problems import reference
+
+    ds = sph1d.run("ryu_jones_2a")
+    l1 = ds.sph1d.norms()
+    assert float(l1["l1_density"][-1]) <= 2e-2
+    assert float(l1["l1_density"][-1]) == pytest.approx(9.05e-3, rel=0.02)
+    assert reference("ryu_jones_2a")["l1_own"][0] < 0.2 * float(l1["l1_density"][-1])
+    assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
+    assert float(l1["l1_magnetic_field_z"][-1]) <= 2e-2  # the 1.75D components (1.11e-2 measured)

@@ -52,7 +52,7 @@ class MhdModel(MovingModel):
     def setup(self) -> tuple[MovingSystem, MovingState]:
         """The engine's set-up, with ``B / rho`` and ``w`` of the problem's state at the summed density."""
         system, state = super().setup()
-        prim = self.mhd.problem.state(state.x, self.x_left, self.x_right)
+        prim = self.mhd.problem.state(state.x, self.x_left, self.x_right, self.mhd.eos.gamma)
         state.evolved = self.mhd.evolved_at(state.rho, prim)
         return system, state
 

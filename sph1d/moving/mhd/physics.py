@@ -45,6 +45,13 @@ div B = 0``). Its transverse part ``-B_perp div B`` is left out: it conserves
 neither momentum nor energy, and ``div B`` in 1D is the SPH gradient of a
 constant, an error of the scheme rather than of the field.
 
+**Walls.** A reflecting wall's images (:mod:`sph1d.moving.boundaries`) reverse
+``v_x``; here they reverse ``v_y`` and ``v_z`` too (a rigid wall at rest) and
+keep ``B_perp``. Then the pair terms between particle ``a`` and the image of
+``b`` and those between ``b`` and the image of ``a`` cancel in the energy, as
+the gas's do: the total energy is conserved with walls too. (Copying ``v_perp``
+instead would let a wall do work on a flow along it.)
+
 **Dissipation** (Price & Monaghan 2005; signal speeds from the fast
 magnetosonic speed ``c_f``, which also sets the time step): the gas's
 viscosity (:mod:`sph1d.moving.gas.forces`) acts on approaching pairs on all
@@ -250,11 +257,11 @@ class MhdPhysics(MovingPhysics):
         }
 
     def initial(self, x: np.ndarray, left: float, right: float) -> Initial:
-        s = self.problem.state(np.asarray(x, dtype=float), left, right)
+        s = self.problem.state(np.asarray(x, dtype=float), left, right, self.eos.gamma)
         return Initial(s.vx.copy(), self.evolved_at(s.rho, s), s.rho.copy())
 
     def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray] | None:
-        s = self.problem.exact(np.asarray(x, dtype=float), t, left, right)
+        s = self.problem.exact(np.asarray(x, dtype=float), t, left, right, self.eos.gamma)
         return None if s is None else s.fields(self.eos, self.field_x)
 
     def valid_until(self, left: float, right: float, reach: float) -> float:
@@ -290,7 +297,10 @@ class MhdPhysics(MovingPhysics):
         rho, omega = particles.rho, particles.omega
         der, ev = particles.derived, particles.evolved
         p, u, by, bz = der["p"], der["u"], der["By"], der["Bz"]
-        vy, vz = ev["vy"], ev["vz"]
+        # a mirror wall reverses the whole velocity (a rigid wall at rest): the images' v_perp flips
+        # with their v_x, which keeps the energy exchanged with them zero (module docstring)
+        vy = particles.extend(ev["vy"][:n], odd=True)
+        vz = particles.extend(ev["vz"][:n], odd=True)
         bx = self.field_x
         perp2 = by * by + bz * bz
         orho2 = 1.0 / (omega * rho * rho)

@@ -31,7 +31,7 @@ from ...errors import CaseError
 from ...registry import Registry
 from ...validators import finite as _finite
 from ...validators import positive as _positive
-from ..gas.problems import two_lattices
+from ..gas.problems import sine_lattice, two_lattices
 from ..physics import Placement
 
 registry: Registry[Problem] = Registry(
@@ -85,10 +85,11 @@ class Problem:
     def place(self, left: float, right: float, n: int) -> Placement:
         raise NotImplementedError
 
-    def state(self, x: np.ndarray, left: float, right: float) -> MhdState:
+    def state(self, x: np.ndarray, left: float, right: float, gamma: float) -> MhdState:
+        """The primitive state at t = 0 (``gamma``: the ideal gas's, which an eigenvector needs)."""
         raise NotImplementedError
 
-    def exact(self, x: np.ndarray, t: float, left: float, right: float) -> MhdState | None:
+    def exact(self, x: np.ndarray, t: float, left: float, right: float, gamma: float) -> MhdState | None:
         return None
 
     def valid_until(self, left: float, right: float, eos: Any, reach: float) -> float:
@@ -162,11 +163,84 @@ class AlfvenWave(Problem):
         full = np.full(x.shape, 1.0)
         return MhdState(self.density * full, 0.0 * full, -by / root, -bz / root, self.pressure * full, by, bz)
 
-    def state(self, x, left, right):
+    def state(self, x, left, right, gamma):
         return self._profile(x, 0.0, left, right)
 
-    def exact(self, x, t, left, right):
+    def exact(self, x, t, left, right, gamma):
         return self._profile(x, self.alfven_speed * t, left, right)
+
+
+@register("mhd_fast_wave")
+@attrs.frozen
+class FastWave(Problem):
+    """A linear fast magnetosonic wave travelling right on a periodic tube, exact from linear theory.
+
+    density, pressure, field_x, field_y: the uniform background (B_y != 0 separates the fast
+    wave from the sound wave); amplitude: relative density amplitude A (small: the solution is
+    linear, its error of order A**2); waves: whole wavelengths in the tube.
+    """
+
+    references: ClassVar[str] = "Stone J.M. et al. 2008, ApJS 178:137 (the linear wave test of Athena)"
+
+    density: float = attrs.field(default=1.0, converter=float, validator=_positive)
+    pressure: float = attrs.field(default=0.6, converter=float, validator=_finite)
+    field_x: float = attrs.field(default=1.0, converter=float, validator=_finite)
+    field_y: float = attrs.field(default=1.0, converter=float, validator=_finite)
+    amplitude: float = attrs.field(default=1e-6, converter=float, validator=_positive)
+    waves: int = attrs.field(default=1)
+
+    needs_periodic: ClassVar[bool] = True
+
+    @waves.validator
+    def _waves(self, attribute: attrs.Attribute, value: int) -> None:
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"waves must be a whole number >= 1, got {value!r}")
+
+    @property
+    def bx(self) -> float:
+        return self.field_x
+
+    def speed(self, gamma: float) -> float:
+        """The background's fast speed ``c_f``, the root of ``c^2 = a^2 + B_y^2 c^2 / (rho c^2 - B_x^2)``."""
+        a2 = gamma * self.pressure / self.density
+        b2 = (self.field_x**2 + self.field_y**2) / self.density
+        s = a2 + b2
+        return math.sqrt(0.5 * (s + math.sqrt(s * s - 4.0 * a2 * self.field_x**2 / self.density)))
+
+    def check(self, eos, left, right, where):
+        _check_state(eos, where, self.density, self.pressure)
+        if self.amplitude >= 0.01:
+            raise CaseError(
+                f"{where} amplitude = {self.amplitude!r}: the linear solution needs a small amplitude"
+                " (< 0.01; its error is of order amplitude**2)"
+            )
+
+    def _k(self, left: float, right: float) -> float:
+        return 2.0 * math.pi * self.waves / (right - left)
+
+    def place(self, left, right, n):
+        return sine_lattice(left, right, n, self.density, self.amplitude, self._k(left, right), 0.0)
+
+    def _profile(self, x: np.ndarray, t: float, left: float, right: float, gamma: float) -> MhdState:
+        """The fast eigenvector: rho' = rho A sin, v_x' = c A sin, p' = rho a^2 A sin, B_y', v_y'."""
+        rho0, bx, by0 = self.density, self.field_x, self.field_y
+        c = self.speed(gamma)
+        a2 = gamma * self.pressure / rho0
+        dvx = c * self.amplitude
+        dby = by0 * rho0 * c * dvx / (rho0 * c * c - bx * bx)
+        dvy = -bx * dby / (rho0 * c)
+        wave = np.sin(self._k(left, right) * (x - left - c * t))
+        zero = np.zeros(x.shape)
+        return MhdState(
+            rho0 * (1.0 + self.amplitude * wave), dvx * wave, dvy * wave, zero,
+            self.pressure + rho0 * a2 * self.amplitude * wave, by0 + dby * wave, zero,
+        )  # fmt: skip
+
+    def state(self, x, left, right, gamma):
+        return self._profile(x, 0.0, left, right, gamma)
+
+    def exact(self, x, t, left, right, gamma):
+        return self._profile(x, t, left, right, gamma)
 
 
 #: where the reference solutions live (package data of sph1d.moving.mhd)
@@ -190,16 +264,21 @@ def reference(name: str) -> dict[str, np.ndarray]:
 
 
 class ReferenceRiemann(Problem):
-    """Two uniform MHD states meeting at 0, with a shipped finite-volume reference at ``TIME``.
+    """Two uniform MHD states meeting at ``INTERFACE``, with a shipped finite-volume reference at ``TIME``.
 
-    Subclasses give ``NAME`` (the data file), ``TIME``, ``GAMMA``, ``EXTENT`` (the tube), ``BX``
-    and the two states ``LEFT``, ``RIGHT`` as ``(rho, vx, vy, vz, p, by, bz)``.
+    Subclasses give ``NAME`` (the data file), ``TIME``, ``GAMMA``, ``EXTENT`` (where the reference
+    is solved, with copied ghost cells, and the default window), ``TUBE`` (the particles' tube,
+    between walls: wider than ``EXTENT`` where a state moves away from an end, whose wall would
+    send a rarefaction in), ``BX`` and the two states ``LEFT``, ``RIGHT`` as ``(rho, vx, vy, vz,
+    p, by, bz)``.
     """
 
     NAME: ClassVar[str]
     TIME: ClassVar[float]
     GAMMA: ClassVar[float]
     EXTENT: ClassVar[tuple[float, float]]
+    TUBE: ClassVar[tuple[float, float]]
+    INTERFACE: ClassVar[float] = 0.0
     BX: ClassVar[float]
     LEFT: ClassVar[tuple[float, ...]]
     RIGHT: ClassVar[tuple[float, ...]]
@@ -217,20 +296,20 @@ class ReferenceRiemann(Problem):
                 f"{where} name = {name!r}: its reference solution was computed for gamma = {self.GAMMA:g},"
                 f" not [eos] gamma = {eos.gamma!r}"
             )
-        if (left, right) != self.EXTENT:
+        if (left, right) != self.TUBE:
             raise CaseError(
-                f"{where} name = {name!r}: its reference solution is for the tube [{self.EXTENT[0]:g},"
-                f" {self.EXTENT[1]:g}], not [domain] left = {left!r}, right = {right!r}"
+                f"{where} name = {name!r}: its reference solution is for the tube [{self.TUBE[0]:g},"
+                f" {self.TUBE[1]:g}], not [domain] left = {left!r}, right = {right!r}"
             )
 
     def place(self, left, right, n):
-        return two_lattices(left, right, 0.0, self.LEFT[0], self.RIGHT[0], n)
+        return two_lattices(left, right, self.INTERFACE, self.LEFT[0], self.RIGHT[0], n)
 
-    def state(self, x, left, right):
-        on_left = x < 0.0
+    def state(self, x, left, right, gamma=None):
+        on_left = x < self.INTERFACE
         return MhdState(*(np.where(on_left, a, b) for a, b in zip(self.LEFT, self.RIGHT, strict=True)))
 
-    def exact(self, x, t, left, right):
+    def exact(self, x, t, left, right, gamma=None):
         if t == 0.0:
             return self.state(x, left, right)
         ref = reference(self.NAME)
@@ -244,11 +323,15 @@ class ReferenceRiemann(Problem):
         bad = [float(t) for t in times if abs(t - self.TIME) > 1e-9 * self.TIME]
         if bad:
             return f"the reference solution of {self.NAME} exists at t = {self.TIME:g} only (not {bad})"
+        lo, hi = self.EXTENT
+        if window[0] < lo or window[1] > hi:
+            return f"the reference solution covers [{lo:g}, {hi:g}]; the window must lie inside"
         return None
 
     def default_window(self, left, right):
-        tenth = 0.1 * (right - left)
-        return left + tenth, right - tenth
+        lo, hi = self.EXTENT
+        tenth = 0.1 * (hi - lo) if self.EXTENT == self.TUBE else 0.0
+        return lo + tenth, hi - tenth
 
 
 @register("brio_wu")
@@ -265,6 +348,35 @@ class BrioWu(ReferenceRiemann):
     TIME: ClassVar[float] = 0.1
     GAMMA: ClassVar[float] = 2.0
     EXTENT: ClassVar[tuple[float, float]] = (-0.5, 0.5)
+    TUBE: ClassVar[tuple[float, float]] = (-0.5, 0.5)
     BX: ClassVar[float] = 0.75
     LEFT: ClassVar[tuple[float, ...]] = (1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0)
     RIGHT: ClassVar[tuple[float, ...]] = (0.125, 0.0, 0.0, 0.0, 0.1, -1.0, 0.0)
+
+
+#: ``1 / sqrt(4 pi)``: Ryu & Jones give B in Gaussian units; here mu_0 = 1
+_GAUSS = 1.0 / math.sqrt(4.0 * math.pi)
+
+
+@register("ryu_jones_2a")
+@attrs.frozen
+class RyuJones2a(ReferenceRiemann):
+    """Ryu & Jones (1995) test 2a, 1.75D: all seven waves; gamma = 5/3, t = 0.2, reference on [0, 1].
+
+    Left ``(rho, v, p) = (1.08, (1.2, 0.01, 0.5), 0.95)``, right ``(1, 0, 1)``, ``B = (2, 3.6, 2)``
+    and ``(2, 4, 2)`` over ``sqrt(4 pi)``, meeting at 0.5. The left state flows away from the
+    left end, so the particles' tube starts at -1 (the wall's rarefaction, head ``v_x + c_f =
+    2.9``, reaches -0.4 by t = 0.2) and ends at 1.5 (the right fast shock is at 0.97).
+    """
+
+    references: ClassVar[str] = "Ryu D. & Jones T.W. 1995, ApJ 442:228"
+
+    NAME: ClassVar[str] = "ryu_jones_2a"
+    TIME: ClassVar[float] = 0.2
+    GAMMA: ClassVar[float] = 5.0 / 3.0
+    EXTENT: ClassVar[tuple[float, float]] = (0.0, 1.0)
+    TUBE: ClassVar[tuple[float, float]] = (-1.0, 1.5)
+    INTERFACE: ClassVar[float] = 0.5
+    BX: ClassVar[float] = 2.0 * _GAUSS
+    LEFT: ClassVar[tuple[float, ...]] = (1.08, 1.2, 0.01, 0.5, 0.95, 3.6 * _GAUSS, 2.0 * _GAUSS)
+    RIGHT: ClassVar[tuple[float, ...]] = (1.0, 0.0, 0.0, 0.0, 1.0, 4.0 * _GAUSS, 2.0 * _GAUSS)

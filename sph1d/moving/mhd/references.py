@@ -11,11 +11,12 @@ summing the differences still to come at that rate, the fine solve's own error
 ``l1_own`` (:func:`sph1d.moving.gas.references.own_error`, the same estimate as
 the gas references').
 
-=========  ============  ======  =====  ==================
-reference  domain        ends    t      cells
-=========  ============  ======  =====  ==================
-brio_wu    [-0.5, 0.5]   copied  0.1    ``CELLS["brio_wu"]``
-=========  ============  ======  =====  ==================
+============  ============  ======  =====  =========================
+reference     domain        ends    t      cells
+============  ============  ======  =====  =========================
+brio_wu       [-0.5, 0.5]   copied  0.1    ``CELLS["brio_wu"]``
+ryu_jones_2a  [0, 1]        copied  0.2    ``CELLS["ryu_jones_2a"]``
+============  ============  ======  =====  =========================
 """
 
 from __future__ import annotations
@@ -28,10 +29,10 @@ import numpy as np
 
 from ..gas.references import own_error
 from .hlld import PRIMITIVE, MhdSolution, solve
-from .problems import REFERENCE_FIELDS, BrioWu, ReferenceRiemann
+from .problems import REFERENCE_FIELDS, BrioWu, ReferenceRiemann, RyuJones2a
 
-CELLS = {"brio_wu": 4096}
-PROBLEMS: dict[str, type[ReferenceRiemann]] = {"brio_wu": BrioWu}
+CELLS = {"brio_wu": 4096, "ryu_jones_2a": 4096}
+PROBLEMS: dict[str, type[ReferenceRiemann]] = {"brio_wu": BrioWu, "ryu_jones_2a": RyuJones2a}
 OUT = Path(__file__).resolve().parent / "data"
 
 
