@@ -4,17 +4,18 @@
 
 Runs the Alfven wave at 64 ... 512 particles (max |error| / amplitude over v_y,
 v_z, B_y, B_z after one period, observed orders, energy error), the same at
-``cfl = 0.05`` (the spatial part alone, against the kernel's dispersion), and
-Brio-Wu at 400, 800 and 1600 particles (L1 errors per variable over [-0.4, 0.4]
-against the shipped HLLD reference, orders, energy error). Prints the Markdown
-tables of docs/mhd.md and writes docs/figures/mhd_alfven_wave.png and
-docs/figures/mhd_brio_wu.png. The tables on the page are this script's output, pasted.
+``cfl = 0.05`` (the spatial part alone, against the kernel's dispersion), the
+linear fast wave at 64 ... 512, and Brio-Wu (400, 800, 1600 particles) and
+Ryu-Jones 2a (800, 1600, 3200) (L1 errors per variable over the case's window
+against the shipped HLLD references, orders, energy error). Prints the Markdown
+tables of docs/mhd.md and writes docs/figures/mhd_alfven_wave.png,
+docs/figures/mhd_brio_wu.png and docs/figures/mhd_ryu_jones_2a.png. The tables
+on the page are this script's output, pasted.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +28,23 @@ FIGURES = DOCS / "figures"
 A = 0.1
 TRANSVERSE = ("velocity_y", "velocity_z", "magnetic_field_y", "magnetic_field_z")
 BRIO_WU = ("density", "velocity", "velocity_y", "pressure", "magnetic_field_y")
+RYU_JONES = (
+    "density",
+    "velocity",
+    "velocity_y",
+    "velocity_z",
+    "pressure",
+    "magnetic_field_y",
+    "magnetic_field_z",
+)
 LABELS = {
-    "density": "rho", "velocity": "v_x", "velocity_y": "v_y", "pressure": "p", "magnetic_field_y": "B_y",
+    "density": "rho", "velocity": "v_x", "velocity_y": "v_y", "velocity_z": "v_z", "pressure": "p",
+    "magnetic_field_y": "B_y", "magnetic_field_z": "B_z",
+}  # fmt: skip
+#: the reference's variable of each result field
+KEYS = {
+    "density": "rho", "velocity": "vx", "velocity_y": "vy", "velocity_z": "vz", "pressure": "p",
+    "magnetic_field_y": "by", "magnetic_field_z": "bz",
 }  # fmt: skip
 
 
@@ -56,35 +72,79 @@ def alfven_table() -> dict:
     return runs
 
 
-def brio_wu_table() -> dict:
-    runs = {}
-    head = " | ".join(f"L1 {LABELS[q]} | order" for q in BRIO_WU)
-    print(f"| N | {head} | dE / E | CPU time [s] |")
-    print("|---:|" + "---:|" * (2 * len(BRIO_WU) + 2))
+def fast_wave_table() -> None:
+    c = (1 + math.sqrt(5)) / 2
+    amp = {
+        "density": 1e-6,
+        "velocity": c * 1e-6,
+        "velocity_y": 1e-6,
+        "pressure": 1e-6,
+        "magnetic_field_y": c * 1e-6,
+    }
+    print("| N | max error / A | order | dE / E |")
+    print("|---:|---:|---:|---:|")
     previous = None
-    for n in (400, 800, 1600):
-        start = time.process_time()
-        ds = sph1d.run("brio_wu", [f"domain.particles={n}"])
-        cpu = time.process_time() - start
+    for n in (64, 128, 256, 512):
+        ds = sph1d.run("mhd_fast_wave", [f"domain.particles={n}"])
+        e = max(
+            float(np.abs(ds[q].values[-1] - ds[f"{q}_exact"].values[-1]).max()) / a for q, a in amp.items()
+        )
+        order = "" if previous is None else f"{math.log2(previous / e):.2f}"
+        print(f"| {n} | {e:.3e} | {order} | {ds.attrs['sph1d_energy_error']:.1e} |")
+        previous = e
+
+
+def shock_table(name: str, levels: tuple[int, ...], fields: tuple[str, ...]) -> dict:
+    runs = {}
+    head = " | ".join(f"L1 {LABELS[q]} | order" for q in fields)
+    print(f"| N | {head} | dE / E |")
+    print("|---:|" + "---:|" * (2 * len(fields) + 1))
+    previous = None
+    for n in levels:
+        ds = sph1d.run(name, [f"domain.particles={n}"])
         runs[n] = ds
         l1 = ds.sph1d.norms()
-        now = {q: float(l1[f"l1_{q}"][-1]) for q in BRIO_WU}
+        now = {q: float(l1[f"l1_{q}"][-1]) for q in fields}
         cells = []
-        for q in BRIO_WU:
+        for q in fields:
             order = "" if previous is None else f"{math.log2(previous[q] / now[q]):.2f}"
             cells += [f"{now[q]:.3e}", order]
-        print(f"| {n} | {' | '.join(cells)} | {ds.attrs['sph1d_energy_error']:.1e} | {cpu:.1f} |")
+        print(f"| {n} | {' | '.join(cells)} | {ds.attrs['sph1d_energy_error']:.1e} |")
         previous = now
-    ref = reference("brio_wu")
-    own = dict(zip(("rho", "vx", "vy", "vz", "p", "by", "bz"), ref["l1_own"], strict=True))
-    print(
-        f"\nreference: {int(ref['cells'])} cells; own L1 error rho {own['rho']:.2e}, v_x {own['vx']:.2e},"
-        f" v_y {own['vy']:.2e}, p {own['p']:.2e}, B_y {own['by']:.2e}"
-    )
+    ref = reference(name)
+    own = ", ".join(f"{LABELS[q]} {ref['l1_own'][list(KEYS.values()).index(KEYS[q])]:.2e}" for q in fields)
+    print(f"\nreference: {int(ref['cells'])} cells; own L1 error {own}")
     return runs
 
 
-def figures(alfven: dict, brio: dict) -> None:
+def shock_figure(name: str, ds, fields: tuple[str, ...], gamma: float, window: tuple[float, float]) -> None:
+    import matplotlib.pyplot as plt
+
+    ref = reference(name)
+    n = len(fields) + 1
+    cols = (n + 1) // 2
+    fig, axes = plt.subplots(2, cols, figsize=(3.4 * cols + 1, 6.5))
+    x = ds["x"].values[-1]
+    for ax, q in zip(axes.flat, (*fields, "internal_energy"), strict=False):
+        if q == "internal_energy":
+            ax.plot(ref["x"], ref["p"] / ((gamma - 1.0) * ref["rho"]), "k-", lw=1)
+        else:
+            ax.plot(ref["x"], ref[KEYS[q]], "k-", lw=1, label=f"HLLD, {int(ref['cells'])} cells")
+        ax.plot(
+            x, ds[q].values[-1], ".", ms=2.5, color="C3", label=f"SPMHD, {ds.sizes['particle']} particles"
+        )
+        ax.set_title(q)
+        ax.set_xlim(*window)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=8)
+    fig.suptitle(f"{name} at t = {float(ds.time[-1]):g}")
+    fig.tight_layout()
+    fig.savefig(FIGURES / f"mhd_{name}.png", dpi=110)
+    plt.close(fig)
+
+
+def figures(alfven: dict, brio: dict, ryu: dict) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -112,31 +172,19 @@ def figures(alfven: dict, brio: dict) -> None:
     fig.savefig(FIGURES / "mhd_alfven_wave.png", dpi=110)
     plt.close(fig)
 
-    ref = reference("brio_wu")
-    keys = {"density": "rho", "velocity": "vx", "velocity_y": "vy", "pressure": "p", "magnetic_field_y": "by"}
-    fig, axes = plt.subplots(2, 3, figsize=(12, 6.5))
-    ds = brio[800]
-    x = ds["x"].values[-1]
-    for ax, q in zip(axes.flat, (*BRIO_WU, "internal_energy"), strict=True):
-        if q == "internal_energy":
-            ax.plot(ref["x"], ref["p"] / ref["rho"], "k-", lw=1)  # u = p / ((gamma - 1) rho), gamma = 2
-        else:
-            ax.plot(ref["x"], ref[keys[q]], "k-", lw=1, label="HLLD, 4096 cells")
-        ax.plot(x, ds[q].values[-1], ".", ms=2.5, color="C3", label="SPMHD, 800 particles")
-        ax.set_title(q)
-        ax.set_xlim(-0.5, 0.5)
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle("Brio-Wu shock tube at t = 0.1")
-    fig.tight_layout()
-    fig.savefig(FIGURES / "mhd_brio_wu.png", dpi=110)
-    plt.close(fig)
+    shock_figure("brio_wu", brio[800], BRIO_WU, 2.0, (-0.5, 0.5))
+    shock_figure("ryu_jones_2a", ryu[1600], RYU_JONES, 5.0 / 3.0, (0.0, 1.0))
 
 
 def main() -> None:
     alfven = alfven_table()
     print()
-    brio = brio_wu_table()
-    figures(alfven, brio)
+    fast_wave_table()
+    print()
+    brio = shock_table("brio_wu", (400, 800, 1600), BRIO_WU)
+    print()
+    ryu = shock_table("ryu_jones_2a", (800, 1600, 3200), RYU_JONES)
+    figures(alfven, brio, ryu)
 
 
 if __name__ == "__main__":
