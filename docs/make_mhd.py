@@ -94,6 +94,35 @@ def fast_wave_table() -> None:
         previous = e
 
 
+def total_variation(x: np.ndarray, q: np.ndarray, window: tuple[float, float]) -> float:
+    """``sum |q_k+1 - q_k|`` over the points in ``window`` (sorted by ``x``): oscillations add to it."""
+    inside = (x > window[0]) & (x < window[1])
+    order = np.argsort(x[inside])
+    return float(np.abs(np.diff(q[inside][order])).sum())
+
+
+def switch_table() -> None:
+    """The resistivity's effect: the Alfven wave's error, the shock tubes' L1 errors, Brio-Wu's TV(B_y)."""
+    ref = reference("brio_wu")
+    tv_ref = total_variation(ref["x"], ref["by"], (-0.4, 0.4))
+    head = "Alfven 64 | Alfven 128 | order | Alfven 256 | Brio-Wu L1 rho | L1 B_y | TV(B_y)"
+    print(f"| resistivity | {head} | RJ 2a L1 rho | L1 B_z |")
+    print("|---|" + "---:|" * 9)
+    for name in ("none", "signal_velocity", "tricco_price", "velocity_jump"):
+        res = [f"resistivity.name='{name}'"]
+        e = [alfven_error(sph1d.run("alfven_wave", [f"domain.particles={n}", "output.time=[1.0]", *res]))
+             for n in (64, 128, 256)]  # fmt: skip
+        cells = [f"{v:.3e}" for v in e[:2]] + [f"{math.log2(e[0] / e[1]):.2f}", f"{e[2]:.3e}"]
+        for case, q in (("brio_wu", "magnetic_field_y"), ("ryu_jones_2a", "magnetic_field_z")):
+            ds = sph1d.run(case, res)
+            l1 = ds.sph1d.norms()
+            cells += [f"{float(l1['l1_density'][-1]):.3e}", f"{float(l1[f'l1_{q}'][-1]):.3e}"]
+            if case == "brio_wu":
+                cells.append(f"{total_variation(ds['x'].values[-1], ds[q].values[-1], (-0.4, 0.4)):.2f}")
+        print(f"| `{name}` | {' | '.join(cells)} |")
+    print(f"\nBrio-Wu reference TV(B_y) over [-0.4, 0.4]: {tv_ref:.2f}")
+
+
 def shock_table(name: str, levels: tuple[int, ...], fields: tuple[str, ...]) -> dict:
     runs = {}
     head = " | ".join(f"L1 {LABELS[q]} | order" for q in fields)
@@ -184,6 +213,8 @@ def main() -> None:
     brio = shock_table("brio_wu", (400, 800, 1600), BRIO_WU)
     print()
     ryu = shock_table("ryu_jones_2a", (800, 1600, 3200), RYU_JONES)
+    print()
+    switch_table()
     figures(alfven, brio, ryu)
 
 

@@ -157,3 +157,17 @@ def test_ryu_jones_2a_meets_its_goal_against_the_shipped_reference():
     assert reference("ryu_jones_2a")["l1_own"][0] < 0.2 * float(l1["l1_density"][-1])
     assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
     assert float(l1["l1_magnetic_field_z"][-1]) <= 2e-2  # the 1.75D components (1.11e-2 measured)
+
+
+def test_the_resistivity_switch_keeps_the_alfven_wave_second_order(alfven):
+    """A constant resistivity from the fast speed diffuses B_perp at first order in h (1.67e-1,
+    8.70e-2 of the amplitude at 64, 128); Tricco & Price's alpha_B = h |dB/dx| / |B| is itself of
+    order h, and the wave converges at second order within 2 % of the undissipated run."""
+    runs = {
+        name: [_error(_alfven(n, f"resistivity.name='{name}'")) for n in (64, 128)]
+        for name in ("signal_velocity", "tricco_price")
+    }
+    constant, switched = runs["signal_velocity"], runs["tricco_price"]
+    assert math.log2(constant[0] / constant[1]) < 1.2
+    assert math.log2(switched[0] / switched[1]) >= 1.8
+    assert switched[1] == pytest.approx(_error(alfven[128]), rel=0.02)

@@ -342,7 +342,15 @@ class MhdPhysics(MovingPhysics):
             dw += _exchange(pairs, qg * 0.5 * (vy[i] ** 2 + vz[i] ** 2 - vy[j] ** 2 - vz[j] ** 2))
         if self.resistivity.active:
             dv_perp = np.hypot(vy[i] - vy[j], vz[i] - vz[j])
-            rg = self.resistivity.coefficient(pairs.c_sum, pairs.w_app, dv_perp, inv_rhobar) * half_gw
+            alpha = None
+            if self.resistivity.switched:  # alpha_B from h |dB/dx| / |B| of each particle
+                grad = -1.0 / (omega[:n] * rho[:n])
+                gy = grad * pairs.onto_targets(mg * (by[i] - by[j]))
+                gz = grad * pairs.onto_targets(mg * (bz[i] - bz[j]))
+                b = np.sqrt(bx * bx + perp2[:n])
+                own = particles.extend(self.resistivity.alpha(particles.h[:n], np.hypot(gy, gz), b))
+                alpha = 0.5 * (own[i] + own[j])
+            rg = self.resistivity.coefficient(pairs.c_sum, pairs.w_app, dv_perp, inv_rhobar, alpha) * half_gw
             dby += _exchange(pairs, rg * (by[i] - by[j]))
             dbz += _exchange(pairs, rg * (bz[i] - bz[j]))
             dw += _exchange(pairs, rg * 0.5 * (perp2[i] - perp2[j]))
