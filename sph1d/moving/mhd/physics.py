@@ -147,9 +147,9 @@ class MhdPhysics(MovingPhysics):
         "velocity_z": Field("m s-1", "velocity v_z", "v_z"),
         "pressure": Field("Pa", "pressure"),
         "internal_energy": Field("J kg-1", "specific internal energy", "energy"),
-        "magnetic_field_x": Field("T", "magnetic field B_x (mu_0 = 1)", "B_x"),
-        "magnetic_field_y": Field("T", "magnetic field B_y (mu_0 = 1)", "B_y"),
-        "magnetic_field_z": Field("T", "magnetic field B_z (mu_0 = 1)", "B_z"),
+        "magnetic_field_x": Field("Pa^0.5", "magnetic field B_x (mu_0 = 1: B^2 / 2 is a pressure)", "B_x"),
+        "magnetic_field_y": Field("Pa^0.5", "magnetic field B_y (mu_0 = 1: B^2 / 2 is a pressure)", "B_y"),
+        "magnetic_field_z": Field("Pa^0.5", "magnetic field B_z (mu_0 = 1: B^2 / 2 is a pressure)", "B_z"),
     }
     EVOLVED: ClassVar[Mapping[str, str]] = {
         "vy": "velocity v_y",
