@@ -128,3 +128,7 @@ nav:
           - sph1d.moving.gas.switches: api/moving/gas_switches.md
           - sph1d.moving.gas.solvers: api/moving/gas_solvers.md
           - sph1d.moving.gas.godunov: api/moving/gas_godunov.md
+          - sph1d.moving.mhd.physics: api/moving/mhd_physics.md
+          - sph1d.moving.mhd.dissipation: api/moving/mhd_dissipation.md
+          - sph1d.moving.mhd.problems: api/moving/mhd_problems.md
+          - sph1d.moving.mhd.hlld: api/moving/mhd_hlld.md

@@ -52,6 +52,10 @@ CHAINS = {
     "sod predictor_corrector": ("sod", [*SOD, "integrator.name='predictor_corrector'"]),
     "acoustic_wave leapfrog (periodic)": ("acoustic_wave", []),
     "dam_break_wet (shallow water)": ("dam_break_wet", ["domain.particles=120", "output.time=[2, 4, 6]"]),
+    "alfven_wave (mhd: B / rho and the energy evolved)": (
+        "alfven_wave",
+        ["domain.particles=32", "output.time=[0.1, 0.2, 0.3]"],
+    ),
     # particles leave between the output times: the particle set and the outflow are saved
     "dam_break_dry, open end": (
         "dam_break_dry",
