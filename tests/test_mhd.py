@@ -171,3 +171,37 @@ def test_the_resistivity_switch_keeps_the_alfven_wave_second_order(alfven):
     assert math.log2(constant[0] / constant[1]) < 1.2
     assert math.log2(switched[0] / switched[1]) >= 1.8
     assert switched[1] == pytest.approx(_error(alfven[128]), rel=0.02)
+
+
+def test_the_hlld_solver_converges_to_sods_exact_solution():
+    """With B = 0 the HLLD flux is HLLC's: Sod at t = 0.15 against the exact Riemann solution."""
+    from sph1d.moving.gas.riemann import State, solve
+    from sph1d.moving.mhd import hlld
+
+    def sod(x):
+        left = x < 0.0
+        zero = np.zeros_like(x)
+        return np.array([np.where(left, 1.0, 0.125), zero, zero, zero, np.where(left, 1.0, 0.1), zero, zero])
+
+    errors = []
+    for cells in (200, 400):
+        s = hlld.solve(sod, -0.5, 0.5, cells, 0.15, 0.0, 1.4)
+        exact = solve(State(1.0, 0.0, 1.0), State(0.125, 0.0, 0.1), 1.4).profile(s.x, 0.15, 0.0)
+        errors.append(float(np.mean(np.abs(s["rho"] - exact["density"]))))
+    # discontinuities: between first order and the contact's 2/3 (measured 3.99e-3, 2.28e-3: 0.81)
+    assert math.log2(errors[0] / errors[1]) > 0.6
+    assert errors[1] < 3e-3
+
+
+def test_the_shipped_reference_is_what_its_script_computes():
+    """Brio-Wu on 1024 cells, against the shipped 4096-cell solve: the stored differences bound it."""
+    from sph1d.moving.mhd import references
+    from sph1d.moving.mhd.problems import reference
+
+    ref = reference("brio_wu")
+    coarse = references.compute("brio_wu", 1024)
+    k = ref["x"].size // 1024
+    rho = ref["rho"].reshape(-1, k).mean(axis=1)
+    l1 = float(np.sum(np.abs(rho - coarse["rho"])) / 1024)
+    # fine - quarter lies between half - quarter and the sum of the two stored differences
+    assert ref["l1_quarter"][0] <= l1 <= 1.01 * (ref["l1_half"][0] + ref["l1_quarter"][0])
