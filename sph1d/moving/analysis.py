@@ -268,15 +268,21 @@ def convergence(case: Any, particles: Sequence[int], overrides: list[str] | None
 def convergence_table(study: Any) -> str:
     """L1 errors and observed orders at the last output time, one line per particle count."""
     fields = [str(v)[3:] for v in study.data_vars if str(v).startswith("l1_")]
-    head = f"{'N':>7}" + "".join(f" {'L1 ' + f[:8]:>12} {'order':>6}" for f in fields)
+    # names cut to 8 characters, or whole where the cut ones would be the same (velocity_y, velocity_z)
+    cut = [f[:8] for f in fields]
+    labels = ["L1 " + (c if cut.count(c) == 1 else f) for c, f in zip(cut, fields, strict=True)]
+    widths = [max(12, len(label)) for label in labels]
+    head = f"{'N':>7}" + "".join(
+        f" {label:>{w}} {'order':>6}" for label, w in zip(labels, widths, strict=True)
+    )
     lines = [
         f"L1 errors at t = {float(study['time'][-1]):g} over {list(study.attrs.get('window', []))}",
         head,
     ]
     for k, n in enumerate(study["particles"].values):
         cells = []
-        for f in fields:
+        for f, w in zip(fields, widths, strict=True):
             p = float(study[f"order_{f}"][k, -1])
-            cells.append(f" {float(study[f'l1_{f}'][k, -1]):12.3e} {'' if np.isnan(p) else f'{p:.2f}':>6}")
+            cells.append(f" {float(study[f'l1_{f}'][k, -1]):{w}.3e} {'' if np.isnan(p) else f'{p:.2f}':>6}")
         lines.append(f"{int(n):7d}" + "".join(cells))
     return "\n".join(lines)
