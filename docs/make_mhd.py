@@ -123,6 +123,24 @@ def switch_table() -> None:
     print(f"\nBrio-Wu reference TV(B_y) over [-0.4, 0.4]: {tv_ref:.2f}")
 
 
+def viscosity_switch_table() -> None:
+    """The gas's viscosity switches on the MHD physics: the Alfven wave with the viscosity on, the tubes."""
+    head = "Alfven 64 | Alfven 128 | Alfven 256 | order | Brio-Wu L1 rho | L1 B_y | RJ 2a L1 rho | L1 B_z"
+    print(f"| switch | {head} |")
+    print("|---|" + "---:|" * 8)
+    for name, extra in (("none", []), ("morris_monaghan", []), ("cullen_dehnen", []),
+                        ("cullen_dehnen", ["switch.start=0.0"])):  # fmt: skip
+        sw = [f"switch.name='{name}'", *extra]
+        wave = ["viscosity.name='signal_velocity'", *sw]
+        e = [alfven_error(sph1d.run("alfven_wave", [f"domain.particles={n}", *wave])) for n in (64, 128, 256)]
+        cells = [f"{v:.3e}" for v in e] + [f"{math.log2(e[1] / e[2]):.2f}"]
+        for case, q in (("brio_wu", "magnetic_field_y"), ("ryu_jones_2a", "magnetic_field_z")):
+            l1 = sph1d.run(case, sw).sph1d.norms()
+            cells += [f"{float(l1['l1_density'][-1]):.3e}", f"{float(l1[f'l1_{q}'][-1]):.3e}"]
+        label = f"`{name}`" + (" (start 0)" if extra else "")
+        print(f"| {label} | {' | '.join(cells)} |")
+
+
 def shock_table(name: str, levels: tuple[int, ...], fields: tuple[str, ...]) -> dict:
     runs = {}
     head = " | ".join(f"L1 {LABELS[q]} | order" for q in fields)
@@ -215,6 +233,8 @@ def main() -> None:
     ryu = shock_table("ryu_jones_2a", (800, 1600, 3200), RYU_JONES)
     print()
     switch_table()
+    print()
+    viscosity_switch_table()
     figures(alfven, brio, ryu)
 
 

@@ -205,3 +205,30 @@ def test_the_shipped_reference_is_what_its_script_computes():
     l1 = float(np.sum(np.abs(rho - coarse["rho"])) / 1024)
     # fine - quarter lies between half - quarter and the sum of the two stored differences
     assert ref["l1_quarter"][0] <= l1 <= 1.01 * (ref["l1_half"][0] + ref["l1_quarter"][0])
+
+
+def test_the_gas_viscosity_switches_serve_the_mhd_physics(alfven):
+    """The viscosity on approaching pairs damps v_perp at rounding-level v_x (0.12 of the amplitude at
+    128 particles); Cullen & Dehnen's switch from alpha = 0 never fires in the wave, and the error
+    is the inviscid one; the energy stays conserved with the evolved alpha."""
+    visc = ["viscosity.name='signal_velocity'", "switch.name='cullen_dehnen'", "switch.start=0.0"]
+    switched = _alfven(128, *visc)
+    assert _error(switched) == pytest.approx(_error(alfven[128]), rel=0.01)
+    assert abs(switched.attrs["sph1d_energy_error"]) < 1e-12
+    constant = _alfven(128, "viscosity.name='signal_velocity'")
+    assert _error(constant) > 10 * _error(alfven[128])
+    ds = sph1d.run("brio_wu", ["switch.name='morris_monaghan'"])
+    assert float(ds.sph1d.norms()["l1_density"][-1]) == pytest.approx(7.615e-3, rel=0.02)
+    assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
+
+
+def test_a_switch_needs_the_signal_velocity_viscosity(capsys):
+    from sph1d.cli import main
+
+    assert (
+        main(["run", "brio_wu", "--set", "viscosity.name='none'", "--set", "switch.name='cullen_dehnen'"])
+        == 2
+    )
+    assert (
+        "[switch]: a viscosity switch needs [viscosity] name = 'signal_velocity'" in capsys.readouterr().err
+    )

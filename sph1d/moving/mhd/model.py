@@ -42,7 +42,7 @@ class MhdModel(MovingModel):
     )
     ORDER: ClassVar[tuple[str, ...]] = (
         "title", "description", "model", "domain", "problem", "eos", "density", "kernel", "viscosity",
-        "conductivity", "resistivity", "lorentz", "boundary", "integrator", "output",
+        "switch", "conductivity", "resistivity", "lorentz", "boundary", "integrator", "output",
     )  # fmt: skip
 
     @property

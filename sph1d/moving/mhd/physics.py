@@ -74,6 +74,7 @@ import numpy as np
 from ...case import Reader
 from ..gas import eos as eos_mod
 from ..gas import forces as gas_forces
+from ..gas import switches
 from ..model import section_table
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import dissipation, problems
@@ -139,6 +140,7 @@ class MhdPhysics(MovingPhysics):
     conductivity: gas_forces.Conductivity
     resistivity: dissipation.Resistivity
     lorentz: Lorentz = attrs.field(factory=Lorentz)
+    switch: switches.Switch = attrs.field(factory=switches.NoSwitch)
 
     FIELDS: ClassVar[Mapping[str, Field]] = {
         "density": Field("kg m-3", "density"),
@@ -165,6 +167,7 @@ class MhdPhysics(MovingPhysics):
         "problem",
         "eos",
         "viscosity",
+        "switch",
         "conductivity",
         "resistivity",
         "lorentz",
@@ -177,6 +180,7 @@ class MhdPhysics(MovingPhysics):
         "problem": (problems.registry, ()),
         "eos": (eos_mod.registry, ()),
         "viscosity": (gas_forces.viscosities, ()),
+        "switch": (switches.registry, ()),
         "conductivity": (gas_forces.conductivities, ()),
         "resistivity": (dissipation.registry, ()),
     }
@@ -206,13 +210,22 @@ class MhdPhysics(MovingPhysics):
             raise rd.fail(
                 f"[lorentz] correction = {value!r}", f"expected one of {', '.join(map(repr, CORRECTIONS))}"
             )
-        return cls(prob, eos, visc, cond, res, Lorentz(value))
+        switch = optional("switch", switches.registry, "none")
+        if switch.active:
+            if not isinstance(visc, gas_forces.SignalVelocityViscosity):
+                raise rd.fail("[switch]", "a viscosity switch needs [viscosity] name = 'signal_velocity'")
+            why = switch.check(visc.alpha)
+            if why is not None:
+                raise rd.fail("[switch]", why)
+            return SwitchedMhdPhysics(prob, eos, visc, cond, res, Lorentz(value), switch)
+        return cls(prob, eos, visc, cond, res, Lorentz(value), switch)
 
     def document(self) -> dict[str, Any]:
         return {
             "problem": section_table(self.problem),
             "eos": section_table(self.eos),
             "viscosity": section_table(self.viscosity),
+            "switch": section_table(self.switch),
             "conductivity": section_table(self.conductivity),
             "resistivity": section_table(self.resistivity),
             "lorentz": {"correction": self.lorentz.correction},
@@ -223,6 +236,7 @@ class MhdPhysics(MovingPhysics):
             "problem": self.problem,
             "eos": self.eos,
             "viscosity": self.viscosity,
+            "switch": self.switch,
             "conductivity": self.conductivity,
             "resistivity": self.resistivity,
         }
@@ -244,8 +258,7 @@ class MhdPhysics(MovingPhysics):
     def place(self, left: float, right: float, n: int) -> Placement:
         return self.problem.place(left, right, n)
 
-    def evolved_at(self, rho: np.ndarray, s: problems.MhdState) -> dict[str, np.ndarray]:
-        """The evolved fields of the primitive state ``s`` at the density ``rho`` (B and u kept)."""
+    def _evolved_at(self, rho: np.ndarray, s: problems.MhdState) -> dict[str, np.ndarray]:
         u = np.asarray(self.eos.internal_energy(s.rho, s.p), dtype=float)
         b2 = self.field_x**2 + s.by**2 + s.bz**2
         return {
@@ -259,6 +272,13 @@ class MhdPhysics(MovingPhysics):
     def initial(self, x: np.ndarray, left: float, right: float) -> Initial:
         s = self.problem.state(np.asarray(x, dtype=float), left, right, self.eos.gamma)
         return Initial(s.vx.copy(), self.evolved_at(s.rho, s), s.rho.copy())
+
+    def evolved_at(self, rho: np.ndarray, s: problems.MhdState) -> dict[str, np.ndarray]:
+        """The evolved fields of the primitive state ``s`` at the density ``rho`` (B and u kept)."""
+        out = self._evolved_at(rho, s)
+        if "alpha" in self.EVOLVED:
+            out["alpha"] = self.switch.initial(rho.size, getattr(self.viscosity, "alpha", 1.0))
+        return out
 
     def exact(self, x: np.ndarray, t: float, left: float, right: float) -> dict[str, np.ndarray] | None:
         s = self.problem.exact(np.asarray(x, dtype=float), t, left, right, self.eos.gamma)
@@ -311,9 +331,16 @@ class MhdPhysics(MovingPhysics):
             inv_rhobar = 2.0 / (rho[i] + rho[j])
             half_gw = 0.5 * pairs.gw
         quarter_pi = None
+        dalpha = None
         if self.viscosity.active:
             w_app = pairs.w_app
             pi = self.viscosity.pi(w_app, pairs.c_sum, inv_rhobar)
+            if self.switch.active:  # Pi scaled by alphabar_ab / alpha_max (gas.switches)
+                pressure_acc = pairs.antisymmetric(mg * coef_w[i])
+                alpha_max = self.viscosity.alpha  # type: ignore[attr-defined]
+                effective, dalpha = self.switch.evaluate(pairs, particles, alpha_max, pressure_acc)
+                alpha_all = particles.extend(effective)
+                pi = pi * ((0.5 / alpha_max) * (alpha_all[i] + alpha_all[j]))
             a_pair = mg * (coef_w[i] + 0.5 * pi)
             quarter_pi = 0.25 * pi
         else:
@@ -358,6 +385,8 @@ class MhdPhysics(MovingPhysics):
             cg = self.conductivity.coefficient(p[i], p[j], inv_rhobar) * half_gw
             dw += _exchange(pairs, cg * (u[i] - u[j]))
         fixed = {"vy": ay, "vz": az, "by": dby, "bz": dbz, "w": dw}
+        if dalpha is not None:
+            fixed["alpha"] = dalpha
         return MhdForces(acc, coef_w[:n], quarter_pi, fixed, correction)
 
     # -- results ---------------------------------------------------------------------------------
@@ -387,3 +416,10 @@ class MhdPhysics(MovingPhysics):
             + fields["magnetic_field_z"] ** 2
         )
         return {"energy": m * (0.5 * v2 + fields["internal_energy"] + 0.5 * b2 / fields["density"])}
+
+
+@attrs.frozen
+class SwitchedMhdPhysics(MhdPhysics):
+    """The MHD physics with a viscosity switch: each particle's ``alpha`` is evolved (the gas's switches)."""
+
+    EVOLVED: ClassVar[Mapping[str, str]] = {**MhdPhysics.EVOLVED, "alpha": "viscosity coefficient alpha"}
