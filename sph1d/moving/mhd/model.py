@@ -3,11 +3,13 @@
 Registered as ``[model] name = "mhd"``. The engine's sections are those of
 :class:`~sph1d.moving.model.MovingModel`; the physics adds
 
-``[problem]``      alfven_wave, brio_wu (:mod:`sph1d.moving.mhd.problems`)
+``[problem]``      alfven_wave, mhd_fast_wave, brio_wu, ryu_jones_2a (:mod:`sph1d.moving.mhd.problems`)
 ``[eos]``          ideal_gas (gamma)
 ``[viscosity]``    the gas's: signal_velocity (alpha, beta) or none; from the fast speed
+``[switch]``       the gas's viscosity switches: none, morris_monaghan, cullen_dehnen
 ``[conductivity]`` the gas's: price (alpha_u) or none
-``[resistivity]``  signal_velocity (alpha_b, beta), velocity_jump (alpha_b) or none
+``[resistivity]``  signal_velocity (alpha_b, beta), tricco_price (alpha_max, beta),
+                   velocity_jump (alpha_b) or none
 ``[lorentz]``      correction = "borve" (default) or "none"
 
 Two things differ from the engine's defaults. The evolved ``B / rho`` and
@@ -38,7 +40,8 @@ class MhdModel(MovingModel):
 
     PHYSICS: ClassVar[type[MhdPhysics]] = MhdPhysics
     REFERENCES: ClassVar[str] = (
-        "Price D.J. & Monaghan J.J. 2005, MNRAS 364:384; Price D.J. 2012, J. Comput. Phys. 231:759"
+        "Price D.J. & Monaghan J.J. 2005, MNRAS 364:384; Price D.J. 2012, J. Comput. Phys. 231:759;"
+        " Borve S., Omang M. & Trulsen J. 2001, ApJ 561:82"
     )
     ORDER: ClassVar[tuple[str, ...]] = (
         "title", "description", "model", "domain", "problem", "eos", "density", "kernel", "viscosity",

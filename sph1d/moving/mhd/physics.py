@@ -57,7 +57,10 @@ magnetosonic speed ``c_f``, which also sets the time step): the gas's
 viscosity (:mod:`sph1d.moving.gas.forces`) acts on approaching pairs on all
 three velocity components, ``Pi_ab = -q_ab w_ab`` with ``q = alpha (c_f,a +
 c_f,b - beta w) / (2 rhobar)``; the gas's conductivity on ``u``; the
-resistivity (:mod:`sph1d.moving.mhd.dissipation`) on ``B_perp``. Each enters
+resistivity (:mod:`sph1d.moving.mhd.dissipation`) on ``B_perp``; the gas's
+viscosity switches (:mod:`sph1d.moving.gas.switches`) make ``alpha`` an evolved
+field (:class:`SwitchedMhdPhysics`), ``Pi_ab`` scaled by ``(alpha_a + alpha_b) /
+(2 alpha)``. Each enters
 the energy equation in the conservative pair form (``q Fbar (v_a**2 -
 v_b**2) / 2`` and so on), whose difference with the work it does is the
 heating ``q |v_a - v_b|**2 |Fbar| / 2 >= 0``.

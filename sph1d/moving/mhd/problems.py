@@ -15,6 +15,10 @@ primitive state :class:`MhdState` ``(rho, v_x, v_y, v_z, p, B_y, B_z)`` at
   0.1, -1)`` on the right, ``B_x = 0.75``, at rest, on ``[-0.5, 0.5]``; the
   reference at ``t = 0.1`` is a finite-volume solve shipped as package data
   (:mod:`sph1d.moving.mhd.references`).
+* ``mhd_fast_wave``: a linear fast magnetosonic wave on a periodic tube, exact
+  from linear theory (its eigenvector moved at the fast speed).
+* ``ryu_jones_2a``: Ryu & Jones's (1995, ApJ 442:228) test 2a, all seven waves
+  in 1.75D, against a shipped finite-volume reference at ``t = 0.2``.
 """
 
 from __future__ import annotations
