@@ -75,10 +75,10 @@ import attrs
 import numpy as np
 
 from ...case import Reader
+from ...schema import Derived, Schema, Section
 from ..gas import eos as eos_mod
 from ..gas import forces as gas_forces
 from ..gas import switches
-from ..model import section_table
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import dissipation, problems
 
@@ -166,46 +166,34 @@ class MhdPhysics(MovingPhysics):
     TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {
         "energy": ("E", "kinetic, thermal and magnetic energy")
     }
-    SECTIONS: ClassVar[tuple[str, ...]] = (
-        "problem",
-        "eos",
-        "viscosity",
-        "switch",
-        "conductivity",
-        "resistivity",
-        "lorentz",
-    )
     HINT: ClassVar[str] = (
         "reduce [integrator] cfl, or check the dissipation ([viscosity] alpha, [resistivity] alpha_b):"
         " a shock tube needs them"
     )
-    COMPONENTS: ClassVar[Mapping[str, Any]] = {
-        "problem": (problems.registry, ()),
-        "eos": (eos_mod.registry, ()),
-        "viscosity": (gas_forces.viscosities, ()),
-        "switch": (switches.registry, ()),
-        "conductivity": (gas_forces.conductivities, ()),
-        "resistivity": (dissipation.registry, ()),
-    }
+    SCHEMA: ClassVar[Schema] = Schema(
+        (
+            Section("problem", problems.registry),
+            Section("eos", eos_mod.registry),
+            Section("viscosity", gas_forces.viscosities, default="signal_velocity"),
+            Section("switch", switches.registry, default="none"),
+            Section("conductivity", gas_forces.conductivities, default="none"),
+            Section("resistivity", dissipation.registry, default="signal_velocity"),
+            Derived("lorentz", "_lorentz_section"),
+        )
+    )
 
     # -- the case ----------------------------------------------------------------------------
     @classmethod
     def from_document(cls, rd: Reader, doc: Mapping[str, Any], left: float, right: float) -> MhdPhysics:
-        eos = rd.component("[eos]", rd.table(doc, "eos"), eos_mod.registry)
+        read = cls.SCHEMA.read
+        eos = read(rd, doc, "eos")
         if not isinstance(eos, eos_mod.IdealGas):
             raise rd.fail(
                 f"[eos] name = {type(eos).registered_name!r}", "the MHD physics needs name = 'ideal_gas'"
             )
-        prob = rd.component("[problem]", rd.table(doc, "problem"), problems.registry)
+        prob = read(rd, doc, "problem")
         prob.check(eos, left, right, f"{rd.source}: [problem]")
-
-        def optional(section: str, registry: Any, default: str) -> Any:
-            table = rd.table(doc, section, required=False) or {"name": default}
-            return rd.component(f"[{section}]", table, registry)
-
-        visc = optional("viscosity", gas_forces.viscosities, "signal_velocity")
-        cond = optional("conductivity", gas_forces.conductivities, "none")
-        res = optional("resistivity", dissipation.registry, "signal_velocity")
+        visc, cond, res = (read(rd, doc, key) for key in ("viscosity", "conductivity", "resistivity"))
         table = dict(rd.table(doc, "lorentz", required=False) or {})
         rd.only("[lorentz]", table, ["correction"])
         value = table.get("correction", "borve")
@@ -213,7 +201,7 @@ class MhdPhysics(MovingPhysics):
             raise rd.fail(
                 f"[lorentz] correction = {value!r}", f"expected one of {', '.join(map(repr, CORRECTIONS))}"
             )
-        switch = optional("switch", switches.registry, "none")
+        switch = read(rd, doc, "switch")
         if switch.active:
             if not isinstance(visc, gas_forces.SignalVelocityViscosity):
                 raise rd.fail("[switch]", "a viscosity switch needs [viscosity] name = 'signal_velocity'")
@@ -223,26 +211,8 @@ class MhdPhysics(MovingPhysics):
             return SwitchedMhdPhysics(prob, eos, visc, cond, res, Lorentz(value), switch)
         return cls(prob, eos, visc, cond, res, Lorentz(value), switch)
 
-    def document(self) -> dict[str, Any]:
-        return {
-            "problem": section_table(self.problem),
-            "eos": section_table(self.eos),
-            "viscosity": section_table(self.viscosity),
-            "switch": section_table(self.switch),
-            "conductivity": section_table(self.conductivity),
-            "resistivity": section_table(self.resistivity),
-            "lorentz": {"correction": self.lorentz.correction},
-        }
-
-    def components(self) -> dict[str, Any]:
-        return {
-            "problem": self.problem,
-            "eos": self.eos,
-            "viscosity": self.viscosity,
-            "switch": self.switch,
-            "conductivity": self.conductivity,
-            "resistivity": self.resistivity,
-        }
+    def _lorentz_section(self) -> dict[str, Any]:
+        return {"correction": self.lorentz.correction}
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         name = getattr(type(self.problem), "registered_name", type(self.problem).__name__)
