@@ -61,9 +61,10 @@ def load_case(
         cls = models.get(name)
     except SPH1DError as exc:
         raise CaseError(f"{source}: [model] name = {name!r}: {exc}") from None
-    dropped = _drop_stale_parameters(original, document, overrides, cls.COMPONENTS)
+    sections = cls.component_sections(document)
+    dropped = _drop_stale_parameters(original, document, overrides, sections)
     if overrides:
-        _mark_title(original, document, cls.COMPONENTS)
+        _mark_title(original, document, sections)
     try:
         case = cls.from_document(document, source)
     except (SPH1DError, KeyboardInterrupt):
@@ -118,9 +119,9 @@ def _mark_title(original: Mapping[str, Any], document: dict[str, Any], sections:
         return node
 
     changed = []
-    for section in sections:
-        if section == "integrator":
-            continue
+    # a pattern ("interaction.*", "species.*.eos") stands for the sections it matches
+    named = [s for pattern in sections for s in _matching(pattern, document) if s != "integrator"]
+    for section in named:
         before, after = _leaves(at(original, section), section), _leaves(at(document, section), section)
         for key, value in after.items():
             if key not in before or before[key] != value:

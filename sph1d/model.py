@@ -76,6 +76,17 @@ class Model(Generic[Prepared]):
     #: component (``--set SECTION.name=OTHER`` drops the file's parameters OTHER does not take)
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
 
+    @classmethod
+    def component_sections(
+        cls, doc: Mapping[str, Any]
+    ) -> Mapping[str, tuple[Registry[Any], tuple[str, ...]]]:
+        """The component sections of the case document ``doc``, for ``--set``: :attr:`COMPONENTS`.
+
+        A model whose sections depend on the case (the generic moving model's on the physics its
+        ``[physics] name`` chooses) adds them here.
+        """
+        return cls.COMPONENTS
+
     # -- reading and writing a case ---------------------------------------------
     @classmethod
     def from_document(cls, doc: Mapping[str, Any], source: str) -> Model[Any]:

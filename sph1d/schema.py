@@ -141,7 +141,8 @@ class Section:
         if self.short and isinstance(value, str):
             return {"name": value}
         if not isinstance(value, dict):
-            raise rd.fail(self.where, f"expected a table with a 'name', got {value!r}")
+            what = "a name or a table with a 'name'" if self.short else "a table with a 'name'"
+            raise rd.fail(self.where, f"expected {what}, got {value!r}")
         return dict(value)
 
     def read(self, rd: Reader, doc: Mapping[str, Any], *, default: str | None = None, **injected: Any) -> Any:

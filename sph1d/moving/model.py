@@ -131,6 +131,8 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
+        if "SCHEMA" in vars(cls) and "ENGINE_COMPONENTS" not in vars(cls):  # a subclass's own sections
+            cls.ENGINE_COMPONENTS = cls.SCHEMA.registries()
         # --set SECTION.name=OTHER drops the parameters OTHER does not take, for engine and physics
         cls.COMPONENTS = {**cls.ENGINE_COMPONENTS, **cls.PHYSICS.COMPONENTS}
 
@@ -143,10 +145,9 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         """
         if cls.ORDER is not None:
             return cls.ORDER
-        return (
-            "title", "description", "model", "domain", *(physics or cls.PHYSICS).SECTIONS, "density",
-            "kernel", "boundary", "integrator", "output",
-        )  # fmt: skip
+        keys = tuple(dict.fromkeys(item.key.partition(".")[0] for item in cls.SCHEMA.items))
+        at = keys.index("domain") + 1 if "domain" in keys else 0
+        return ("title", "description", "model", *keys[:at], *(physics or cls.PHYSICS).SECTIONS, *keys[at:])
 
     @classmethod
     def physics_class(cls, rd: Reader, doc: Mapping[str, Any]) -> type[MovingPhysics]:
@@ -506,6 +507,17 @@ class GenericMovingModel(MovingModel):
             return keys
         at = keys.index("domain") + 1
         return (*keys[:at], "physics", *keys[at:])
+
+    @classmethod
+    def component_sections(
+        cls, doc: Mapping[str, Any]
+    ) -> Mapping[str, tuple[Registry[Any], tuple[str, ...]]]:
+        """The engine's component sections and those of the physics ``[physics] name`` chooses."""
+        table = doc.get("physics")
+        name = table.get("name") if isinstance(table, Mapping) else None
+        if not isinstance(name, str) or name not in physics_mod.registry:
+            return cls.COMPONENTS  # reading the case reports it
+        return {**cls.COMPONENTS, **physics_mod.registry.get(name).COMPONENTS}
 
     @classmethod
     def physics_class(cls, rd: Reader, doc: Mapping[str, Any]) -> type[MovingPhysics]:

@@ -434,7 +434,8 @@ class MovingPhysics:
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
     #: the physics' component sections, declared once (:mod:`sph1d.schema`): a class that
     #: declares them gets its ``SECTIONS``, ``COMPONENTS``, :meth:`document` and
-    #: :meth:`components` from them, and reads each with ``cls.SCHEMA.read(rd, doc, key)``
+    #: :meth:`components` from them, and reads each with ``cls.SCHEMA.read(rd, doc, key)``; the
+    #: document holds only what it declares (numbers read from ``[physics]``: ``Table("physics", ...)``)
     SCHEMA: ClassVar[Schema] = Schema()
     EXACT_KEYWORDS: ClassVar[frozenset[str]] = frozenset()
     #: the ``[domain] geometry`` values the physics can run in (:data:`GEOMETRIES` names them all)
