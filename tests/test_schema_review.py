@@ -109,3 +109,16 @@ def test_a_moving_model_subclass_with_sections_of_its_own_gets_them_in_component
         "title", "description", "model", "domain", "physics", "density", "kernel", "boundary",
         "integrator", "output",
     )  # fmt: skip
+
+
+def test_a_species_override_of_its_problem_drops_by_that_species_own_model():
+    # "species.*.problem" was the first moving model's registry (one-fluid dust problems, by
+    # name order) for every species: a gas species' problem.name=uniform kept the sine wave's
+    # amplitude and was refused for it, where a single gas case drops it
+    with open(CASES / "dustywave.toml", "rb") as f:
+        doc = tomllib.load(f)
+    del doc["exact"]  # the dustywave solution needs the sine wave
+    with pytest.warns(DroppedParameterWarning, match=r"species.gas.problem.amplitude = 0.0001"):
+        case = sph1d.load_case(doc, ["species.gas.problem.name=uniform"])
+    assert type(case.member("gas").physics.problem).registered_name == "uniform"
+    assert case.title.endswith("[--set species.gas.problem.name=uniform]")

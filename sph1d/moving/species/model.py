@@ -161,6 +161,32 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         )
     )
 
+    @classmethod
+    def component_sections(cls, doc: Mapping[str, Any]) -> Mapping[str, Any]:
+        """The shared sections, the interactions and each species' own by its model's sections.
+
+        ``species.NAME.problem`` is a gas problem for a gas species: a pattern ``species.*.``
+        over every moving model's sections held the first model's registry for a key that
+        several models have (a one-fluid dust problem for every ``problem``).
+        """
+        table = doc.get("species")
+        if not isinstance(table, Mapping):
+            return cls.COMPONENTS
+        out = {k: v for k, v in cls.COMPONENTS.items() if not k.startswith("species.*.")}
+        for name, spec in table.items():
+            if not isinstance(spec, Mapping):
+                continue
+            model_name = spec.get("model", "gas")
+            try:
+                model = model_mod.registry.get(model_name) if isinstance(model_name, str) else None
+            except SPH1DError:
+                model = None
+            if isinstance(model, type) and issubclass(model, MovingModel):
+                for section, entry in model.component_sections(spec).items():
+                    if section != "integrator":
+                        out[f"species.{name}.{section}"] = entry
+        return out
+
     @property
     def particles(self) -> int:  # type: ignore[override]
         """The particles of all species together."""
