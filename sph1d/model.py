@@ -177,8 +177,13 @@ class Model(Generic[Prepared]):
 
     @classmethod
     def _analysis_function(cls, name: str) -> Callable[..., Any] | None:
-        fn = getattr(cls.analysis, name, None)
-        return fn if callable(fn) else None
+        """``name`` from the nearest class's :attr:`analysis` namespace that has it (a subclass
+        whose namespace adds functions keeps its parent's error table, norms and study)."""
+        for klass in cls.__mro__:
+            fn = getattr(vars(klass).get("analysis"), name, None)
+            if callable(fn):
+                return cast("Callable[..., Any]", fn)
+        return None
 
     @classmethod
     def _plotting_function(cls, name: str, what: str) -> Callable[..., Figure]:

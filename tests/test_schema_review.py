@@ -122,3 +122,23 @@ def test_a_species_override_of_its_problem_drops_by_that_species_own_model():
         case = sph1d.load_case(doc, ["species.gas.problem.name=uniform"])
     assert type(case.member("gas").physics.problem).registered_name == "uniform"
     assert case.title.endswith("[--set species.gas.problem.name=uniform]")
+
+
+def test_a_model_subclass_with_an_analysis_of_its_own_keeps_its_parents_result_functions():
+    # the result defaults read cls.analysis alone: a GasModel subclass whose namespace only adds a
+    # function printed an empty error table and had no norms or study (the one-line forwarders it
+    # replaced called sph1d.moving.analysis whatever the subclass named); PLOTTING falls back so
+    import types
+
+    import numpy as np
+
+    from sph1d.moving import analysis as moving_analysis
+    from sph1d.moving.gas.model import GasModel
+
+    class Annotated(GasModel):
+        analysis: ClassVar[Any] = types.SimpleNamespace(extra=lambda ds: 1.0)
+
+    ds = sph1d.run("sod", ["domain.particles=64", "output.time=[0.02]"])
+    assert Annotated.error_table(ds) == GasModel.error_table(ds) != ""
+    assert np.array_equal(Annotated.norms(ds)["l1_density"], moving_analysis.norms(ds)["l1_density"])
+    assert Annotated._analysis_function("extra") is Annotated.analysis.extra
