@@ -142,3 +142,21 @@ def test_a_model_subclass_with_an_analysis_of_its_own_keeps_its_parents_result_f
     assert Annotated.error_table(ds) == GasModel.error_table(ds) != ""
     assert np.array_equal(Annotated.norms(ds)["l1_density"], moving_analysis.norms(ds)["l1_density"])
     assert Annotated._analysis_function("extra") is Annotated.analysis.extra
+
+
+def test_an_override_of_one_fields_boundary_drops_and_is_named(monkeypatch):
+    # a fixed case of several fields has [boundary.FIELD.SIDE]; only [boundary.SIDE] was among the
+    # model's sections, so --set boundary.temperature.left.name=... kept the file's other
+    # parameters (refused for them) and left the title as it was
+    from test_fixed_interface import TWO, TwoFields, _doc
+
+    from sph1d.fixed import physics
+
+    monkeypatch.setattr(physics.registry, "_entries", dict(physics.registry._entries))
+    physics.registry.register("two_fields", TwoFields)
+    with pytest.warns(DroppedParameterWarning, match=r"boundary.temperature.left.gradient = 0.0"):
+        case = sph1d.load_case(
+            _doc("two_fields", TWO), ["boundary.temperature.left.name=antisymmetric_ghost"]
+        )
+    assert type(case.boundaries_of("temperature")[0]).registered_name == "antisymmetric_ghost"
+    assert case.title.endswith("[--set boundary.temperature.left.name=antisymmetric_ghost]")

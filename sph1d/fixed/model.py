@@ -114,6 +114,8 @@ class FixedModel(Model["tuple[Discretisation, np.ndarray]"]):
     COMPONENTS: ClassVar[dict[str, tuple[Registry[Any], tuple[str, ...]]]] = {
         **SCHEMA.registries(),
         **{f"boundary.{side}": (boundaries.registry, ()) for side in ("bottom", "top", "left", "right")},
+        # a physics of several fields: [boundary.FIELD.SIDE]
+        **{f"boundary.*.{side}": (boundaries.registry, ()) for side in ("bottom", "top", "left", "right")},
     }
     SECTIONS: ClassVar[list[str]] = [
         "title", "description", "model", "domain", "physics", "kernel", "laplacian", "gradient",
