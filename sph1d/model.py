@@ -76,6 +76,17 @@ class Model(Generic[Prepared]):
     #: component (``--set SECTION.name=OTHER`` drops the file's parameters OTHER does not take)
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
 
+    @classmethod
+    def component_sections(
+        cls, doc: Mapping[str, Any]
+    ) -> Mapping[str, tuple[Registry[Any], tuple[str, ...]]]:
+        """The component sections of the case document ``doc``, for ``--set``: :attr:`COMPONENTS`.
+
+        A model whose sections depend on the case (the generic moving model's on the physics its
+        ``[physics] name`` chooses) adds them here.
+        """
+        return cls.COMPONENTS
+
     # -- reading and writing a case ---------------------------------------------
     @classmethod
     def from_document(cls, doc: Mapping[str, Any], source: str) -> Model[Any]:
@@ -166,8 +177,13 @@ class Model(Generic[Prepared]):
 
     @classmethod
     def _analysis_function(cls, name: str) -> Callable[..., Any] | None:
-        fn = getattr(cls.analysis, name, None)
-        return fn if callable(fn) else None
+        """``name`` from the nearest class's :attr:`analysis` namespace that has it (a subclass
+        whose namespace adds functions keeps its parent's error table, norms and study)."""
+        for klass in cls.__mro__:
+            fn = getattr(vars(klass).get("analysis"), name, None)
+            if callable(fn):
+                return cast("Callable[..., Any]", fn)
+        return None
 
     @classmethod
     def _plotting_function(cls, name: str, what: str) -> Callable[..., Figure]:
