@@ -22,7 +22,7 @@ from .casefile import apply_overrides, check_values, read_case
 from .errors import CaseError, SPH1DError
 from .model import DEFAULT, Model
 from .model import registry as models
-from .registry import Registry, parameter_names, parameters
+from .registry import Registry, parameter_names
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -317,24 +317,6 @@ class Reader:
             return registry.create(name, **params, **injected)
         except SPH1DError as exc:
             raise self.fail(where, str(exc)) from None
-
-
-def component_table(component: Any, *, skip: tuple[str, ...] = ()) -> dict[str, Any]:
-    """``{"name": ..., **parameters}`` of a component, for the resolved case document.
-
-    A parameter that is a Python callable (a wall value given from Python) has no TOML form; it
-    is written as a marker string, so that re-running the document fails on it with a message
-    instead of silently falling back to the parameter's default.
-    """
-    out: dict[str, Any] = {"name": type(component).registered_name}
-    for k, v in parameters(component).items():
-        if k in skip:
-            continue
-        if callable(v):
-            what = getattr(v, "__qualname__", type(v).__name__)
-            v = f"<not re-runnable from a file: Python callable {what}>"
-        out[k] = v
-    return out
 
 
 def for_engine(
