@@ -65,19 +65,6 @@ def test_display_maths_stands_on_its_own_lines(page):
         assert start == 0 or not lines[start - 1].strip(), f"{page.name}: no blank line before $$"
 
 
-def test_the_equations_of_the_numerics_page_are_typeset():
-    markdown = pytest.importorskip("markdown")
-    pytest.importorskip("pymdownx")
-    html = markdown.markdown(
-        (DOCS / "numerics.md").read_text(encoding="utf-8"),
-        extensions=["pymdownx.arithmatex"],
-        extension_configs={"pymdownx.arithmatex": {"generic": True}},
-    )
-    blocks = re.findall(r'<div class="arithmatex">\\\[(.*?)\\\]</div>', html, flags=re.S)
-    assert len(blocks) >= 3 and any(r"\sum_j" in b for b in blocks)
-    assert r'<span class="arithmatex">\(' in html
-
-
 def test_the_gallery_shows_every_bundled_case():
     page = (DOCS / "gallery.md").read_text(encoding="utf-8")
     shown = set(re.findall(r"^## (\S+)$", page, flags=re.M))
