@@ -1,21 +1,24 @@
 """Measure the MHD cases and draw their figures for docs/mhd.md.
 
-    python3 docs/make_mhd.py        # about two minutes on 2 cores
+    python3 docs/make_mhd.py               # about two minutes on 2 cores
+    python3 docs/make_mhd.py ryu_jones_1a  # that case's table and figure only (a minute)
 
 Runs the Alfven wave at 64 ... 512 particles (max |error| / amplitude over v_y,
 v_z, B_y, B_z after one period, observed orders, energy error), the same at
 ``cfl = 0.05`` (the spatial part alone, against the kernel's dispersion), the
 linear fast wave at 64 ... 512, and Brio-Wu (400, 800, 1600 particles) and
-Ryu-Jones 2a (800, 1600, 3200) (L1 errors per variable over the case's window
-against the shipped HLLD references, orders, energy error). Prints the Markdown
-tables of docs/mhd.md and writes docs/figures/mhd_alfven_wave.png,
-docs/figures/mhd_brio_wu.png and docs/figures/mhd_ryu_jones_2a.png. The tables
-on the page are this script's output, pasted.
+Ryu-Jones 2a (800, 1600, 3200) and 1a (720, 1440, 2880) (L1 errors per
+variable over the case's window against the shipped HLLD references, orders,
+energy error). Prints the Markdown tables of docs/mhd.md and writes
+docs/figures/mhd_alfven_wave.png, docs/figures/mhd_brio_wu.png,
+docs/figures/mhd_ryu_jones_2a.png and docs/figures/mhd_ryu_jones_1a.png. The
+tables on the page are this script's output, pasted.
 """
 
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +40,8 @@ RYU_JONES = (
     "magnetic_field_y",
     "magnetic_field_z",
 )
+#: Ryu-Jones 1a is 1.5D (v_z = B_z = 0 all along)
+RYU_JONES_1A = ("density", "velocity", "velocity_y", "pressure", "magnetic_field_y")
 LABELS = {
     "density": "rho", "velocity": "v_x", "velocity_y": "v_y", "velocity_z": "v_z", "pressure": "p",
     "magnetic_field_y": "B_y", "magnetic_field_z": "B_z",
@@ -223,7 +228,20 @@ def figures(alfven: dict, brio: dict, ryu: dict) -> None:
     shock_figure("ryu_jones_2a", ryu[1600], RYU_JONES, 5.0 / 3.0, (0.0, 1.0))
 
 
+def ryu_jones_1a() -> None:
+    """Ryu-Jones 1a: the table at 720, 1440, 2880 particles and the figure at 2880."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    FIGURES.mkdir(exist_ok=True)
+    runs = shock_table("ryu_jones_1a", (720, 1440, 2880), RYU_JONES_1A)
+    shock_figure("ryu_jones_1a", runs[2880], RYU_JONES_1A, 5.0 / 3.0, (0.0, 1.0))
+
+
 def main() -> None:
+    if sys.argv[1:] == ["ryu_jones_1a"]:
+        ryu_jones_1a()
+        return
     alfven = alfven_table()
     print()
     fast_wave_table()
@@ -236,6 +254,8 @@ def main() -> None:
     print()
     viscosity_switch_table()
     figures(alfven, brio, ryu)
+    print()
+    ryu_jones_1a()
 
 
 if __name__ == "__main__":

@@ -159,6 +159,66 @@ def test_ryu_jones_2a_meets_its_goal_against_the_shipped_reference():
     assert float(l1["l1_magnetic_field_z"][-1]) <= 2e-2  # the 1.75D components (1.11e-2 measured)
 
 
+def test_ryu_jones_1a_meets_its_goal_with_the_walls_far_off_the_window():
+    """Colliding streams at v_x = +-10 between walls at -1.5 and 2.1: L1 density 1.107e-2 at 1440
+    particles, 5.70e-3 at the bundled 2880 (order 0.96, docs/mhd.md; goal 2e-2).
+
+    The goal at 2880 follows from 1440 at the slowest order of the shock tubes (0.6, Brio-Wu's
+    0.64 less a margin). The walls' rarefactions (a vacuum on the right) stay off [0, 1]: the
+    inflow states at the window's ends are the initial ones to 1e-7.
+    """
+    from sph1d.moving.mhd.problems import reference
+
+    ds = sph1d.run("ryu_jones_1a", ["domain.particles=1440"])
+    l1 = float(ds.sph1d.norms()["l1_density"][-1])
+    assert l1 == pytest.approx(1.107e-2, rel=0.02)
+    assert l1 * 2.0**-0.6 <= 2e-2
+    assert reference("ryu_jones_1a")["l1_own"][0] < 0.2 * l1
+    assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
+    x = ds["x"].values[-1]
+    rho, vx = ds["density"].values[-1], ds["velocity"].values[-1]
+    for lo, hi, v in ((0.0, 0.09, 10.0), (0.9, 1.0, -10.0)):  # the fast shocks are at 0.114 and 0.87
+        inside = (x >= lo) & (x <= hi)
+        assert inside.sum() > 10
+        assert np.abs(rho[inside] - 1.0).max() < 1e-6 and np.abs(vx[inside] - v).max() < 1e-5
+
+
+def test_the_ryu_jones_1a_reference_has_ryu_and_jones_plateaus():
+    """The HLLD reference against Ryu & Jones's (1995) exact solution at t = 0.08, their table given to
+    five figures (rounding <= 2.2e-5 relative): rho, v_x, v_y, p, B_y inside four plateaus
+    (between the fast and slow shocks, either side of the contact, between slow and fast shocks)."""
+    from sph1d.moving.mhd.problems import reference
+
+    ref = reference("ryu_jones_1a")
+    plateaus = {
+        0.30: (2.6797, 0.72113, 0.23139, 150.98, 3.8389),
+        0.52: (2.6713, 0.72376, 0.35684, 150.19, 4.0380),
+        0.585: (3.8508, 0.72376, 0.35684, 150.19, 4.0380),
+        0.75: (3.7481, 0.70505, -0.38804, 143.57, 5.4272),
+    }
+    for x0, values in plateaus.items():
+        k = int(np.searchsorted(ref["x"], x0))
+        got = np.array([ref[q][k] for q in ("rho", "vx", "vy", "p", "by")])
+        assert got == pytest.approx(np.array(values), rel=1e-4), x0  # measured <= 4e-5
+
+
+def test_ryu_jones_1a_is_refused_on_a_tube_its_walls_would_reach(capsys):
+    from types import SimpleNamespace
+
+    from sph1d.cli import main
+    from sph1d.moving.mhd.problems import RyuJones1a
+
+    eos = SimpleNamespace(gamma=5.0 / 3.0)
+    # left wall's head at 10 + c_f = 15.95, right wall's at 10 + 2.23 = 12.23
+    assert 0.08 < RyuJones1a().valid_until(-1.5, 2.1, eos, 0.0) == pytest.approx(1.1 / 12.232, rel=1e-3)
+    assert RyuJones1a().valid_until(-1.0, 2.1, eos, 0.0) == pytest.approx(1.0 / 15.953, rel=1e-3)
+    assert main(["run", "ryu_jones_1a", "--set", "domain.left=-1.0"]) == 2
+    assert "its reference solution is for the tube [-1.5, 2.1]" in capsys.readouterr().err
+    # valid_until (0.0894 less the kernels' reach) refuses before the reference's own time check
+    assert main(["run", "ryu_jones_1a", "--set", "output.time=[0.1]"]) == 2
+    assert "the fastest wave reaches an end of the tube at t = 0.0894" in capsys.readouterr().err
+
+
 def test_the_resistivity_switch_keeps_the_alfven_wave_second_order(alfven):
     """A constant resistivity from the fast speed diffuses B_perp at first order in h (1.67e-1,
     8.70e-2 of the amplitude at 64, 128); Tricco & Price's alpha_B = h |dB/dx| / |B| is itself of

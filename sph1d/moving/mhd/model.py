@@ -3,7 +3,8 @@
 Registered as ``[model] name = "mhd"``. The engine's sections are those of
 :class:`~sph1d.moving.model.MovingModel`; the physics adds
 
-``[problem]``      alfven_wave, mhd_fast_wave, brio_wu, ryu_jones_2a (:mod:`sph1d.moving.mhd.problems`)
+``[problem]``      alfven_wave, mhd_fast_wave, brio_wu, ryu_jones_1a, ryu_jones_2a
+                   (:mod:`sph1d.moving.mhd.problems`)
 ``[eos]``          ideal_gas (gamma)
 ``[viscosity]``    the gas's: signal_velocity (alpha, beta) or none; from the fast speed
 ``[switch]``       the gas's viscosity switches: none, morris_monaghan, cullen_dehnen

@@ -17,6 +17,9 @@ primitive state :class:`MhdState` ``(rho, v_x, v_y, v_z, p, B_y, B_z)`` at
   (:mod:`sph1d.moving.mhd.references`).
 * ``mhd_fast_wave``: a linear fast magnetosonic wave on a periodic tube, exact
   from linear theory (its eigenvector moved at the fast speed).
+* ``ryu_jones_1a``: Ryu & Jones's test 1a, two streams colliding at ``v_x =
+  +-10``, against a shipped finite-volume reference at ``t = 0.08``; posed
+  between walls far enough out that their rarefactions stay off ``[0, 1]``.
 * ``ryu_jones_2a``: Ryu & Jones's (1995, ApJ 442:228) test 2a, all seven waves
   in 1.75D, against a shipped finite-volume reference at ``t = 0.2``.
 """
@@ -267,6 +270,14 @@ def reference(name: str) -> dict[str, np.ndarray]:
     return _load(name)
 
 
+def fast_speed(rho: float, p: float, bx: float, by: float, bz: float, gamma: float) -> float:
+    """The fast magnetosonic speed along x, ``c_f^2 = (a^2 + v_A^2 + sqrt((a^2 + v_A^2)^2 - 4 a^2 B_x^2 /
+    rho)) / 2`` with ``a^2 = gamma p / rho`` and ``v_A^2 = B^2 / rho`` (Ryu & Jones 1995, eq. 2.4)."""
+    a2, b2 = gamma * p / rho, (bx * bx + by * by + bz * bz) / rho
+    s = a2 + b2
+    return math.sqrt(0.5 * (s + math.sqrt(max(s * s - 4.0 * a2 * bx * bx / rho, 0.0))))
+
+
 class ReferenceRiemann(Problem):
     """Two uniform MHD states meeting at ``INTERFACE``, with a shipped finite-volume reference at ``TIME``.
 
@@ -275,6 +286,11 @@ class ReferenceRiemann(Problem):
     between walls: wider than ``EXTENT`` where a state moves away from an end, whose wall would
     send a rarefaction in), ``BX`` and the two states ``LEFT``, ``RIGHT`` as ``(rho, vx, vy, vz,
     p, by, bz)``.
+
+    A state that moves (``v_x != 0``) against a wall is disturbed by it from t = 0: the wall's
+    wave enters the state no faster than ``|v_x| + c_f`` (a rarefaction's head; the reflected
+    shock of a state moving into the wall is slower), and the reference holds in ``EXTENT``
+    until that wave, less a kernel's reach, gets there (:meth:`valid_until`).
     """
 
     NAME: ClassVar[str]
@@ -308,6 +324,17 @@ class ReferenceRiemann(Problem):
 
     def place(self, left, right, n):
         return two_lattices(left, right, self.INTERFACE, self.LEFT[0], self.RIGHT[0], n)
+
+    def valid_until(self, left, right, eos, reach):
+        """When the first wall's wave, at ``|v_x| + c_f`` into a moving end state, reaches ``EXTENT``."""
+        lo, hi = self.EXTENT
+        t = math.inf
+        for state, gap in ((self.LEFT, lo - left), (self.RIGHT, right - hi)):
+            rho, vx, _, _, p, by, bz = state
+            if vx != 0.0:
+                speed = abs(vx) + fast_speed(rho, p, self.BX, by, bz, eos.gamma)
+                t = min(t, (gap - reach) / speed)
+        return t
 
     def state(self, x, left, right, gamma=None):
         on_left = x < self.INTERFACE
@@ -360,6 +387,33 @@ class BrioWu(ReferenceRiemann):
 
 #: ``1 / sqrt(4 pi)``: Ryu & Jones give B in Gaussian units; here mu_0 = 1
 _GAUSS = 1.0 / math.sqrt(4.0 * math.pi)
+
+
+@register("ryu_jones_1a")
+@attrs.frozen
+class RyuJones1a(ReferenceRiemann):
+    """Ryu & Jones (1995) test 1a, two streams colliding at ``v_x = +-10``; gamma = 5/3, t = 0.08.
+
+    ``(rho, v_x, p) = (1, 10, 20) | (1, -10, 1)``, ``B_x = B_y = 5 / sqrt(4 pi)`` on both sides,
+    meeting at 0.5: two fast shocks (at 0.114 and 0.87 by t = 0.08, Ryu & Jones's table), two
+    slow shocks and a contact, the reference on ``[0, 1]``. Both states leave their ends, and the
+    engine has no inflow: between walls each end opens a rarefaction (a vacuum on the right,
+    ``10 > 2 a / (gamma - 1) = 3.9``) whose head enters at ``|v_x| + c_f``, 15.95 on the left
+    and 12.23 on the right, and is 1.28 and 0.98 from its wall by t = 0.08: the tube is
+    ``[-1.5, 2.1]``, which keeps both heads a kernel's reach off ``[0, 1]``.
+    """
+
+    references: ClassVar[str] = "Ryu D. & Jones T.W. 1995, ApJ 442:228"
+
+    NAME: ClassVar[str] = "ryu_jones_1a"
+    TIME: ClassVar[float] = 0.08
+    GAMMA: ClassVar[float] = 5.0 / 3.0
+    EXTENT: ClassVar[tuple[float, float]] = (0.0, 1.0)
+    TUBE: ClassVar[tuple[float, float]] = (-1.5, 2.1)
+    INTERFACE: ClassVar[float] = 0.5
+    BX: ClassVar[float] = 5.0 * _GAUSS
+    LEFT: ClassVar[tuple[float, ...]] = (1.0, 10.0, 0.0, 0.0, 20.0, 5.0 * _GAUSS, 0.0)
+    RIGHT: ClassVar[tuple[float, ...]] = (1.0, -10.0, 0.0, 0.0, 1.0, 5.0 * _GAUSS, 0.0)
 
 
 @register("ryu_jones_2a")

@@ -15,6 +15,7 @@ the gas references').
 reference     domain        ends    t      cells
 ============  ============  ======  =====  =========================
 brio_wu       [-0.5, 0.5]   copied  0.1    ``CELLS["brio_wu"]``
+ryu_jones_1a  [0, 1]        copied  0.08   ``CELLS["ryu_jones_1a"]``
 ryu_jones_2a  [0, 1]        copied  0.2    ``CELLS["ryu_jones_2a"]``
 ============  ============  ======  =====  =========================
 """
@@ -29,10 +30,14 @@ import numpy as np
 
 from ..gas.references import own_error
 from .hlld import PRIMITIVE, MhdSolution, solve
-from .problems import REFERENCE_FIELDS, BrioWu, ReferenceRiemann, RyuJones2a
+from .problems import REFERENCE_FIELDS, BrioWu, ReferenceRiemann, RyuJones1a, RyuJones2a
 
-CELLS = {"brio_wu": 4096, "ryu_jones_2a": 4096}
-PROBLEMS: dict[str, type[ReferenceRiemann]] = {"brio_wu": BrioWu, "ryu_jones_2a": RyuJones2a}
+CELLS = {"brio_wu": 4096, "ryu_jones_1a": 4096, "ryu_jones_2a": 4096}
+PROBLEMS: dict[str, type[ReferenceRiemann]] = {
+    "brio_wu": BrioWu,
+    "ryu_jones_1a": RyuJones1a,
+    "ryu_jones_2a": RyuJones2a,
+}
 OUT = Path(__file__).resolve().parent / "data"
 
 
