@@ -160,8 +160,8 @@ def test_ryu_jones_2a_meets_its_goal_against_the_shipped_reference():
 
 
 def test_ryu_jones_1a_meets_its_goal_with_the_walls_far_off_the_window():
-    """Colliding streams at v_x = +-10 between walls at -1.5 and 2.1: L1 density 1.107e-2 at 1440
-    particles, 5.70e-3 at the bundled 2880 (order 0.96, docs/mhd.md; goal 2e-2).
+    """Colliding streams at v_x = +-10 between walls at -1.5 and 2.1: L1 density 1.214e-2 at 1440
+    particles, 6.44e-3 at the bundled 2880 (order 0.91, docs/mhd.md; goal 2e-2).
 
     The goal at 2880 follows from 1440 at the slowest order of the shock tubes (0.6, Brio-Wu's
     0.64 less a margin). The walls' rarefactions (a vacuum on the right) stay off [0, 1]: the
@@ -171,7 +171,7 @@ def test_ryu_jones_1a_meets_its_goal_with_the_walls_far_off_the_window():
 
     ds = sph1d.run("ryu_jones_1a", ["domain.particles=1440"])
     l1 = float(ds.sph1d.norms()["l1_density"][-1])
-    assert l1 == pytest.approx(1.107e-2, rel=0.02)
+    assert l1 == pytest.approx(1.214e-2, rel=0.02)
     assert l1 * 2.0**-0.6 <= 2e-2
     assert reference("ryu_jones_1a")["l1_own"][0] < 0.2 * l1
     assert abs(ds.attrs["sph1d_energy_error"]) < 1e-12
@@ -199,7 +199,7 @@ def test_the_ryu_jones_1a_reference_has_ryu_and_jones_plateaus():
     for x0, values in plateaus.items():
         k = int(np.searchsorted(ref["x"], x0))
         got = np.array([ref[q][k] for q in ("rho", "vx", "vy", "p", "by")])
-        assert got == pytest.approx(np.array(values), rel=1e-4), x0  # measured <= 4e-5
+        assert got == pytest.approx(np.array(values), rel=1e-4), x0  # measured <= 4.3e-5
 
 
 def test_ryu_jones_1a_is_refused_on_a_tube_its_walls_would_reach(capsys):

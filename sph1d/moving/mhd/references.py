@@ -32,7 +32,7 @@ from ..gas.references import own_error
 from .hlld import PRIMITIVE, MhdSolution, solve
 from .problems import REFERENCE_FIELDS, BrioWu, ReferenceRiemann, RyuJones1a, RyuJones2a
 
-CELLS = {"brio_wu": 4096, "ryu_jones_1a": 4096, "ryu_jones_2a": 4096}
+CELLS = {"brio_wu": 4096, "ryu_jones_1a": 8192, "ryu_jones_2a": 4096}
 PROBLEMS: dict[str, type[ReferenceRiemann]] = {
     "brio_wu": BrioWu,
     "ryu_jones_1a": RyuJones1a,
