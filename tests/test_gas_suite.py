@@ -31,6 +31,7 @@ import pytest
 import sph1d
 from sph1d.errors import CaseError
 from sph1d.moving.analysis import l1_norms, observed_order, totals
+from sph1d.moving.gas import references
 from sph1d.moving.gas.eos import IdealGas
 from sph1d.moving.gas.references import CELLS
 from sph1d.moving.gas.suite import Noh, ShuOsher, WoodwardColella, _load, reference
@@ -199,3 +200,16 @@ def test_the_shipped_references_are_package_data_with_their_own_error_below_the_
         if problem.NAME in MEASURED:
             for f, (e1, _) in MEASURED[problem.NAME][2].items():
                 assert own[f] < e1 / 3, (problem.NAME, f, own[f], e1)
+
+
+def test_the_reference_script_records_its_limiter_and_refuses_an_unknown_one(tmp_path, capsys):
+    """A tiny Woodward-Colella reference (256 cells): the file names its limiter and cells and loads."""
+    references.main(["woodward_colella", "--cells", "256", "--limiter", "minmod", "--out", str(tmp_path)])
+    assert "256 cells, minmod" in capsys.readouterr().out
+    with np.load(tmp_path / "woodward_colella.npz") as data:
+        assert str(data["limiter"]) == "minmod" and int(data["cells"]) == 256
+        assert data["x"].size == 256 and np.all(np.isfinite(data["l1_own"]))
+    with pytest.raises(SystemExit) as exc:
+        references.main(["woodward_colella", "--limiter", "superbee"])
+    assert exc.value.code == 2 and "invalid choice: 'superbee'" in capsys.readouterr().err
+    assert str(_load("woodward_colella")["limiter"]) == references.LIMITER

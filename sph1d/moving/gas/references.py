@@ -2,16 +2,20 @@
 
 ``python -m sph1d.moving.gas.references`` recomputes, with the Godunov
 finite-volume solver of :mod:`~sph1d.moving.gas.godunov` (MUSCL-Hancock, the
-exact Riemann solver at every face), the references the ``woodward_colella``
+exact Riemann solver at every face, the monotonized central limiter ``LIMITER``
+unless ``--limiter`` says otherwise), the references the ``woodward_colella``
 and ``shu_osher`` problems (:mod:`~sph1d.moving.gas.suite`) compare with, and
 writes them to ``sph1d/moving/gas/data/<name>.npz`` (cell centres ``x``, the
 times, and density, velocity and pressure per time, all as float32: 7 digits, far
-more than the references' own accuracy). Each reference is also solved on half and on a
-quarter of the cells: the L1 differences fine - half and half - quarter (``l1_half``,
-``l1_quarter``) give its self-convergence order ``p`` and, summing the differences still to
-come at that rate, its own error ``l1_own`` (:func:`own_error`). At discontinuities the
-order is below 1 (a contact under MUSCL with minmod: about 0.7 in density), so the own error
-is then larger than ``l1_half``, not bounded by it.
+more than the references' own accuracy; the ``cells`` and ``limiter`` they were
+computed with). Each reference is also solved on half and on a quarter of the
+cells: the L1 differences fine - half and half - quarter (``l1_half``,
+``l1_quarter``) give its self-convergence order ``p`` and, summing the differences
+still to come at that rate, its own error ``l1_own`` (:func:`own_error`). At
+discontinuities the order is about 1 or below (a contact under MUSCL with minmod:
+about 0.7 in density; with the monotonized central limiter of van Leer 1977,
+J. Comput. Phys. 23:276, steeper at a contact: about 1), so the own error is then
+about ``l1_half`` or larger, not bounded by it.
 
 =================  ===========  =========  ==========  ======================
 reference          domain       ends       t           cells
@@ -29,23 +33,34 @@ from pathlib import Path
 
 import numpy as np
 
-from .godunov import FiniteVolumeSolution, solve
+from .godunov import LIMITERS, FiniteVolumeSolution, solve
 from .suite import ShuOsher, WoodwardColella
 
-CELLS = {"woodward_colella": 16384, "shu_osher": 8192}
+CELLS = {"woodward_colella": 32768, "shu_osher": 32768}
+#: the slope limiter of the references: the monotonized central, the sharpest at a contact
+LIMITER = "mc"
 OUT = Path(__file__).resolve().parent / "data"
 
 
-def compute(name: str, cells: int) -> FiniteVolumeSolution:
+def compute(name: str, cells: int, limiter: str = LIMITER) -> FiniteVolumeSolution:
     """The finite-volume solution of one reference problem on ``cells`` cells."""
     if name == "woodward_colella":
         wc = WoodwardColella()
-        return solve(wc.state, 0.0, 1.0, cells, wc.TIMES[0], wc.GAMMA, ("wall", "wall"))
+        return solve(wc.state, 0.0, 1.0, cells, wc.TIMES[0], wc.GAMMA, ("wall", "wall"), limiter=limiter)
     if name == "shu_osher":
         so = ShuOsher()
         # the post-shock state flows in through the left end (supersonic inflow: a copied ghost cell
         # keeps it), the gas at rest is uniform in pressure at the right end
-        return solve(so.state, -5.0, 5.0, cells, so.TIMES[0], so.GAMMA, ("transmissive", "transmissive"))
+        return solve(
+            so.state,
+            -5.0,
+            5.0,
+            cells,
+            so.TIMES[0],
+            so.GAMMA,
+            ("transmissive", "transmissive"),
+            limiter=limiter,
+        )
     raise ValueError(f"unknown reference {name!r}; known: {', '.join(CELLS)}")
 
 
@@ -74,16 +89,16 @@ def own_error(d_half: np.ndarray, d_quarter: np.ndarray) -> np.ndarray:
         return np.where(r < 1.0, d_half * r / (1.0 - r), np.inf)
 
 
-def write(name: str, cells: int, out: Path = OUT) -> dict[str, np.ndarray]:
+def write(name: str, cells: int, out: Path = OUT, limiter: str = LIMITER) -> dict[str, np.ndarray]:
     """Compute the reference and its checks on half and a quarter of the cells, write ``<name>.npz``.
 
     Stored beside the solution: ``l1_half`` and ``l1_quarter`` (density, velocity, pressure:
     L1 differences fine - half and half - quarter) and ``l1_own``, the fine solve's error
     estimated from them (:func:`own_error`).
     """
-    fine = compute(name, cells)
-    half = compute(name, cells // 2)
-    quarter = compute(name, cells // 4)
+    fine = compute(name, cells, limiter)
+    half = compute(name, cells // 2, limiter)
+    quarter = compute(name, cells // 4, limiter)
     fields = ("density", "velocity", "pressure")
     d_half = np.array([l1_difference(fine, half)[q] for q in fields])
     d_quarter = np.array([l1_difference(half, quarter)[q] for q in fields])
@@ -100,6 +115,7 @@ def write(name: str, cells: int, out: Path = OUT) -> dict[str, np.ndarray]:
         l1_quarter=d_quarter,
         l1_own=own,
         cells=np.array(cells),
+        limiter=np.array(limiter),
     )
     return {"half": d_half, "quarter": d_quarter, "own": own}
 
@@ -110,18 +126,26 @@ def main(argv: list[str] | None = None) -> None:
         "names", nargs="*", default=list(CELLS), help="references to compute (all by default)"
     )
     parser.add_argument("--cells", type=int, default=None, help="cells (default: CELLS of each)")
+    parser.add_argument(
+        "--limiter", choices=sorted(LIMITERS), default=LIMITER, help=f"slope limiter (default {LIMITER})"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=OUT, help="folder of the .npz files (default: the package data)"
+    )
     args = parser.parse_args(argv)
     for name in args.names:
         cells = args.cells or CELLS[name]
         start = time.process_time()
-        diff = write(name, cells)
+        diff = write(name, cells, args.out, args.limiter)
         orders = np.log2(diff["quarter"] / diff["half"])
         print(
-            f"{name}: {cells} cells; L1 difference to {cells // 2} cells (density, velocity, pressure):"
+            f"{name}: {cells} cells, {args.limiter};"
+            f" L1 difference to {cells // 2} cells (density, velocity, pressure):"
             f" {', '.join(f'{v:.3e}' for v in diff['half'])}; {cells // 2} to {cells // 4}:"
             f" {', '.join(f'{v:.3e}' for v in diff['quarter'])}; self-convergence orders"
             f" {', '.join(f'{v:.2f}' for v in orders)}; own error about"
-            f" {', '.join(f'{v:.3e}' for v in diff['own'])} ({time.process_time() - start:.0f} s CPU)"
+            f" {', '.join(f'{v:.3e}' for v in diff['own'])} ({time.process_time() - start:.0f} s CPU)",
+            flush=True,
         )
 
 

@@ -322,7 +322,10 @@ class ReferenceProblem(Problem):
 def _load(name: str) -> dict[str, np.ndarray]:
     path = files("sph1d.moving.gas").joinpath(f"{DATA}/{name}.npz")
     with path.open("rb") as fh, np.load(fh) as data:
-        return {k: np.asarray(data[k], dtype=float) for k in data.files}
+        # the numbers as floats; text (the ``limiter``) as it is
+        return {
+            k: data[k] if data[k].dtype.kind in "US" else np.asarray(data[k], dtype=float) for k in data.files
+        }
 
 
 def reference(name: str, t: float) -> dict[str, np.ndarray]:
