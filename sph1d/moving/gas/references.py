@@ -2,8 +2,8 @@
 
 ``python -m sph1d.moving.gas.references`` recomputes, with the Godunov
 finite-volume solver of :mod:`~sph1d.moving.gas.godunov` (MUSCL-Hancock, the
-exact Riemann solver at every face, the monotonized central limiter ``LIMITER``
-unless ``--limiter`` says otherwise), the references the ``woodward_colella``
+exact Riemann solver at every face, the slope limiter ``LIMITER`` of each unless
+``--limiter`` says otherwise), the references the ``woodward_colella``
 and ``shu_osher`` problems (:mod:`~sph1d.moving.gas.suite`) compare with, and
 writes them to ``sph1d/moving/gas/data/<name>.npz`` (cell centres ``x``, the
 times, and density, velocity and pressure per time, all as float32: 7 digits, far
@@ -36,13 +36,16 @@ import numpy as np
 from .godunov import LIMITERS, FiniteVolumeSolution, solve
 from .suite import ShuOsher, WoodwardColella
 
-CELLS = {"woodward_colella": 32768, "shu_osher": 32768}
-#: the slope limiter of the references: the monotonized central, the sharpest at a contact
-LIMITER = "mc"
+CELLS = {"woodward_colella": 16384, "shu_osher": 32768}
+#: the slope limiter of each reference: the monotonized central ("mc", the sharpest at a contact)
+#: where its self-convergence shows in every quantity, else minmod (Woodward-Colella: with mc on
+#: 32768 cells the velocity's L1 differences to 16384 and 16384 to 8192 cells were 4.6e-3 and
+#: 4.7e-3, order 0.02: no own error can be given; docs/gas_dynamics.md)
+LIMITER = {"woodward_colella": "minmod", "shu_osher": "mc"}
 OUT = Path(__file__).resolve().parent / "data"
 
 
-def compute(name: str, cells: int, limiter: str = LIMITER) -> FiniteVolumeSolution:
+def compute(name: str, cells: int, limiter: str) -> FiniteVolumeSolution:
     """The finite-volume solution of one reference problem on ``cells`` cells."""
     if name == "woodward_colella":
         wc = WoodwardColella()
@@ -89,7 +92,7 @@ def own_error(d_half: np.ndarray, d_quarter: np.ndarray) -> np.ndarray:
         return np.where(r < 1.0, d_half * r / (1.0 - r), np.inf)
 
 
-def write(name: str, cells: int, out: Path = OUT, limiter: str = LIMITER) -> dict[str, np.ndarray]:
+def write(name: str, cells: int, limiter: str, out: Path = OUT) -> dict[str, np.ndarray]:
     """Compute the reference and its checks on half and a quarter of the cells, write ``<name>.npz``.
 
     Stored beside the solution: ``l1_half`` and ``l1_quarter`` (density, velocity, pressure:
@@ -127,7 +130,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--cells", type=int, default=None, help="cells (default: CELLS of each)")
     parser.add_argument(
-        "--limiter", choices=sorted(LIMITERS), default=LIMITER, help=f"slope limiter (default {LIMITER})"
+        "--limiter", choices=sorted(LIMITERS), default=None, help="slope limiter (default: LIMITER of each)"
     )
     parser.add_argument(
         "--out", type=Path, default=OUT, help="folder of the .npz files (default: the package data)"
@@ -135,11 +138,12 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     for name in args.names:
         cells = args.cells or CELLS[name]
+        limiter = args.limiter or LIMITER[name]
         start = time.process_time()
-        diff = write(name, cells, args.out, args.limiter)
+        diff = write(name, cells, limiter, args.out)
         orders = np.log2(diff["quarter"] / diff["half"])
         print(
-            f"{name}: {cells} cells, {args.limiter};"
+            f"{name}: {cells} cells, {limiter};"
             f" L1 difference to {cells // 2} cells (density, velocity, pressure):"
             f" {', '.join(f'{v:.3e}' for v in diff['half'])}; {cells // 2} to {cells // 4}:"
             f" {', '.join(f'{v:.3e}' for v in diff['quarter'])}; self-convergence orders"
