@@ -80,11 +80,13 @@ MEASURED = {
         800,
         {"density": (6.965e-2, 0.83), "velocity": (1.369e-1, 0.79), "pressure": (2.690, 0.89)},
     ),
-    # reference error 3.6e-2, 7.0e-3, 2.8e-2: a thirteenth of the SPH error at 1000 or less
+    # against the shipped reference (32768 cells, monotonized central limiter), whose own error from
+    # its self-convergence (L1 differences to 16384 and 16384 to 8192 cells: orders 0.32, 0.74,
+    # 0.48) is about 1.5e-2, 1.1e-3, 9.2e-3: a thirtieth of the SPH error at 1000 or less
     "shu_osher": (
         1000,
         2000,
-        {"density": (4.711e-1, 1.13), "velocity": (1.747e-1, 0.86), "pressure": (9.754e-1, 0.93)},
+        {"density": (4.788e-1, 1.11), "velocity": (1.750e-1, 0.85), "pressure": (9.786e-1, 0.92)},
     ),
 }
 
@@ -212,4 +214,5 @@ def test_the_reference_script_records_its_limiter_and_refuses_an_unknown_one(tmp
     with pytest.raises(SystemExit) as exc:
         references.main(["woodward_colella", "--limiter", "superbee"])
     assert exc.value.code == 2 and "invalid choice: 'superbee'" in capsys.readouterr().err
-    assert str(_load("woodward_colella")["limiter"]) == references.LIMITER
+    for name, limiter in references.LIMITER.items():
+        assert str(_load(name)["limiter"]) == limiter
