@@ -31,6 +31,7 @@ import pytest
 import sph1d
 from sph1d.errors import CaseError
 from sph1d.moving.analysis import l1_norms, observed_order, totals
+from sph1d.moving.gas import references
 from sph1d.moving.gas.eos import IdealGas
 from sph1d.moving.gas.references import CELLS
 from sph1d.moving.gas.suite import Noh, ShuOsher, WoodwardColella, _load, reference
@@ -79,11 +80,13 @@ MEASURED = {
         800,
         {"density": (6.965e-2, 0.83), "velocity": (1.369e-1, 0.79), "pressure": (2.690, 0.89)},
     ),
-    # reference error 3.6e-2, 7.0e-3, 2.8e-2: a thirteenth of the SPH error at 1000 or less
+    # against the shipped reference (32768 cells, monotonized central limiter), whose own error from
+    # its self-convergence (L1 differences to 16384 and 16384 to 8192 cells: orders 0.32, 0.74,
+    # 0.48) is about 1.5e-2, 1.1e-3, 9.2e-3: a thirtieth of the SPH error at 1000 or less
     "shu_osher": (
         1000,
         2000,
-        {"density": (4.711e-1, 1.13), "velocity": (1.747e-1, 0.86), "pressure": (9.754e-1, 0.93)},
+        {"density": (4.788e-1, 1.11), "velocity": (1.750e-1, 0.85), "pressure": (9.786e-1, 0.92)},
     ),
 }
 
@@ -199,3 +202,17 @@ def test_the_shipped_references_are_package_data_with_their_own_error_below_the_
         if problem.NAME in MEASURED:
             for f, (e1, _) in MEASURED[problem.NAME][2].items():
                 assert own[f] < e1 / 3, (problem.NAME, f, own[f], e1)
+
+
+def test_the_reference_script_records_its_limiter_and_refuses_an_unknown_one(tmp_path, capsys):
+    """A tiny Woodward-Colella reference (256 cells): the file names its limiter and cells and loads."""
+    references.main(["woodward_colella", "--cells", "256", "--limiter", "minmod", "--out", str(tmp_path)])
+    assert "256 cells, minmod" in capsys.readouterr().out
+    with np.load(tmp_path / "woodward_colella.npz") as data:
+        assert str(data["limiter"]) == "minmod" and int(data["cells"]) == 256
+        assert data["x"].size == 256 and np.all(np.isfinite(data["l1_own"]))
+    with pytest.raises(SystemExit) as exc:
+        references.main(["woodward_colella", "--limiter", "superbee"])
+    assert exc.value.code == 2 and "invalid choice: 'superbee'" in capsys.readouterr().err
+    for name, limiter in references.LIMITER.items():
+        assert str(_load(name)["limiter"]) == limiter
