@@ -23,6 +23,7 @@ from .errors import CaseError, SPH1DError
 from .model import DEFAULT, Model
 from .model import registry as models
 from .registry import Registry, parameter_names
+from .schema import lookup
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -155,7 +156,7 @@ def _drop_stale_parameters(
         for section in _matching(pattern, document):
             if f"{section}.name" not in keys:
                 continue
-            old, new = _lookup(original, section), _lookup(document, section)
+            old, new = lookup(original, section), lookup(document, section)
             if not isinstance(old, dict) or not isinstance(new, dict) or old.get("name") == new.get("name"):
                 continue
             name = new.get("name")
@@ -177,7 +178,7 @@ def _matching(pattern: str, doc: Mapping[str, Any]) -> list[str]:
     head, star, rest = pattern.partition("*")
     if not star:
         return [pattern]
-    parent = _lookup(doc, head.rstrip(".")) if head else doc
+    parent = lookup(doc, head.rstrip(".")) if head else doc
     if not isinstance(parent, Mapping):
         return []
     out = []
@@ -189,15 +190,6 @@ def _matching(pattern: str, doc: Mapping[str, Any]) -> list[str]:
 
 class DroppedParameterWarning(UserWarning):
     """A case file's parameter dropped because ``--set SECTION.name=OTHER`` chose a component without it."""
-
-
-def _lookup(doc: Mapping[str, Any], dotted: str) -> Any:
-    node: Any = doc
-    for part in dotted.split("."):
-        if not isinstance(node, Mapping):
-            return None
-        node = node.get(part)
-    return node
 
 
 # -- validation helpers ------------------------------------------------------

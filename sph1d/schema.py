@@ -77,7 +77,8 @@ def _put(doc: dict[str, Any], dotted: str, value: Any) -> None:
     node[last] = value
 
 
-def _get(doc: Mapping[str, Any], dotted: str) -> Any:
+def lookup(doc: Mapping[str, Any], dotted: str) -> Any:
+    """The value at a dotted key of a nested document (None where a part is missing)."""
     node: Any = doc
     for part in dotted.split("."):
         if not isinstance(node, Mapping):
@@ -130,7 +131,7 @@ class Section:
 
     def table(self, rd: Reader, doc: Mapping[str, Any], default: str | None = None) -> dict[str, Any]:
         """The section's table in ``doc``, ``{"name": default}`` when it is absent and has one."""
-        value = _get(doc, self.key)
+        value = lookup(doc, self.key)
         name = default if default is not None else self.default
         if value is None or (value == {} and name is not None):
             if name is None:

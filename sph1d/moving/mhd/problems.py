@@ -47,6 +47,12 @@ registry: Registry[Problem] = Registry(
 register = registry.register
 
 
+def _whole_waves(instance: Any, attribute: attrs.Attribute, value: int) -> None:
+    """A whole number of wavelengths in the tube, at least one."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"waves must be a whole number >= 1, got {value!r}")
+
+
 @attrs.frozen(eq=False)
 class MhdState:
     """A primitive MHD state at particle positions: ``rho, vx, vy, vz, p, by, bz`` (arrays)."""
@@ -134,14 +140,9 @@ class AlfvenWave(Problem):
     pressure: float = attrs.field(default=0.1, converter=float, validator=_finite)
     field_x: float = attrs.field(default=1.0, converter=float, validator=_finite)
     amplitude: float = attrs.field(default=0.1, converter=float, validator=_finite)
-    waves: int = attrs.field(default=1)
+    waves: int = attrs.field(default=1, validator=_whole_waves)
 
     needs_periodic: ClassVar[bool] = True
-
-    @waves.validator
-    def _waves(self, attribute: attrs.Attribute, value: int) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"waves must be a whole number >= 1, got {value!r}")
 
     @property
     def bx(self) -> float:
@@ -194,14 +195,9 @@ class FastWave(Problem):
     field_x: float = attrs.field(default=1.0, converter=float, validator=_finite)
     field_y: float = attrs.field(default=1.0, converter=float, validator=_finite)
     amplitude: float = attrs.field(default=1e-6, converter=float, validator=_positive)
-    waves: int = attrs.field(default=1)
+    waves: int = attrs.field(default=1, validator=_whole_waves)
 
     needs_periodic: ClassVar[bool] = True
-
-    @waves.validator
-    def _waves(self, attribute: attrs.Attribute, value: int) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"waves must be a whole number >= 1, got {value!r}")
 
     @property
     def bx(self) -> float:
