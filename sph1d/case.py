@@ -18,12 +18,11 @@ from typing import TYPE_CHECKING, Any
 import attrs
 import numpy as np
 
-from .casefile import apply_overrides, check_values, read_case
+from .casefile import apply_overrides, check_values, lookup, read_case
 from .errors import CaseError, SPH1DError
 from .model import DEFAULT, Model
 from .model import registry as models
 from .registry import Registry, parameter_names
-from .schema import lookup
 
 if TYPE_CHECKING:
     import xarray as xr

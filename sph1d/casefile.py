@@ -12,6 +12,7 @@ import difflib
 import math
 import re
 import tomllib
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -256,3 +257,13 @@ def _literal(v: Any) -> str:
     if hasattr(v, "tolist"):  # numpy scalars and arrays
         return _literal(v.tolist())
     raise TypeError(f"cannot write {v!r} ({type(v).__name__}) to TOML")
+
+
+def lookup(doc: Mapping[str, Any], dotted: str) -> Any:
+    """The value at a dotted key of a nested document (None where a part is missing)."""
+    node: Any = doc
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping):
+            return None
+        node = node.get(part)
+    return node

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import attrs
 import numpy as np
 
+from .casefile import lookup
 from .errors import CaseError
 from .registry import Registry, parameters
 
@@ -75,16 +76,6 @@ def _put(doc: dict[str, Any], dotted: str, value: Any) -> None:
     for part in parents:
         node = node.setdefault(part, {})
     node[last] = value
-
-
-def lookup(doc: Mapping[str, Any], dotted: str) -> Any:
-    """The value at a dotted key of a nested document (None where a part is missing)."""
-    node: Any = doc
-    for part in dotted.split("."):
-        if not isinstance(node, Mapping):
-            return None
-        node = node.get(part)
-    return node
 
 
 @attrs.frozen
