@@ -19,6 +19,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .csr import as_csr, column_sums, row_sums
+
 ARNOLDI_STEPS = 20
 MARGIN = 0.01
 FULL_KRYLOV = 64  # up to this size the Arnoldi run spans the whole space (exact eigenvalues)
@@ -26,10 +28,11 @@ FULL_KRYLOV = 64  # up to this size the Arnoldi run spans the whole space (exact
 
 def norm_bound(A: sp.spmatrix) -> float:
     """``min(||A||_inf, ||A||_1)``, an upper bound of the spectral radius of any matrix."""
-    a = abs(sp.csr_matrix(A))
+    a = as_csr(A)
     if a.nnz == 0:
         return 0.0
-    return float(min(a.sum(axis=1).max(), a.sum(axis=0).max()))
+    magnitude = np.abs(a.data)
+    return float(min(row_sums(a, magnitude).max(), column_sums(a, magnitude).max()))
 
 
 def arnoldi_radius(A: sp.spmatrix, steps: int = ARNOLDI_STEPS, seed: int = 20061) -> tuple[float, bool]:

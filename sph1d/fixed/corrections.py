@@ -33,8 +33,10 @@ class Correction:
         raise NotImplementedError
 
     def apply(self, stencil: Stencil, L: sp.csr_matrix) -> sp.csr_matrix:
-        """``diag(factors) @ L``."""
-        return sp.diags_array(self.factors(stencil)) @ L
+        """``diag(factors) @ L``, as a scaling of each row's entries (the same numbers, no product)."""
+        out = sp.csr_matrix(L, copy=True)
+        out.data *= np.repeat(np.asarray(self.factors(stencil), dtype=float), np.diff(out.indptr))
+        return out
 
 
 registry.base = Correction

@@ -97,7 +97,13 @@ class Affine:
     def __add__(self, other: Affine) -> Affine:
         if not isinstance(other, Affine):
             return NotImplemented
-        return Affine((self.M + other.M).tocsr(), self.const + other.const, self.terms + other.terms)
+        if self.M.shape != other.M.shape:
+            raise ValueError(f"operators of shapes {self.M.shape} and {other.M.shape} do not add")
+        if other.M.nnz == 0 or self.M.nnz == 0:  # a source added: no sparse sum of the whole operator
+            M = (other.M if self.M.nnz == 0 else self.M).tocsr()
+        else:
+            M = (self.M + other.M).tocsr()
+        return Affine(M, self.const + other.const, self.terms + other.terms)
 
     def __neg__(self) -> Affine:
         return -1.0 * self
@@ -241,6 +247,53 @@ class CorrectedGradient(Gradient):
 # -- one field's operators ------------------------------------------------------------------------
 
 
+def _split_columns(D: sp.csr_matrix, n: int) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """``D[:, :n]`` and ``D[:, n:]``, the second built from its few entries only.
+
+    Ghost columns hold a few entries per boundary row; scipy's column slices
+    would each copy all of ``D``. The same entries, the same numbers.
+    """
+    ghost = D.indices >= n
+    where = np.flatnonzero(ghost)
+    rows = np.searchsorted(D.indptr, where, side="right") - 1
+    G = sp.csr_matrix((D.data[where], (rows, D.indices[where] - n)), shape=(D.shape[0], D.shape[1] - n))
+    if where.size == 0:
+        return sp.csr_matrix((D.data, D.indices, D.indptr), shape=(D.shape[0], n)), G
+    keep = ~ghost
+    removed = np.concatenate(([0], np.cumsum(np.bincount(rows, minlength=D.shape[0]))))
+    real = sp.csr_matrix((D.data[keep], D.indices[keep], D.indptr - removed), shape=(D.shape[0], n))
+    return real, G
+
+
+def _add_in_rows(A: sp.csr_matrix, T: sp.csr_matrix) -> sp.csr_matrix:
+    """``A + T`` for a ``T`` whose entries sit in a few rows: only those rows are added.
+
+    The ghost rule couples only the rows near a wall; a whole-matrix sum would
+    copy every row. Each sum ``a_ij + t_ij`` is the one scipy forms.
+    """
+    touched = np.flatnonzero(np.diff(T.indptr))
+    if touched.size == 0:
+        return A
+    if touched.size > A.shape[0] // 8:
+        return sp.csr_matrix(A + T)
+    S = sp.csr_matrix(A[touched] + T[touched])
+    counts = np.diff(A.indptr)
+    counts[touched] = np.diff(S.indptr)
+    indptr = np.concatenate(([0], np.cumsum(counts))).astype(np.result_type(A.indptr, S.indptr))
+    data_parts, index_parts = [], []
+    previous = 0  # the first row not yet copied
+    for k, row in enumerate(touched):  # a few rows: the ones next to a wall
+        kept, added = slice(A.indptr[previous], A.indptr[row]), slice(S.indptr[k], S.indptr[k + 1])
+        data_parts += [A.data[kept], S.data[added]]
+        index_parts += [A.indices[kept], S.indices[added]]
+        previous = int(row) + 1
+    data_parts.append(A.data[A.indptr[previous] : A.indptr[-1]])
+    index_parts.append(A.indices[A.indptr[previous] : A.indptr[-1]])
+    return sp.csr_matrix(
+        (np.concatenate(data_parts), np.concatenate(index_parts).astype(indptr.dtype), indptr), shape=A.shape
+    )
+
+
 @attrs.define(eq=False)
 class FieldOperators:
     """A field's stencil (real then ghost points) and ghost rule; composes operators with the rule.
@@ -258,6 +311,7 @@ class FieldOperators:
     correction: Any = None
     gradient_op: Any = None
     _G: sp.csr_matrix | None = attrs.field(default=None, init=False)
+    _laplacians: list[tuple[Any, Any, sp.csr_matrix]] = attrs.field(factory=list, init=False)
 
     @property
     def n(self) -> int:
@@ -275,14 +329,14 @@ class FieldOperators:
         """``D`` over real and ghost points as an :class:`Affine` of the real values."""
         D = sp.csr_matrix(D)
         n = self.n
-        real, ghost = D[:, :n], D[:, n:]
+        real, ghost = _split_columns(D, n)
         terms = []
         start = 0
         for g in self.layers:
             cols = slice(start, start + len(g))
             start += len(g)
             terms.append((ghost[:, cols] @ g.offset, g.value))
-        return Affine((real + ghost @ self.G).tocsr(), np.zeros(n), tuple(terms))
+        return Affine(_add_in_rows(real, sp.csr_matrix(ghost @ self.G)), np.zeros(n), tuple(terms))
 
     def laplacian_matrix(self, laplacian: Any = None, correction: Any = None) -> sp.csr_matrix:
         """The corrected Laplacian over real and ghost points (the case's unless given)."""
@@ -290,7 +344,12 @@ class FieldOperators:
         corr = self.correction if correction is None else correction
         if lap is None or corr is None:
             raise ValueError("no Laplacian chosen for this field (the case's [laplacian] section)")
-        return corr.apply(self.stencil, lap.matrix(self.stencil)).tocsr()
+        for known_lap, known_corr, L in self._laplacians:  # assembled once per pair of components
+            if known_lap is lap and known_corr is corr:
+                return L
+        L = corr.apply(self.stencil, lap.matrix(self.stencil)).tocsr()
+        self._laplacians.append((lap, corr, L))
+        return L
 
     def laplacian(self, laplacian: Any = None, correction: Any = None) -> Affine:
         """The Laplacian (the case's, unless given), corrected, composed with the ghost rule."""

@@ -86,9 +86,34 @@ class Stencil:
         p = self.all_pairs
         return np.bincount(p.i, self.kernel.W(p.r), minlength=self.n_points)
 
+    @cached_property
+    def _difference_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where :attr:`others` and the diagonal go in a difference matrix's CSR arrays.
+
+        Row ``i`` holds its pairs in the order of :attr:`others`, then its diagonal: the layout
+        scipy's coordinate conversion gives (so the sums come out the same to the last bit),
+        computed once per stencil instead of sorting coordinates for every operator.
+        """
+        p = self.others
+        n = self.n_real
+        off = np.arange(len(p)) + p.i  # each earlier row holds one diagonal entry more
+        ends = np.cumsum(np.bincount(p.i, minlength=n))
+        diagonal = ends + np.arange(n)
+        indptr = np.concatenate(([0], diagonal + 1))
+        indices = np.empty(len(p) + n, dtype=np.result_type(p.j.dtype, np.int32))
+        indices[off] = p.j
+        indices[diagonal] = np.arange(n)
+        return off, diagonal, indices, indptr
+
     def difference_matrix(self, i: np.ndarray, j: np.ndarray, w: np.ndarray) -> sp.csr_matrix:
         """Sparse ``(n_real, n_points)`` matrix of ``sum_j w_ij (f_j - f_i)`` over pairs ``(i, j)``."""
         n = self.n_real
+        if i is self.others.i and j is self.others.j:  # the stencil's own pairs: a layout known
+            off, diagonal, indices, indptr = self._difference_layout
+            data = np.empty(indices.size)
+            data[off] = w
+            data[diagonal] = -np.bincount(i, w, minlength=n)
+            return sp.csr_matrix((data, indices, indptr), shape=(n, self.n_points))
         rows = np.concatenate((i, np.arange(n)))
         cols = np.concatenate((j, np.arange(n)))
         vals = np.concatenate((w, -np.bincount(i, w, minlength=n)))

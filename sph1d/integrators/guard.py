@@ -66,6 +66,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from ..csr import as_csr, column_sums, row_sums
 from ..errors import ParameterError
 from ..system import LinearSystem
 from .shared import cached, label
@@ -85,13 +86,18 @@ DENSE_FALLBACK = 600
 UNDECIDED = "undecided"
 
 
+def system_norm(system: LinearSystem) -> float:
+    """:func:`~sph1d.spectrum.norm_bound` of ``system.A``, computed once per system."""
+    return float(cached(system, "norm_bound", lambda: norm_bound(system.A)))
+
+
 def gershgorin_right(A: sp.spmatrix) -> float:
     """``min`` over rows and columns of ``max (a_ii + sum_{j != i} |a_ij|)``: a bound of ``max Re lambda``."""
-    A = sp.csr_matrix(A)
+    A = as_csr(A)
     d = A.diagonal()
-    a = abs(A)
-    rows = np.asarray(a.sum(axis=1)).ravel() - np.abs(d)
-    cols = np.asarray(a.sum(axis=0)).ravel() - np.abs(d)
+    magnitude = np.abs(A.data)
+    rows = row_sums(A, magnitude) - np.abs(d)
+    cols = column_sums(A, magnitude) - np.abs(d)
     return float(min((d + rows).max(initial=-math.inf), (d + cols).max(initial=-math.inf)))
 
 
@@ -157,7 +163,7 @@ def rightmost(system: LinearSystem) -> tuple[complex | None, str]:
     def compute() -> tuple[complex | None, str]:
         A = sp.csr_matrix(system.A)
         n = A.shape[0]
-        tol = TOL * norm_bound(A)
+        tol = TOL * system_norm(system)
         g = gershgorin_right(A)
         if g <= tol:
             return None, "Gershgorin discs"
@@ -183,7 +189,7 @@ def check_no_growing_mode(integrator: Any, system: LinearSystem) -> None:
     operator, kernel, smoothing ratio and boundaries (``system.describe``). Cached per system.
     """
     lam, how = rightmost(system)
-    norm = norm_bound(system.A)
+    norm = system_norm(system)
     what = str(getattr(system, "describe", "") or "")
     if how == UNDECIDED:
         raise ParameterError(

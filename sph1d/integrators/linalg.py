@@ -20,6 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 import scipy.sparse as sp
 
+from .. import csr
 from ..errors import SimulationError
 from ..system import LinearSystem
 from .shared import cached, same_step
@@ -70,11 +71,7 @@ class SparseLU:
 
 def bandwidths(A: sp.spmatrix) -> tuple[int, int]:
     """``(kl, ku)``: the number of sub- and super-diagonals holding non-zeros."""
-    coo = A.tocoo()
-    if coo.nnz == 0:
-        return 0, 0
-    d = coo.row.astype(np.int64) - coo.col
-    return max(int(d.max()), 0), max(int(-d.min()), 0)
+    return csr.bandwidths(csr.as_csr(A))
 
 
 class LinearSolver:
@@ -174,11 +171,14 @@ def factorise(M: sp.spmatrix, method: str = "auto") -> Factor:
 
 def _band(A: sp.spmatrix, kl: int, ku: int) -> np.ndarray:
     """``A`` in LAPACK band storage: ``band[ku + i - j, j] = A[i, j]``."""
-    B = sp.csr_matrix(A, copy=True)
-    B.sum_duplicates()  # canonical: at most one entry per (i, j)
-    coo = B.tocoo()
+    B = csr.as_csr(A)
+    if not B.has_canonical_format:
+        B = B.copy()
+        B.sum_duplicates()  # canonical: at most one entry per (i, j)
+    nnz = B.indptr[-1]
+    row, col = csr.row_indices(B), B.indices[:nnz]
     band = np.zeros((kl + ku + 1, A.shape[0]), dtype=np.result_type(A.dtype, np.float64))
-    band[ku + coo.row - coo.col, coo.col] = coo.data
+    band[ku + row - col, col] = B.data[:nnz]
     return band
 
 
