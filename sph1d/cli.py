@@ -552,10 +552,10 @@ def plot_file(result: str | Path, output: str | Path | None = None) -> Path:
 
 
 def animate_file(result: str | Path, output: str | Path | None = None, fps: float | None = None) -> Path:
-    """Read an sph1d run and write its animation, one frame per output time; default ``RESULT.gif``."""
+    """Read an sph1d run and write its animation (.gif, or .mp4 with ffmpeg); default ``RESULT.gif``."""
     import importlib.util
 
-    from .animation import FPS, animate
+    from .animation import FPS, animate, check_format
     from .files import check_writable
     from .model import model_of
     from .results import open_result
@@ -566,8 +566,7 @@ def animate_file(result: str | Path, output: str | Path | None = None, fps: floa
         )
     ds = open_result(result)
     out = Path(output) if output is not None else Path(result).with_suffix(".gif")
-    if out.suffix.lower() != ".gif":
-        raise ResultError(f"animation {str(out)!r}: sph1d writes animated GIFs; give a name ending in .gif")
+    check_format(out)
     check_writable(out, inputs=(result,))
     with _reading(result, model_of(ds), "its animation"):
         animate(ds, out, fps=FPS if fps is None else fps, name=str(result))
@@ -727,7 +726,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("animate", help="animate a run's output times, one frame each, as a GIF")
     s.add_argument("result", help="a result .nc from 'sph1d run -o' with two or more output times")
-    s.add_argument("-o", "--output", metavar="MOVIE.gif", help="the animation file (default: RESULT.gif)")
+    s.add_argument(
+        "-o", "--output", metavar="MOVIE.gif", help="the animation file, .gif or .mp4 (default: RESULT.gif)"
+    )
     s.add_argument("--fps", type=_fps, default=None, help="frames per second (default 4)")
     s.set_defaults(func=cmd_animate)
     return p

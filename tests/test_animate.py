@@ -54,7 +54,7 @@ def test_a_single_output_time_is_refused(tmp_path, capsys):
 
 def test_bad_output_and_rate(dam, tmp_path, capsys):
     assert cli.main(["animate", str(dam), "-o", str(tmp_path / "movie.png")]) == 2
-    assert "sph1d writes animated GIFs; give a name ending in .gif" in capsys.readouterr().err
+    assert "give a name ending in .gif for an animated GIF (Pillow); .mp4 for" in capsys.readouterr().err
     for bad in ("0", "nan", "fast", "1e3"):
         with pytest.raises(SystemExit) as exc:
             cli.main(["animate", str(dam), "--fps", bad])
@@ -76,3 +76,28 @@ def test_frame_times_thin_long_runs_evenly():
     assert animation.frame_times(5) == [0, 1, 2, 3, 4]
     picked = animation.frame_times(1000, limit=10)
     assert picked[0] == 0 and picked[-1] == 999 and len(picked) == 10
+
+
+def test_an_mp4_holds_one_frame_per_output_time(dam, tmp_path, capsys):
+    import re
+    import subprocess
+
+    out = tmp_path / "dam.mp4"
+    assert cli.main(["animate", str(dam), "-o", str(out), "--fps", "2"]) == 0
+    assert out.read_bytes()[4:8] == b"ftyp"  # an ISO media file
+    probe = subprocess.run(
+        [animation.ffmpeg_program(), "-i", str(out), "-map", "0:v:0", "-c", "copy", "-f", "null", "-"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert "Video: h264" in probe.stderr
+    assert re.search(r"frame=\s*3\b", probe.stderr)  # three output times, three frames
+    assert not list(tmp_path.glob("*.tmp*"))
+
+
+def test_an_mp4_without_ffmpeg_is_refused_before_drawing(dam, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(animation, "ffmpeg_program", lambda: None)
+    out = tmp_path / "dam.mp4"
+    assert cli.main(["animate", str(dam), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "an .mp4 is written by ffmpeg, which is not found" in err and "or write a .gif" in err
+    assert not out.exists()
