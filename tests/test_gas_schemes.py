@@ -290,6 +290,31 @@ def test_the_godunov_solver_converges_to_sods_exact_solution():
     assert np.sum(fv.density) / cells == pytest.approx(0.5625, rel=1e-13)
 
 
+@pytest.mark.parametrize("limiter", sorted(godunov.LIMITERS))
+def test_the_compiled_godunov_loop_gives_the_numpy_solvers_numbers(limiter):
+    """The references' compiled loop: Woodward-Colella (walls) and Shu-Osher (open ends), 128 cells."""
+    from sph1d.moving.gas.suite import ShuOsher, WoodwardColella
+
+    wc, so = WoodwardColella(), ShuOsher()
+    for args in (
+        (wc.state, 0.0, 1.0, 128, wc.TIMES[0], wc.GAMMA, ("wall", "wall")),
+        (so.state, -5.0, 5.0, 128, so.TIMES[0], so.GAMMA, ("transmissive", "transmissive")),
+    ):
+        a = godunov.solve(*args, limiter=limiter)
+        b = godunov.solve(*args, limiter=limiter, compiled=True)
+        assert a.steps == b.steps and b.t == a.t
+        for q in ("density", "velocity", "pressure"):
+            np.testing.assert_allclose(getattr(b, q), getattr(a, q), rtol=1e-12, atol=1e-12)
+
+
+def test_the_compiled_godunov_loop_refuses_a_vacuum():
+    def init(x):  # two streams leaving each other faster than the gas can follow: a vacuum between
+        return np.ones_like(x), np.where(x < 0, -20.0, 20.0), np.full_like(x, 0.4)
+
+    with pytest.raises(sph1d.errors.SimulationError, match="has a vacuum or did not converge"):
+        godunov.solve(init, -0.5, 0.5, 64, 0.05, 1.4, ("transmissive", "transmissive"), compiled=True)
+
+
 def test_gsph_with_muscl_is_second_order_on_a_smooth_wave():
     """Acoustic wave, one period: L1(rho) / A = 5.77e-2, 1.53e-2, 3.92e-3 at N = 32, 64, 128 (HLLC, van Leer).
 

@@ -85,11 +85,14 @@ def solve(
     cfl: float = 0.8,
     limiter: str = "minmod",
     max_steps: int = 10_000_000,
+    compiled: bool = False,
 ) -> FiniteVolumeSolution:
     """Advance the cell averages of ``initial(x) -> (rho, u, p)`` (sampled at the cell centres) to ``t_end``.
 
     ``initial`` is evaluated at the centres; for a discontinuity between cells
     that is its cell average. ``ends`` are ``"wall"`` or ``"transmissive"``.
+    ``compiled``: the same scheme with its whole time loop compiled
+    (:mod:`~sph1d.moving.gas.godunov_compiled`, numba), the same numbers to rounding.
     """
     for e in ends:
         if e not in ("wall", "transmissive"):
@@ -102,6 +105,11 @@ def solve(
     x = left + (np.arange(cells) + 0.5) * dx
     rho, u, p = (np.asarray(a, dtype=float) for a in initial(x))
     cons = np.array([rho, rho * u, p / (g - 1.0) + 0.5 * rho * u * u])
+    if compiled:
+        from .godunov_compiled import advance
+
+        cons, t, steps = advance(cons, dx, t_end, g, ends, cfl=cfl, limiter=limiter, max_steps=max_steps)
+        return _solution(x, cons, g, t, steps)
     riemann = ExactSolver(tolerance=1e-12)
     t, steps = 0.0, 0
     while t < t_end:
@@ -142,6 +150,10 @@ def solve(
         steps += 1
         if steps > max_steps:
             raise SimulationError(f"finite volumes: more than {max_steps} steps before t = {t_end}")
+    return _solution(x, cons, g, t, steps)
+
+
+def _solution(x: np.ndarray, cons: np.ndarray, g: float, t: float, steps: int) -> FiniteVolumeSolution:
     rho = cons[0]
     u = cons[1] / rho
     p = (g - 1.0) * (cons[2] - 0.5 * rho * u * u)
