@@ -574,3 +574,16 @@ def test_a_200000_value_sweep_list_is_refused_quickly(tmp_path, capsys):
     values = ", ".join(str(v) for v in range(50_000)) + ", 7"
     with pytest.raises(sph1d.errors.CaseError, match="the value 7 is repeated"):
         parse_spec(f'case = "channel_flow"\n[sweep]\n"domain.particles" = [{values}]\n', "big.toml")
+
+
+def test_the_workers_get_the_largest_runs_first_and_the_result_keeps_the_sweeps_order():
+    from types import SimpleNamespace
+
+    from sph1d.sweep.engine import largest_first
+
+    runs = [
+        SimpleNamespace(case=SimpleNamespace(particles=n), label=str(k))
+        for k, n in enumerate([25, 400, 50, 400])
+    ]
+    runs.append(SimpleNamespace(case=SimpleNamespace(), label="no count"))
+    assert [r.label for r in largest_first(runs)] == ["1", "3", "2", "0", "no count"]

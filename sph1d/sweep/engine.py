@@ -153,6 +153,16 @@ def cluster_pays(
     return there < here
 
 
+def largest_first(runs: Sequence[Run]) -> list[Run]:
+    """The runs with the most particles first (stable otherwise): the longest go to the workers first.
+
+    Handed out in the sweep's order, the largest runs of a sweep over the particle count come
+    last and one worker finishes them while the other waits; longest first (Graham 1969) ends
+    within a third of the ideal of any order. The combined result keeps the sweep's order.
+    """
+    return sorted(runs, key=lambda r: -int(getattr(r.case, "particles", 0) or 0))
+
+
 def default_workers() -> int:
     """One worker per core this process may use."""
     try:
@@ -509,7 +519,7 @@ def _distributed(
         if note is not None:
             count = len(client.scheduler_info().get("workers", {}))
             note(f"{count} workers {'started' if cluster is not None else 'reached'} in {took:.1f} s")
-        for r in pending:
+        for r in largest_first(pending):
             fut = client.submit(
                 run_task, r.document, r.case.source, __version__, key=f"sph1d-{r.key}-{token}", pure=False
             )
