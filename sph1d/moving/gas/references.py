@@ -1,7 +1,8 @@
 """The reference solutions of the shock suite without a closed form, and the script that regenerates them.
 
 ``python -m sph1d.moving.gas.references`` recomputes, with the Godunov
-finite-volume solver of :mod:`~sph1d.moving.gas.godunov` (MUSCL-Hancock, the
+finite-volume solver of :mod:`~sph1d.moving.gas.godunov` (its compiled loop,
+:mod:`~sph1d.moving.gas.godunov_compiled`; MUSCL-Hancock, the
 exact Riemann solver at every face, the slope limiter ``LIMITER`` of each unless
 ``--limiter`` says otherwise), the references the ``woodward_colella``
 and ``shu_osher`` problems (:mod:`~sph1d.moving.gas.suite`) compare with, and
@@ -49,7 +50,9 @@ def compute(name: str, cells: int, limiter: str) -> FiniteVolumeSolution:
     """The finite-volume solution of one reference problem on ``cells`` cells."""
     if name == "woodward_colella":
         wc = WoodwardColella()
-        return solve(wc.state, 0.0, 1.0, cells, wc.TIMES[0], wc.GAMMA, ("wall", "wall"), limiter=limiter)
+        return solve(
+            wc.state, 0.0, 1.0, cells, wc.TIMES[0], wc.GAMMA, ("wall", "wall"), limiter=limiter, compiled=True
+        )
     if name == "shu_osher":
         so = ShuOsher()
         # the post-shock state flows in through the left end (supersonic inflow: a copied ghost cell
@@ -63,6 +66,7 @@ def compute(name: str, cells: int, limiter: str) -> FiniteVolumeSolution:
             so.GAMMA,
             ("transmissive", "transmissive"),
             limiter=limiter,
+            compiled=True,
         )
     raise ValueError(f"unknown reference {name!r}; known: {', '.join(CELLS)}")
 
@@ -102,6 +106,23 @@ def write(name: str, cells: int, limiter: str, out: Path = OUT) -> dict[str, np.
     fine = compute(name, cells, limiter)
     half = compute(name, cells // 2, limiter)
     quarter = compute(name, cells // 4, limiter)
+    return save(name, fine, half, quarter, limiter, out)
+
+
+def save(
+    name: str,
+    fine: FiniteVolumeSolution,
+    half: FiniteVolumeSolution,
+    quarter: FiniteVolumeSolution,
+    limiter: str,
+    out: Path = OUT,
+) -> dict[str, np.ndarray]:
+    """Write ``<name>.npz`` from the three solves :func:`write` makes (on ``n``, ``n/2``, ``n/4`` cells)."""
+    cells = fine.x.size
+    if half.x.size * 2 != cells or quarter.x.size * 4 != cells:
+        raise ValueError(
+            f"the solves have {cells}, {half.x.size} and {quarter.x.size} cells, not n, n/2, n/4"
+        )
     fields = ("density", "velocity", "pressure")
     d_half = np.array([l1_difference(fine, half)[q] for q in fields])
     d_quarter = np.array([l1_difference(half, quarter)[q] for q in fields])
