@@ -204,6 +204,9 @@ class Interactions:
     v: np.ndarray
     equal: bool
     backend: str = "numpy"
+    #: the engine's kernel table (``q -> (w(q), w'(q))``), for a physics that needs the kernel's
+    #: values as well as its gradients (:attr:`w`); None when the caller has none to give
+    table: Any = None
 
     @classmethod
     def build(
@@ -221,6 +224,7 @@ class Interactions:
         *,
         equal: bool | None = None,
         backend: str = "numpy",
+        table: Any = None,
     ) -> Interactions:
         """The pairs and what their kernel gradients ``dW/dr(r, h) = sigma / h**2 w'(r / h)`` (1D) need.
 
@@ -228,7 +232,15 @@ class Interactions:
         """
         if equal is None:
             equal = bool(m.min() == m.max())
-        return cls(n, m.size, i, j, x, dw, float(sigma), m, h, c, v, equal, backend)
+        return cls(n, m.size, i, j, x, dw, float(sigma), m, h, c, v, equal, backend, table)
+
+    @functools.cached_property
+    def w(self) -> np.ndarray:
+        """``w(r_ij / h_i)``, the dimensionless kernel of each pair (``W = sigma / h_i w``)."""
+        if self.table is None:
+            raise TypeError("these pairs were built without the kernel table that their kernel values need")
+        out: np.ndarray = self.table(np.abs(self.x) / self.h[self.i])[0]
+        return out
 
     @functools.cached_property
     def s(self) -> np.ndarray:

@@ -294,7 +294,19 @@ class MovingSystem(System):
         i, j, xij, dw = self._all_pairs(nb, x, h_all)
         c_all = derived_all["c"]
         inter = Interactions.build(
-            n, i, j, xij, dw, self.table.sigma, m_all, h_all, c_all, v_all, equal=equal, backend=self.backend
+            n,
+            i,
+            j,
+            xij,
+            dw,
+            self.table.sigma,
+            m_all,
+            h_all,
+            c_all,
+            v_all,
+            equal=equal,
+            backend=self.backend,
+            table=self.table,
         )
         particles = Particles(
             n, m_all, h_all, rho_all, om_all, v_all, derived_all, evolved_all,

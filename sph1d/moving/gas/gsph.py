@@ -106,6 +106,10 @@ class GSPH(Scheme):
     limiter: str = attrs.field(default="van_leer", validator=_one_of(*LIMITERS))
 
     default_viscosity: ClassVar[str] = "none"
+    planar_reason: ClassVar[str] = (
+        "its pairs' Riemann problems take p and rho, not the area-weighted r**k p and r**k rho of the"
+        " {geometry} form"
+    )
 
     @property
     def solver(self) -> solvers.RiemannSolver:

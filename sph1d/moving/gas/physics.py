@@ -23,6 +23,7 @@ from ...case import Reader
 from ...errors import CaseError
 from ...schema import Schema, Section
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
+from . import crksph as crksph  # registers the scheme
 from . import eos as eos_mod
 from . import forces, gsph, problems, schemes, switches
 from .geometry import CurvilinearForces, hoop, power, shell_mean
@@ -134,9 +135,8 @@ class GasPhysics(MovingPhysics):
         scheme = type(self.scheme)
         if scheme is not schemes.StandardSPH:
             return (
-                f"[scheme] name = {getattr(scheme, 'registered_name', scheme.__name__)!r} is planar (its"
-                f" pairs' Riemann problems take p and rho, not the area-weighted r**k p and r**k rho of the"
-                f" {geometry} form); use [scheme] name = 'sph'"
+                f"[scheme] name = {getattr(scheme, 'registered_name', scheme.__name__)!r} is planar"
+                f" ({scheme.planar_reason.format(geometry=geometry)}); use [scheme] name = 'sph'"
             )
         if isinstance(self.switch, switches.CullenDehnen):
             return (

@@ -1,7 +1,7 @@
 """Gas-dynamics schemes: how the particles' pressures become forces, and their registry (``[scheme]``).
 
 A scheme turns the engine's pairs and the particles' pressures into
-accelerations and energy rates (a :class:`~sph1d.moving.physics.Forces`). Two
+accelerations and energy rates (a :class:`~sph1d.moving.physics.Forces`). Three
 are registered:
 
 * ``sph`` (the default): the grad-h SPH equations of Price (2012) with an
@@ -9,7 +9,9 @@ are registered:
   conductivity (:mod:`~sph1d.moving.gas.forces`, :mod:`~sph1d.moving.gas.switches`);
 * ``gsph`` (:mod:`~sph1d.moving.gas.gsph`): Godunov SPH, where each pair's
   pressure is that of a Riemann problem between the two particles, and the
-  dissipation is the Riemann solver's (no artificial viscosity or conductivity).
+  dissipation is the Riemann solver's (no artificial viscosity or conductivity);
+* ``crksph`` (:mod:`~sph1d.moving.gas.crksph`): conservative reproducing-kernel
+  SPH with its own limited viscosity and the compatible energy update.
 
 A scheme says which of the dissipation sections it accepts (:meth:`Scheme.refuse`),
 so that a combination that would dissipate twice, or a Riemann solver on a gas
@@ -40,6 +42,8 @@ class Scheme:
 
     #: the [viscosity] a case without that section gets
     default_viscosity: ClassVar[str] = "signal_velocity"
+    #: why a scheme other than grad-h SPH runs in planar geometry only (``{geometry}``: the one refused)
+    planar_reason: ClassVar[str] = "it has no curvilinear form"
 
     def refuse(self, eos: Any, viscosity: Any, conductivity: Any, switch: Any) -> tuple[str, str] | None:
         """``(section, reason)`` if this scheme cannot run with these components, else None."""
