@@ -65,6 +65,7 @@ import numpy as np
 
 from ..physics import Forces, Interactions, Particles
 from .forces import _non_negative
+from .gradients import minmod, van_leer
 from .schemes import Scheme, registry
 
 
@@ -89,6 +90,12 @@ LIMITERS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
     "van_leer": _van_leer,
     "minmod": _minmod,
     "none": _no_reconstruction,
+}
+#: the same limiters of a particle's gradient against its pair's slope (``reconstruction = "pair"``)
+PAIR_LIMITERS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
+    "van_leer": van_leer,
+    "minmod": minmod,
+    "none": lambda a, b: np.zeros_like(a),
 }
 SPLITS = ("owen", "equal")
 
@@ -214,6 +221,7 @@ class CRKSPH(Scheme):
     cq: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
     epsilon2: float = attrs.field(default=0.01, converter=float, validator=_non_negative)
     limiter: str = attrs.field(default="van_leer", validator=_one_of(*LIMITERS))
+    reconstruction: str = attrs.field(default="ratio", validator=_one_of("ratio", "pair"))
     energy_split: str = attrs.field(default="owen", validator=_one_of(*SPLITS))
 
     default_viscosity: ClassVar[str] = "none"
@@ -242,9 +250,19 @@ class CRKSPH(Scheme):
         tiny = 1e-30
         ri = gi / np.copysign(np.maximum(np.abs(gj), tiny), gj)
         rj = gj / np.copysign(np.maximum(np.abs(gi), tiny), gi)
-        phi = LIMITERS[self.limiter](np.minimum(ri, rj))
         half = 0.5 * x
-        jump = v[i] - v[j] - phi * (gi + gj) * half
+        dv = v[i] - v[j]
+        if self.reconstruction == "pair":
+            slope = dv / x
+            lim = PAIR_LIMITERS[self.limiter]
+            recon = v[i] - v[j] - (lim(gi, slope) + lim(gj, slope)) * half
+            jump = np.clip(recon, np.minimum(dv, 0.0), np.maximum(dv, 0.0))
+        else:
+            phi = LIMITERS[self.limiter](np.minimum(ri, rj))
+            jump = dv - phi * (gi + gj) * half
+        # the reconstruction narrows the jump, never reverses it (an overshooting gradient at a
+        # free edge would make a receding pair approach and the viscosity cool it)
+        jump = np.clip(jump, np.minimum(dv, 0.0), np.maximum(dv, 0.0))
         rho, c = particles.rho, particles.derived["c"]
         out = []
         for k in (i, j):

@@ -1,0 +1,177 @@
+"""CRKSPH (``[scheme] name = "crksph"``, :mod:`sph1d.moving.gas.crksph`).
+
+What it must show (docs/gas_dynamics.md, "CRKSPH", has the measured tables):
+
+* the corrected kernel reproduces a linear field and its gradient to rounding, on irregular
+  particles, in the interior and next to a mirror wall (with the ghosts' flipped corrections);
+* momentum (periodic) and the total energy (periodic and with walls) are conserved to rounding;
+* Spheral's planar Noh at 100 particles: the measured grid L1 errors within 2 %, dE/E <= 1e-13;
+* Sod converges like a discontinuous solution (first order at the shock and contact);
+* what it cannot take is refused when the case is read, in one line (exit 2 from the CLI).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sph1d
+from sph1d import cli, kernels
+from sph1d.errors import CaseError
+from sph1d.moving.analysis import grid_l1_norms, l1_norms, observed_order, totals
+from sph1d.moving.boundaries import MovingPeriodic, ReflectingWall
+from sph1d.moving.density import SummationDensity
+from sph1d.moving.gas import crksph, forces
+from sph1d.moving.gas import eos as eos_mod
+from sph1d.moving.gas.physics import GasPhysics
+from sph1d.moving.system import MovingSystem
+
+pytestmark = pytest.mark.filterwarnings("ignore::sph1d.case.DroppedParameterWarning")
+
+CRK = ['scheme.name="crksph"', 'viscosity.name="none"', 'conductivity.name="none"']
+
+
+class _Capture(crksph.CRKSPH):
+    """The scheme, keeping the last pairs and particles it was given."""
+
+    seen: dict = {}  # noqa: RUF012
+
+    def forces(self, pairs, particles, gas):
+        self.seen.update(pairs=pairs, particles=particles)
+        return super().forces(pairs, particles, gas)
+
+
+def _evaluated(ends: str, eta: float, jitter: float = 0.2, n: int = 40):
+    """Pairs and particles of one evaluation on ``n`` jittered particles in [0, 1]."""
+    bc = ReflectingWall() if ends == "wall" else MovingPeriodic()
+    gas = GasPhysics(
+        eos_mod.IdealGas(gamma=1.4),
+        forces.viscosities.create("none"),
+        forces.conductivities.create("none"),
+        scheme=_Capture(),
+    )
+    system = MovingSystem(
+        gas,
+        kernels.create("cubic", h=1.2 / n),
+        SummationDensity(eta=eta, tolerance=1e-14),
+        bc,
+        bc,
+        0.0,
+        1.0,
+        np.full(n, 1.0 / n),
+    )
+    rng = np.random.default_rng(1)
+    x = (np.arange(n) + 0.5) / n + rng.uniform(-jitter, jitter, n) / n
+    system.evaluate(x, 0.3 * x, {"u": np.full(n, 2.5)}, np.full(n, eta / n))
+    return _Capture.seen["pairs"], _Capture.seen["particles"]
+
+
+@pytest.mark.parametrize("ends", ["wall", "periodic"])
+@pytest.mark.parametrize("eta", [1.2, 2.0])
+def test_the_corrected_kernel_reproduces_a_linear_field_with_the_ghosts(ends, eta):
+    pairs, particles = _evaluated(ends, eta)
+    corr = crksph.corrections(pairs, particles)
+    f = 3.0 * particles.x - 2.0  # linear in the position, ghosts included (their own x)
+    n = pairs.n
+    assert np.abs(crksph.interpolate(pairs, corr, f) - f[:n]).max() < 1e-13
+    assert np.abs(crksph.gradient(pairs, corr, f) - 3.0).max() < 1e-13
+    # the full (not difference) form with the particle's own term, and sum_b V_b GR_ab = 0
+    full = (
+        pairs.onto_targets(corr.volume[pairs.j] * corr.g * f[pairs.j]) + (corr.volume * corr.self_g * f)[:n]
+    )
+    assert np.abs(full - 3.0).max() < 1e-12
+    ones = np.ones_like(f)
+    assert np.abs(crksph.interpolate(pairs, corr, ones) - 1.0).max() < 1e-14
+    # the uncorrected kernel does not (near the walls, or with the jitter): the test could fail
+    w_self = pairs.sigma / pairs.h * float(pairs.table(np.zeros(1))[0][0])
+    kernel = pairs.sigma / pairs.h[pairs.i] * pairs.w
+    plain = pairs.onto_targets(corr.volume[pairs.j] * kernel * f[pairs.j]) + (corr.volume * w_self * f)[:n]
+    assert np.abs(plain - f[:n]).max() > 1e-3
+
+
+def test_an_interior_velocity_gradient_is_exact_and_the_wall_ghosts_flip_b():
+    pairs, particles = _evaluated("wall", 1.2)
+    corr = crksph.corrections(pairs, particles)
+    inner = slice(6, -6)  # the mirrored v = 0.3 x is not linear across the walls
+    assert np.abs(crksph.gradient(pairs, corr, particles.v)[inner] - 0.3).max() < 1e-13
+    n, src = pairs.n, particles.ghost_source
+    ghosts = slice(n, n + src.size)
+    np.testing.assert_array_equal(corr.a[ghosts], corr.a[src])
+    np.testing.assert_array_equal(corr.b[ghosts], -corr.b[src])
+
+
+@pytest.mark.parametrize("limiter", ["van_leer", "minmod"])
+def test_periodic_runs_conserve_momentum_and_energy_to_rounding(limiter):
+    doc = sph1d.casefile.read_case("acoustic_wave")[0]
+    doc["scheme"] = {"name": "crksph", "limiter": limiter}
+    doc["viscosity"] = {"name": "none"}
+    doc["problem"]["amplitude"] = 0.05  # a wave steep enough for the viscosity to act
+    ds = sph1d.run(doc, ["domain.particles=64", "output.time=[0.5]"])
+    tot = totals(ds)
+    e0, p0 = ds.attrs["sph1d_initial_energy"], ds.attrs["sph1d_initial_momentum"]
+    assert abs(float(tot["energy"][-1]) - e0) < 1e-13 * abs(e0)
+    assert abs(float(tot["momentum"][-1]) - p0) < 1e-13 * abs(e0)
+
+
+#: measured grid L1 errors on Spheral's planar Noh (100 particles, t = 0.6, [0.05, 0.35]) at cfl 0.25
+NOH = {
+    "owen": (0.05745, 0.02057, 0.008912),
+    "equal": (0.05743, 0.02041, 0.007635),
+}
+
+
+@pytest.mark.parametrize("split", ["owen", "equal"])
+def test_noh_planar_figures_and_the_energy_to_rounding(split):
+    ds = sph1d.run("noh_planar", [*CRK, "integrator.cfl=0.25", f'scheme.energy_split="{split}"'])
+    g = grid_l1_norms(ds)
+    got = [float(g[f"l1_{f}"][-1]) for f in ("density", "velocity", "internal_energy")]
+    assert got == pytest.approx(list(NOH[split]), rel=0.02)
+    assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
+
+
+#: measured L1 errors of Sod at t = 0.15 over [-0.4, 0.4], cfl 0.25, 180 particles
+SOD_180 = {"density": 9.289e-3, "velocity": 2.424e-2, "pressure": 9.446e-3}
+
+
+def test_sod_converges_like_a_discontinuous_solution():
+    """Bound: the measured error at 180 plus 10 %, carried to 360 with order 0.7; orders in [0.7, 1.5].
+
+    Measured 180 -> 360: 9.29e-3 -> 5.47e-3, 2.42e-2 -> 1.09e-2, 9.45e-3 -> 5.33e-3 (orders
+    0.76, 1.16, 0.83); the shock and the contact are first order at best.
+    """
+    errs = {}
+    for n in (180, 360):
+        ds = sph1d.run("sod", [*CRK, "integrator.cfl=0.25", f"domain.particles={n}", "output.time=[0.15]"])
+        norms = l1_norms(ds)
+        errs[n] = {f: float(norms[f"l1_{f}"][-1]) for f in SOD_180}
+        assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
+    for f, e in SOD_180.items():
+        assert errs[180][f] <= 1.1 * e, f
+        assert errs[360][f] <= 1.1 * e * 0.5**0.7, f
+        assert 0.7 <= observed_order([180, 360], [errs[180][f], errs[360][f]]) <= 1.5, f
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (['scheme.name="crksph"', 'conductivity.name="none"'], "[viscosity] with [scheme] name = 'crksph'"),
+        (['scheme.name="crksph"', 'viscosity.name="none"'], "[conductivity] with [scheme] name = 'crksph'"),
+        ([*CRK, 'switch.name="morris_monaghan"'], "[switch] with [scheme] name = 'crksph'"),
+        ([*CRK, 'scheme.limiter="superbee"'], "limiter must be one of 'van_leer', 'minmod', 'none'"),
+        ([*CRK, 'scheme.riemann="hllc"'], "riemann"),
+        ([*CRK, "scheme.cl=-1"], "cl must be a non-negative finite number"),
+    ],
+)
+def test_what_crksph_cannot_take_is_refused_in_one_line(overrides, message):
+    with pytest.raises(CaseError) as err:
+        sph1d.load_case("sod", overrides)
+    assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_crksph_off_the_plane_is_refused_before_the_run(capsys):
+    with pytest.raises(CaseError, match=r"\[scheme\] name = 'crksph' is planar .*reproduce linear fields"):
+        sph1d.load_case("noh_spherical", CRK)
+    args = [a for o in CRK for a in ("--set", o)]
+    assert cli.main(["run", "noh_spherical", *args]) == 2
+    err = capsys.readouterr().err
+    assert "crksph" in err and err.strip().count("\n") <= 1
