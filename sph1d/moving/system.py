@@ -456,8 +456,8 @@ class MovingSystem(System):
         1992, 10.3) and the pair's target, the smallest ``h / |a|`` and its particle."""
         acc = forces.acceleration
         compiled = self.backend == "compiled"
-        limits = forces.limits if compiled else None
-        if limits is not None:  # the compiled force loop took them in its pass over the pairs
+        limits = forces.limits
+        if limits is not None:  # the force loop took them in its pass over the pairs
             return limits
         if compiled:
             from .compiled import step_limits

@@ -190,8 +190,14 @@ class CRKForces(Forces):
 
     force: np.ndarray
     share: np.ndarray
+    step_limits: tuple[float, int, float, int]
 
     WANTS_VELOCITY: ClassVar[bool] = True
+
+    @property
+    def limits(self) -> tuple[float, int, float, int]:
+        """The engine's CFL and force limits, the viscosity's signal speed added to the pairs'."""
+        return self.step_limits
 
     def rates(self, pairs, d, div, weight=1.0, v=None):
         """``{"u": du}``: each pair's work ``F_ab (v_a - v_b)`` at the kick velocities ``v``, split."""
@@ -241,8 +247,8 @@ class CRKSPH(Scheme):
 
     def viscous_pressures(
         self, pairs: Interactions, particles: Particles, corr: Corrections
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """``(Q_a, Q_b)`` of every pair from the limited midpoint velocity jump (module docstring)."""
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(Q_a, Q_b, min(mu_a, mu_b))`` of every pair from the limited midpoint velocity jump."""
         i, j, x, h = pairs.i, pairs.j, pairs.x, pairs.h
         v = particles.v
         dvdx = particles.extend(gradient(pairs, corr, v))
@@ -268,15 +274,32 @@ class CRKSPH(Scheme):
         for k in (i, j):
             mu = np.minimum(jump * x * h[k] / (x * x + self.epsilon2 * h[k] * h[k]), 0.0)
             out.append(rho[k] * (-self.cl * c[k] * mu + self.cq * mu * mu))
-        return out[0], out[1]
+            out.append(mu)
+        return out[0], out[2], np.minimum(out[1], out[3])
 
     def forces(self, pairs, particles, gas):
         corr = corrections(pairs, particles)
         i, j = pairs.i, pairs.j
         p = particles.derived["p"]
-        q_i, q_j = self.viscous_pressures(pairs, particles, corr)
+        q_i, q_j, mu = self.viscous_pressures(pairs, particles, corr)
         force = 0.5 * corr.volume[i] * corr.volume[j] * (p[i] + p[j] + q_i + q_j) * corr.g
         acc = pairs.antisymmetric(force / pairs.m[i])
+        # the step follows the viscosity's signal speed too (Monaghan 1992, ARA&A 30:543, sect. 10.3)
+        c = particles.derived["c"]
+        active = mu < 0.0
+        signal = 0.5 * pairs.c_sum - pairs.w_app
+        signal = signal + 1.2 * (self.cl * np.maximum(c[i], c[j]) * active - self.cq * mu)
+        with np.errstate(divide="ignore"):
+            tcfl = pairs.h[i] / signal
+            tf = pairs.h[: pairs.n] / np.abs(acc)
+        k_cfl = int(np.argmin(tcfl)) if tcfl.size else -1
+        k_f = int(np.argmin(tf))
+        limits = (
+            float(tcfl[k_cfl]) if k_cfl >= 0 else np.inf,
+            int(i[k_cfl]) if k_cfl >= 0 else -1,
+            float(tf[k_f]),
+            k_f,
+        )
         if self.energy_split == "equal":
             share = np.full(force.size, 0.5)
         else:
@@ -284,4 +307,4 @@ class CRKSPH(Scheme):
             du = u[j] - u[i]
             sign = np.sign(force * (particles.v[i] - particles.v[j]))
             share = 0.5 * (1.0 + sign * du / (np.abs(du) + 0.5))
-        return CRKForces(acc, force, share)
+        return CRKForces(acc, force, share, limits)
