@@ -26,6 +26,7 @@ from sph1d.errors import SPH1DError
 from sph1d.moving.analysis import grid_l1_norms
 
 FIELDS = ("density", "velocity", "internal_energy")
+CRK = ['scheme.name="crksph"', 'viscosity.name="none"', 'conductivity.name="none"']
 GSPH = ['scheme.name="gsph"', 'scheme.riemann="hllc"', 'viscosity.name="none"', 'conductivity.name="none"']
 PLANAR = {
     "sph (bundled: alpha = 1, conductivity, eta = 1.0)": [],
@@ -38,6 +39,13 @@ PLANAR = {
     "gsph, hllc, muscl van leer, eta = 1.2": [*GSPH, "density.eta=1.2"],
     "gsph, hllc, constant": [*GSPH, 'scheme.reconstruction="constant"'],
     "gsph, exact, constant": [*GSPH, 'scheme.riemann="exact"', 'scheme.reconstruction="constant"'],
+    "crksph (cl 2, cq 1, van leer, owen's split)": CRK,
+    "crksph, equal split": [*CRK, 'scheme.energy_split="equal"'],
+    "crksph, cl 3": [*CRK, "scheme.cl=3.0"],
+    "crksph, cl 3, equal split": [*CRK, "scheme.cl=3.0", 'scheme.energy_split="equal"'],
+    "crksph, minmod": [*CRK, 'scheme.limiter="minmod"'],
+    "crksph, pair reconstruction": [*CRK, 'scheme.reconstruction="pair"'],
+    "crksph, no limiter": [*CRK, 'scheme.limiter="none"'],
 }
 CURVED = {
     "sph (bundled: alpha = 0.5, alpha_u = 2, eta = 1.0)": [],
