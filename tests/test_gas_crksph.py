@@ -115,8 +115,8 @@ def test_periodic_runs_conserve_momentum_and_energy_to_rounding(limiter):
 
 #: measured grid L1 errors on Spheral's planar Noh (100 particles, t = 0.6, [0.05, 0.35])
 NOH = {
-    "owen": (0.05939, 0.02054, 0.008894),
-    "equal": (0.05846, 0.02037, 0.007606),
+    "owen": (0.05369, 0.02217, 0.009143),
+    "equal": (0.04877, 0.02204, 0.007752),
 }
 
 
@@ -130,7 +130,7 @@ def test_noh_planar_figures_and_the_energy_to_rounding(split):
 
 
 #: measured L1 errors of Sod at t = 0.15 over [-0.4, 0.4], 180 particles
-SOD_180 = {"density": 8.570e-3, "velocity": 2.320e-2, "pressure": 8.593e-3}
+SOD_180 = {"density": 8.459e-3, "velocity": 2.457e-2, "pressure": 8.598e-3}
 #: the slowest order each may show from 180 to 360: the shock's first order for the velocity and the
 #: pressure; the density carries the contact's start-up error, which without a conductivity decays
 #: more slowly (measured 0.65 from 180 to 360, 0.42 from 360 to 720)
@@ -140,8 +140,8 @@ SOD_ORDER = {"density": 0.5, "velocity": 0.7, "pressure": 0.6}
 def test_sod_converges_like_a_discontinuous_solution():
     """Bound: the measured error at 180 plus 10 %, carried to 360 with the slowest order; orders <= 1.5.
 
-    Measured 180 -> 360: 8.57e-3 -> 5.46e-3, 2.32e-2 -> 1.05e-2, 8.59e-3 -> 5.32e-3 (orders
-    0.65, 1.15, 0.69).
+    Measured 180 -> 360: 8.46e-3 -> 5.40e-3, 2.46e-2 -> 1.13e-2, 8.60e-3 -> 5.34e-3 (orders
+    0.65, 1.12, 0.69).
     """
     errs = {}
     for n in (180, 360):
@@ -164,6 +164,7 @@ def test_sod_converges_like_a_discontinuous_solution():
         ([*CRK, 'scheme.limiter="superbee"'], "limiter must be one of 'van_leer', 'minmod', 'none'"),
         ([*CRK, 'scheme.riemann="hllc"'], "riemann"),
         ([*CRK, "scheme.cl=-1"], "cl must be a non-negative finite number"),
+        ([*CRK, "scheme.eta_fold=0"], "eta_fold must be a positive finite number"),
     ],
 )
 def test_what_crksph_cannot_take_is_refused_in_one_line(overrides, message):

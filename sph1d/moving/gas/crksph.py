@@ -35,7 +35,13 @@ the ratio of the two gradients:
 
 with ``L(r) = 4 r / (1 + r)**2`` (van Leer) or ``2 min(1, r) / (1 + r)`` (minmod), zero for
 ``r <= 0``, and ``phi = 0`` with ``limiter = "none"`` (the plain pairwise viscosity). In a
-linear velocity field the reconstructed jump vanishes: no viscosity in smooth compression.
+linear velocity field the reconstructed jump vanishes: no viscosity in smooth compression. A
+pair closer than ``eta_crit`` local spacings ``m / rho`` (the larger of the two) has ``phi``
+multiplied by ``exp(-((s - eta_crit) / eta_fold)**2)``, ``s`` its separation in those spacings
+(Frontiere et al. 2017 eq. 51-53; Spheral's ``etaCritFrac = 1``, ``etaFoldFrac = 0.2``): particles
+crowding together at a shock get the viscosity on their whole jump. The reconstruction never
+reverses the jump (here, not in Spheral: at a free edge an overshooting gradient made a receding
+pair approach, and the viscosity cooled it).
 
 **Compatible energy** (Owen 2014, J. Comput. Phys. 258:529; Frontiere et al. 2017 sect. 2.5):
 the work ``F_ab (vbar_a - vbar_b)`` each pair's force does in a kick, at the kick's mean
@@ -98,6 +104,11 @@ PAIR_LIMITERS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
     "none": lambda a, b: np.zeros_like(a),
 }
 SPLITS = ("owen", "equal")
+
+
+def _positive(instance: object, attribute: attrs.Attribute, value: float) -> None:
+    if not (value > 0 and np.isfinite(value)):
+        raise ValueError(f"{attribute.name} must be a positive finite number, got {value!r}")
 
 
 def _one_of(*allowed: str):
@@ -215,7 +226,9 @@ class CRKSPH(Scheme):
 
     cl, cq: the viscosity's linear and quadratic coefficients (Spheral's Noh: 2 and 1);
     epsilon2: the viscosity's softening; limiter: "van_leer", "minmod" or "none" (the midpoint
-    reconstruction of the velocities); energy_split: "owen" or "equal" (who a pair's work heats).
+    reconstruction of the velocities); reconstruction: "ratio" (Spheral's) or "pair" (each
+    gradient limited against the pair's slope); eta_crit, eta_fold: where close pairs get the whole
+    jump back (in local spacings); energy_split: "owen" or "equal" (who a pair's work heats).
     """
 
     references: ClassVar[str] = (
@@ -228,6 +241,8 @@ class CRKSPH(Scheme):
     epsilon2: float = attrs.field(default=0.01, converter=float, validator=_non_negative)
     limiter: str = attrs.field(default="van_leer", validator=_one_of(*LIMITERS))
     reconstruction: str = attrs.field(default="ratio", validator=_one_of("ratio", "pair"))
+    eta_crit: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
+    eta_fold: float = attrs.field(default=0.2, converter=float, validator=_positive)
     energy_split: str = attrs.field(default="owen", validator=_one_of(*SPLITS))
 
     default_viscosity: ClassVar[str] = "none"
@@ -266,6 +281,12 @@ class CRKSPH(Scheme):
         else:
             phi = LIMITERS[self.limiter](np.minimum(ri, rj))
             jump = dv - phi * (gi + gj) * half
+        if self.eta_crit > 0.0:
+            # a pair closer than eta_crit local spacings m / rho gets its whole jump back
+            spacing = particles.m / particles.rho
+            close = np.abs(x) / np.maximum(spacing[i], spacing[j])
+            fold = np.exp(-(((close - self.eta_crit) / self.eta_fold) ** 2))
+            jump = dv - np.where(close < self.eta_crit, fold, 1.0) * (dv - jump)
         # the reconstruction narrows the jump, never reverses it (an overshooting gradient at a
         # free edge would make a receding pair approach and the viscosity cool it)
         jump = np.clip(jump, np.minimum(dv, 0.0), np.maximum(dv, 0.0))
