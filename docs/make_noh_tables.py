@@ -39,12 +39,13 @@ PLANAR = {
     "gsph, hllc, muscl van leer, eta = 1.2": [*GSPH, "density.eta=1.2"],
     "gsph, hllc, constant": [*GSPH, 'scheme.reconstruction="constant"'],
     "gsph, exact, constant": [*GSPH, 'scheme.riemann="exact"', 'scheme.reconstruction="constant"'],
-    "crksph (cl 2, cq 1, van leer, owen's split)": CRK,
+    "crksph (cl 2, cq 1, van leer, eta_crit 1, owen's split)": CRK,
     "crksph, equal split": [*CRK, 'scheme.energy_split="equal"'],
     "crksph, cl 3": [*CRK, "scheme.cl=3.0"],
     "crksph, cl 3, equal split": [*CRK, "scheme.cl=3.0", 'scheme.energy_split="equal"'],
     "crksph, minmod": [*CRK, 'scheme.limiter="minmod"'],
     "crksph, pair reconstruction": [*CRK, 'scheme.reconstruction="pair"'],
+    "crksph, no close-pair fade": [*CRK, "scheme.eta_crit=0"],
     "crksph, no limiter": [*CRK, 'scheme.limiter="none"'],
 }
 CURVED = {

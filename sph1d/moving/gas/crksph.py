@@ -1,6 +1,6 @@
 """CRKSPH (``[scheme] name = "crksph"``): reproducing kernels, a limited viscosity, compatible energy.
 
-**Reproducing kernel** (Frontiere, Raskin & Owen 2017, J. Comput. Phys. 332:160, eq. 5-12, 1D,
+**Reproducing kernel** (Frontiere, Raskin & Owen 2017, J. Comput. Phys. 332:160, sect. 2; 1D,
 linear order): with the volumes ``V_b = 1 / sum_c W_bc`` (the particle itself included) and the
 moments of each target ``a`` over its gather pairs,
 
@@ -11,11 +11,11 @@ moments of each target ``a`` over its gather pairs,
     WR_ab = A_a (1 + B_a x_ab) W_ab,   A_a = 1 / (m0_a - m1_a**2 / m2_a),   B_a = -m1_a / m2_a
 
 interpolates constant and linear fields exactly: ``sum_b V_b WR_ab f_b = f_a``. Its gradient
-``GR_ab`` (eq. 13-16) is the derivative with respect to the evaluation point ``x_a``, the
+``GR_ab`` is the derivative with respect to the evaluation point ``x_a``, the
 neighbours and their volumes held fixed, so that ``A`` and ``B`` are differentiated through the
 moments; ``sum_b V_b GR_ab f_b = f'_a`` for a linear ``f``.
 
-**Momentum** (eq. 27, Spheral's "type III" interpoint force): each pair pushes its two particles
+**Momentum** (Spheral's "type III" interpoint force): each pair pushes its two particles
 apart with the equal and opposite force
 
     F_ab = 1/2 V_a V_b (P_a + P_b + Q_a + Q_b) (GR_ab - GR_ba),   m_a dv_a/dt = - sum_b F_ab,
@@ -23,10 +23,10 @@ apart with the equal and opposite force
 so momentum is conserved to rounding; on the engine's gather pairs each pair carries its
 ``GR_ab`` half and the ``GR_ba`` half is the pair ``(b, a)`` (:meth:`.Interactions.antisymmetric`).
 
-**Viscosity** (Frontiere et al. 2017 sect. 2.4; Spheral's ``CRKSPHMonaghanGingoldViscosity``):
-a Monaghan & Gingold (1983) viscous pressure on the velocity jump at the pair's midpoint, each
-particle's velocity carried there along its CRK gradient ``v'`` with a van Leer-type limiter of
-the ratio of the two gradients:
+**Viscosity** (Frontiere et al. 2017; Spheral's ``CRKSPHMonaghanGingoldViscosity``):
+a Monaghan & Gingold (1983, J. Comput. Phys. 52:374) viscous pressure on the velocity jump at
+the pair's midpoint, each particle's velocity carried there along its CRK gradient ``v'`` with a
+van Leer-type limiter of the ratio of the two gradients:
 
     v_a* = v_a - phi v'_a x_ab / 2,   v_b* = v_b + phi v'_b x_ab / 2,
     phi = L(min(v'_a / v'_b, v'_b / v'_a)),
@@ -38,7 +38,7 @@ with ``L(r) = 4 r / (1 + r)**2`` (van Leer) or ``2 min(1, r) / (1 + r)`` (minmod
 linear velocity field the reconstructed jump vanishes: no viscosity in smooth compression. A
 pair closer than ``eta_crit`` local spacings ``m / rho`` (the larger of the two) has ``phi``
 multiplied by ``exp(-((s - eta_crit) / eta_fold)**2)``, ``s`` its separation in those spacings
-(Frontiere et al. 2017 eq. 51-53; Spheral's ``etaCritFrac = 1``, ``etaFoldFrac = 0.2``): particles
+(Frontiere et al. 2017; Spheral's ``etaCritFrac = 1``, ``etaFoldFrac = 0.2``): particles
 crowding together at a shock get the viscosity on their whole jump. The reconstruction never
 reverses the jump (here, not in Spheral: at a free edge an overshooting gradient made a receding
 pair approach, and the viscosity cooled it).
@@ -50,11 +50,15 @@ velocities ``vbar``, heats its two particles, a fraction ``f_ab`` the first,
     m_a du_a += f_ab F_ab (vbar_a - vbar_b),   m_b du_b += (1 - f_ab) F_ab (vbar_a - vbar_b),
 
 so the total energy is conserved to rounding with the leapfrog's kicks. ``energy_split =
-"owen"`` takes Owen's (2014, eq. 31) weighting ``f_ab = (1 + s (u_b - u_a) / (|u_b - u_a| + u_s))
+"owen"`` takes Owen's (2014) weighting ``f_ab = (1 + s (u_b - u_a) / (|u_b - u_a| + u_s))
 / 2``, ``s`` the sign of the pair's work at the evaluation's velocities and ``u_s = 1/2`` (as in
 Spheral's ``SpecificThermalEnergyPolicy``): more of the heating goes to the colder particle.
 The weights are fixed per evaluation, so the rates stay linear in the kick velocities (as the
 leapfrog's joined kicks need); ``"equal"`` splits every pair's work in halves.
+
+**Time step**: the viscosity's signal speed joins the sound speed on every compressing pair,
+``h_a / ((c_a + c_b) / 2 - w_ab + 1.2 (C_l max(c_a, c_b) + C_q |mu|))`` (Monaghan 1992, ARA&A
+30:543, sect. 10.3), through :attr:`CRKForces.limits`.
 
 The density is the engine's summation density; ``V`` only weights the corrected sums. Planar
 geometry only; the scheme brings its own viscosity, so ``[viscosity]``, ``[conductivity]`` and
