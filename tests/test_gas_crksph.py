@@ -129,30 +129,63 @@ def test_noh_planar_figures_and_the_energy_to_rounding(split):
     assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
 
 
-#: measured L1 errors of Sod at t = 0.15 over [-0.4, 0.4], 180 particles
-SOD_180 = {"density": 8.459e-3, "velocity": 2.457e-2, "pressure": 8.598e-3}
-#: the slowest order each may show from 180 to 360: the shock's first order for the velocity and the
-#: pressure; the density carries the contact's start-up error, which without a conductivity decays
-#: more slowly (measured 0.65 from 180 to 360, 0.42 from 360 to 720)
-SOD_ORDER = {"density": 0.5, "velocity": 0.7, "pressure": 0.6}
+#: measured L1 errors of Sod at t = 0.15 over [-0.4, 0.4], 180 particles, h = 2 dx (``eta = 2``)
+SOD_180 = {"density": 1.078e-2, "velocity": 3.610e-2, "pressure": 1.104e-2}
 
 
-def test_sod_converges_like_a_discontinuous_solution():
-    """Bound: the measured error at 180 plus 10 %, carried to 360 with the slowest order; orders <= 1.5.
+def test_sod_converges_at_first_order_with_two_spacings_per_h():
+    """Bound: the measured error at 180 plus 10 %, carried to 360 at order 0.8; orders in [0.8, 1.2].
 
-    Measured 180 -> 360: 8.46e-3 -> 5.40e-3, 2.46e-2 -> 1.13e-2, 8.60e-3 -> 5.34e-3 (orders
-    0.65, 1.12, 0.69).
+    Measured at ``eta = 2``, 180 -> 360 -> 720 -> 1440: density 1.08e-2, 5.55e-3, 2.82e-3, 1.42e-3
+    (orders 0.96, 0.98, 0.99), velocity 3.61e-2, 1.95e-2 (0.89), pressure 1.10e-2, 5.68e-3 (0.96):
+    the first order of the shock and the contact. At the bundled ``eta = 1.2`` the density error
+    stalls instead (8.46e-3, 5.40e-3, 4.04e-3, 3.53e-3 from 180 to 1440: the force floor of
+    :func:`test_the_interpoint_force_converges_only_with_two_spacings_per_h`).
     """
     errs = {}
     for n in (180, 360):
-        ds = sph1d.run("sod", [*CRK, f"domain.particles={n}", "output.time=[0.15]"])
+        ds = sph1d.run("sod", [*CRK, "density.eta=2.0", f"domain.particles={n}", "output.time=[0.15]"])
         norms = l1_norms(ds)
         errs[n] = {f: float(norms[f"l1_{f}"][-1]) for f in SOD_180}
         assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
     for f, e in SOD_180.items():
         assert errs[180][f] <= 1.1 * e, f
-        assert errs[360][f] <= 1.1 * e * 0.5 ** SOD_ORDER[f], f
-        assert SOD_ORDER[f] <= observed_order([180, 360], [errs[180][f], errs[360][f]]) <= 1.5, f
+        assert errs[360][f] <= 1.1 * e * 0.5**0.8, f
+        assert 0.8 <= observed_order([180, 360], [errs[180][f], errs[360][f]]) <= 1.2, f
+
+
+def _pressure_acceleration_error(n: int, eta: float) -> float:
+    """Mean |a - (-P'/rho)| / |P'| of the CRK pressure force on a smoothly stretched lattice."""
+    from sph1d.moving.pairs import KernelTable
+    from sph1d.moving.physics import Interactions, Particles
+    from sph1d.neighbours import find_pairs
+
+    table = KernelTable(kernels.create("cubic", h=1.0))
+    xi = (np.arange(n) + 0.5) / n
+    x = xi + 0.1 * np.sin(2 * np.pi * xi) / (2 * np.pi)  # spacing 0.9 to 1.1 of 1/n
+    h = eta * np.gradient(x)
+    found = find_pairs(x, x, table.support * h.max())
+    keep = (found.i != found.j) & (np.abs(x[found.i] - x[found.j]) < table.support * h[found.i])
+    i, j = found.i[keep], found.j[keep]
+    _, dw = table(np.abs(x[i] - x[j]) / h[i])
+    m = np.full(n, 1.0 / n)
+    ones = np.ones(n)
+    pairs = Interactions.build(n, i, j, x[i] - x[j], dw, table.sigma, m, h, ones, 0 * ones, table=table)
+    rho = m / np.gradient(x)
+    parts = Particles(n, m, h, rho, ones, 0 * ones, {"p": 1.0 + 0.5 * x, "c": ones}, {"u": ones})
+    acc = crksph.CRKSPH(cl=0.0, cq=0.0).forces(pairs, parts, None).acceleration
+    inner = slice(n // 10, -n // 10)
+    return float(np.mean(np.abs(acc + 0.5 / rho)[inner]) / 0.5)
+
+
+def test_the_interpoint_force_converges_only_with_two_spacings_per_h():
+    """``GR_ab - GR_ba`` is not exactly consistent: on a stretched lattice the force's error is
+    second order at h = 2 dx (measured 1.78e-3, 4.42e-4, 1.10e-4 at 200, 400, 800 particles) but
+    stalls at h = 1.2 dx (1.82e-3, 1.77e-3, 1.76e-3), where the kernel's sums alias the lattice."""
+    wide = [_pressure_acceleration_error(n, 2.0) for n in (200, 400, 800)]
+    assert wide[0] / wide[1] > 3.5 and wide[1] / wide[2] > 3.5 and wide[2] < 2e-4
+    narrow = [_pressure_acceleration_error(n, 1.2) for n in (200, 400)]
+    assert narrow[1] > 1e-3 and narrow[0] / narrow[1] < 1.2
 
 
 @pytest.mark.parametrize(
