@@ -294,7 +294,19 @@ class MovingSystem(System):
         i, j, xij, dw = self._all_pairs(nb, x, h_all)
         c_all = derived_all["c"]
         inter = Interactions.build(
-            n, i, j, xij, dw, self.table.sigma, m_all, h_all, c_all, v_all, equal=equal, backend=self.backend
+            n,
+            i,
+            j,
+            xij,
+            dw,
+            self.table.sigma,
+            m_all,
+            h_all,
+            c_all,
+            v_all,
+            equal=equal,
+            backend=self.backend,
+            table=self.table,
         )
         particles = Particles(
             n, m_all, h_all, rho_all, om_all, v_all, derived_all, evolved_all,
@@ -444,8 +456,8 @@ class MovingSystem(System):
         1992, 10.3) and the pair's target, the smallest ``h / |a|`` and its particle."""
         acc = forces.acceleration
         compiled = self.backend == "compiled"
-        limits = forces.limits if compiled else None
-        if limits is not None:  # the compiled force loop took them in its pass over the pairs
+        limits = forces.limits
+        if limits is not None:  # the force loop took them in its pass over the pairs
             return limits
         if compiled:
             from .compiled import step_limits
