@@ -31,4 +31,16 @@ nothing here imports the fixed-particle engine.
 """
 
 # the engine's components register, then the bundled physics registers the 'gas' model
-from . import boundaries, density, dust, engine, gas, integrators, mhd, model, shallow_water, species  # noqa: F401
+from . import (  # noqa: F401
+    boundaries,
+    density,
+    dust,
+    engine,
+    gas,
+    individual,
+    integrators,
+    mhd,
+    model,
+    shallow_water,
+    species,
+)

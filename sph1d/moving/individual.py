@@ -1,0 +1,571 @@
+"""Individual (hierarchical, block) time steps for moving particles: ``leapfrog_individual``.
+
+Each particle takes a step ``dt_max / 2**k`` of its own, ``k = 0 .. bins``, the largest power-of-two
+fraction of ``dt_max`` below its own limit
+
+    dt_a = min( cfl * min_b h_a / vsig_ab ,  force * sqrt(h_a / |a_a|) )
+
+(the limits of ``leapfrog_kdk``, :mod:`sph1d.moving.integrators`, taken per particle; the global
+step is their minimum). ``dt_max``, the step of the slowest bin, is chosen where every particle is
+synchronised, as the global step is: the largest ``dt_a``, at most ``2**bins`` times the smallest,
+landing exactly on the output times. The bins are the block steps of Springel (2005, MNRAS
+364:1105, GADGET-2, section 5): each particle is kicked, drifted and kicked again over its own
+step; every particle is drifted at every synchronisation point, and only the particles whose step
+ends there (the *active* ones) are evaluated: their density, forces and energy rates, on the pairs
+of active particles only (the others keep their accelerations and rates; their velocity, internal
+energy, density and smoothing length are predicted to the time, as GADGET-2 predicts them).
+``sph1d_pair_evaluations`` counts those pairs. A particle may lengthen its step by one bin at a
+time, at a time that is a multiple of the longer step; it may shorten it at any of its own
+synchronisation points.
+
+**Limiter** (Saitoh & Makino 2009, ApJ 697:L99): no particle's step is more than 4 times that of a
+neighbour (a particle within ``support h`` of it, or within its neighbour's ``support h``): ``k_a
+>= k_b - 2``. Where a particle's new short step breaks that, the neighbour with the long step is
+woken up: its step ends at the next synchronisation point of the bin the limiter gives it, and the
+first half kick it received for its longer step is corrected to half of the shortened step (Durier
+& Dalla Vecchia 2012, MNRAS 419:465, who show that the wake-up is what keeps a blast wave
+running into cold gas right).
+
+**Energy.** Each kick of the internal energy takes the work at the mean of the velocities before
+and after the kick, as ``leapfrog_kdk`` does, with an inactive neighbour's velocity predicted to
+the time; since neighbours are kicked at different times, the total energy is no longer conserved
+to rounding (measured on ``sedov_spherical_individual`` in docs/gas_dynamics.md). With every
+particle in one bin (``bins = 0``, or any case whose particles all have the same step) the
+integrator is ``leapfrog_kdk``, operation for operation.
+
+Supported: the summation density, grad-h SPH gas without a viscosity switch (planar or
+curvilinear), walls or mirror ends; anything else (continuity density, GSPH, switches, periodic or
+open ends, buffers, a fixed ``dt``) is refused before the run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Any, ClassVar
+
+import attrs
+import numpy as np
+
+from .. import cost
+from ..errors import CaseError, RestartError, SimulationError
+from ..integrators import registry
+from ..restart import INDEX, TIME, Restart
+from .integrators import MovingIntegrator
+from .pairs import gather_pairs
+from .physics import Interactions, Particles
+from .state import MovingState
+from .system import MARGIN, WIDENINGS, Evaluation, MovingSystem, describe_particles
+
+#: the limiter's largest step ratio between neighbours, as a number of bins (4 = 2**2)
+LIMITER_BINS = 2
+#: the restart entry of each particle's last step (a step may grow by one bin from it)
+STEP_KEY = "moving.individual.step"
+_EMPTY = np.empty(0)
+
+
+def _bins(instance: Any, attribute: attrs.Attribute, value: int) -> None:
+    """A whole number of bins in [0, 40]: steps down to dt_max / 2**40 (beyond, ticks lose bits)."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 40:
+        raise ValueError(
+            f"{attribute.name} must be a whole number from 0 to 40 (steps dt_max / 2**k, k = 0 .. bins;"
+            f" 0: one global step), got {value!r}"
+        )
+
+
+def levels(dt_max: float, dt: np.ndarray, bins: int) -> np.ndarray:
+    """The smallest ``k`` in ``[0, bins]`` with ``dt_max / 2**k <= dt`` (``bins`` where none is)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        k = np.ceil(np.log2(dt_max / dt))
+    k = np.clip(np.nan_to_num(k, nan=0.0, posinf=bins, neginf=0.0), 0, bins).astype(np.int64)
+    k += (dt_max * np.ldexp(1.0, -k) > dt) & (k < bins)  # log2's rounding
+    return k
+
+
+def windows(x: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``[lo, hi)``: the particles (sorted positions) within ``radius`` of each, itself included."""
+    return np.searchsorted(x, x - radius, side="right"), np.searchsorted(x, x + radius, side="left")
+
+
+def _floor_log2(length: np.ndarray) -> np.ndarray:
+    return (np.frexp(length.astype(float))[1] - 1).astype(np.intp)
+
+
+def window_max(k: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``max k[lo:hi]`` per particle, from a sparse table of window maxima (O(N log N), no loop over N)."""
+    n = k.size
+    depth = int(_floor_log2(np.array([n]))[0]) + 1
+    table = np.full((depth, n), -1, dtype=np.int64)
+    table[0] = k
+    for d in range(1, depth):
+        w = 1 << (d - 1)
+        table[d, : n - 2 * w + 1] = np.maximum(table[d - 1, : n - 2 * w + 1], table[d - 1, w : n - w + 1])
+    d = _floor_log2(hi - lo)
+    return np.maximum(table[d, lo], table[d, hi - (1 << d)])
+
+
+def spread_max(value: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Per ``b``: the largest ``value_a`` of the particles ``a`` whose window ``[lo_a, hi_a)`` holds it."""
+    n = value.size
+    depth = int(_floor_log2(np.array([n]))[0]) + 1
+    table = np.full((depth, n), -1, dtype=np.int64)
+    d = _floor_log2(hi - lo)
+    np.maximum.at(table, (d, lo), value)
+    np.maximum.at(table, (d, hi - (1 << d)), value)
+    for d in range(depth - 1, 0, -1):  # a block of 2**d is two blocks of 2**(d - 1)
+        w = 1 << (d - 1)
+        m = n - 2 * w + 1
+        np.maximum(table[d - 1, :m], table[d, :m], out=table[d - 1, :m])
+        np.maximum(table[d - 1, w : w + m], table[d, :m], out=table[d - 1, w : w + m])
+    return table[0]
+
+
+def limit(k: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The levels raised until no neighbours' steps differ by more than ``2**LIMITER_BINS``.
+
+    Neighbours: ``b`` in ``a``'s window or ``a`` in ``b``'s. Levels only grow (steps only shorten),
+    so the fixed point is reached in at most ``max k / LIMITER_BINS`` passes.
+    """
+    while True:
+        need = np.maximum(window_max(k, lo, hi), spread_max(k, lo, hi)) - LIMITER_BINS
+        if not (need > k).any():
+            return k
+        k = np.maximum(k, need)
+
+
+def evaluate_active(
+    system: MovingSystem,
+    x: np.ndarray,
+    v: np.ndarray,
+    evolved: Mapping[str, np.ndarray],
+    h_guess: np.ndarray,
+    predicted: tuple[np.ndarray, np.ndarray, np.ndarray],
+    active: np.ndarray,
+) -> Evaluation:
+    """The evaluation of the ``active`` particles only, the others at their ``predicted`` state.
+
+    ``predicted``: density, smoothing length and grad-h factor of every particle (those of the
+    active ones are replaced by their summation, started from ``h_guess``). The pairs are those
+    of the active targets (gather, ``r < support h_a``) and those whose other member is active
+    (``r < support h_b``, inactive and ghost targets): every term of an active particle's sums,
+    no other. Its accelerations and rates hold for the active particles only; the step limits are
+    left to the caller (:func:`particle_limits`).
+    """
+    n = x.size
+    table, physics = system.table, system.physics
+    support = table.support
+    idx = np.flatnonzero(active)
+    rho_p, h_p, om_p = predicted
+    H = np.array(h_guess[idx], dtype=float)
+    equal = bool(system.m.min() == system.m.max())
+    for _attempt in range(WIDENINGS + 1):
+        reach = np.array(h_p, dtype=float)
+        reach[idx] = H
+        src, sign, x_img = system.images(x, (1.0 + MARGIN) * support * float(reach.max()))
+        x_all = np.concatenate([x, x_img])
+        m_all = np.concatenate([system.m, system.m[src]])
+        p = gather_pairs(x[idx], x_all, (1.0 + MARGIN) * support * H)
+        own = p.j != idx[p.i]  # the self pairs' terms are the density's W(0)
+        i, j, xij, r = p.i[own], p.j[own], p.x[own], p.r[own]
+        m_j = m_all[0] if equal else m_all[j]
+        dens = system.density.solve(i, r, m_j, system.m[idx], H, table, None, (1.0 + MARGIN) * H)
+        if dens.outgrown is not None and dens.outgrown.any():
+            H = np.where(dens.outgrown, 2.0 * H, np.maximum(H, dens.h))
+            continue
+        if np.all(dens.h <= H * (1.0 + MARGIN)):
+            break
+        H = np.maximum(H, dens.h)
+    else:
+        raise SimulationError(
+            f"particles {describe_particles(idx, x)} find no neighbours within {2**WIDENINGS} times"
+            " their smoothing length: they have separated from the rest"
+        )
+    rho, h, omega = rho_p.copy(), h_p.copy(), om_p.copy()
+    rho[idx], h[idx], omega[idx] = dens.rho, dens.h, dens.omega
+    derived = physics.derive_at(x, rho, evolved, False)
+
+    def extend(a: np.ndarray) -> np.ndarray:
+        return np.concatenate([a, a[src]])
+
+    h_all, c_all = extend(h), extend(derived["c"])
+    v_all = np.concatenate([v, sign * v[src]])
+    # the kernel at h_b of the inactive and ghost targets b, on their active neighbours
+    others = np.concatenate([np.flatnonzero(~active), n + np.arange(src.size)])
+    q = gather_pairs(x_all[others], x[idx], support * h_all[others])
+    i_b, j_b = others[q.i], idx[q.j]
+    _, dw_b = table(q.r / h_all[i_b])
+    i, j = np.concatenate([idx[i], i_b]), np.concatenate([j, j_b])
+    xij, dw = np.concatenate([xij, q.x]), np.concatenate([dens.dw, dw_b])
+    inter = Interactions.build(n, i, j, xij, dw, table.sigma, m_all, h_all, c_all, v_all, equal=equal)
+    particles = Particles(
+        n, m_all, h_all, extend(rho), extend(omega), v_all, {k: extend(a) for k, a in derived.items()},
+        {k: extend(np.asarray(a)) for k, a in evolved.items()}, x=x_all, ghost_source=src, ghost_sign=sign,
+    )  # fmt: skip
+    forces = physics.forces(inter, particles)
+    system.pair_evaluations += int(i.size)
+    return Evaluation(
+        rho, h, omega, derived, forces.acceleration, inter, forces, 1.0 / omega, np.inf, np.inf, -1, -1,
+        src, sign, _EMPTY, dens.iterations, int(i.size),
+    )  # fmt: skip
+
+
+def particle_limits(ev: Evaluation, cfl: float, force: float, active: np.ndarray | None = None) -> np.ndarray:
+    """Each particle's ``min(cfl min_b h_a / vsig_ab, force sqrt(h_a / |a_a|))`` (inf where not active)."""
+    inter = ev.interactions
+    n = ev.h.size
+    i = inter.i
+    with np.errstate(divide="ignore"):
+        tcfl = inter.h[i] / (0.5 * inter.c_sum - inter.w_app)
+        tf = np.sqrt(ev.h / np.abs(ev.acceleration))
+    real = i < n
+    if active is not None:
+        real &= np.concatenate([active, np.zeros(inter.n_all - n, dtype=bool)])[i]
+    out = np.full(n, np.inf)
+    np.minimum.at(out, i[real], tcfl[real])
+    dt = np.minimum(cfl * out, force * tf)
+    if active is not None:
+        dt[~active] = np.inf
+    return dt
+
+
+@attrs.define(eq=False)
+class _Bins:
+    """Each particle's step in the current block: ticks of ``dt_max / 2**bins``, and its kick state.
+
+    ``start``, ``length``: the step's first tick and its ticks; ``k``: its bin; ``half``: the half
+    step of its pending second kick (s); ``acc``, ``rate``, ``rate_rho``: the acceleration and the
+    rates of its last evaluation (per unit time); ``rho``, ``h``, ``omega``, ``t``: that
+    evaluation's density, smoothing length, grad-h factor and time.
+    """
+
+    start: np.ndarray
+    length: np.ndarray
+    k: np.ndarray
+    half: np.ndarray
+    acc: np.ndarray
+    rate: dict[str, np.ndarray]
+    rate_rho: np.ndarray
+    rho: np.ndarray
+    h: np.ndarray
+    omega: np.ndarray
+    t: np.ndarray
+
+
+@registry.register("leapfrog_individual")
+@attrs.frozen
+class IndividualLeapfrog(MovingIntegrator):
+    """Kick-drift-kick leapfrog with individual power-of-two steps and the Saitoh-Makino limiter.
+
+    cfl: Courant factor (0.3); force: acceleration factor (0.25); bins: the deepest bin, steps down
+    to ``dt_max / 2**bins`` (16; 0 is ``leapfrog_kdk``'s global step).
+    """
+
+    bins: int = attrs.field(default=16, validator=_bins)
+
+    evaluations_per_step: ClassVar[int] = 1
+
+    # -- refusals ------------------------------------------------------------------
+    def _support(self, system: MovingSystem) -> None:
+        """Refuse, before the run, what the active-subset evaluation does not handle."""
+        from .gas import schemes, switches
+        from .gas.physics import GasPhysics
+
+        physics = system.physics
+        why = None
+        if self.dt is not None:
+            why = (
+                f"[integrator] dt = {self.dt:g}: leapfrog_individual chooses each particle's step;"
+                " leave dt out, or use leapfrog_kdk for one fixed step"
+            )
+        elif system.density.evolves:
+            why = (
+                f"[density] name = {getattr(type(system.density), 'registered_name', '?')!r}:"
+                " leapfrog_individual needs the summation density (name = 'summation')"
+            )
+        elif type(physics) is not GasPhysics or type(physics.scheme) is not schemes.StandardSPH:
+            scheme = getattr(physics, "scheme", None)
+            name = getattr(type(scheme), "registered_name", type(physics).__name__)
+            why = (
+                f"[scheme] name = {name!r} (or a physics other than the gas): leapfrog_individual"
+                " evaluates grad-h SPH gas only ([scheme] name = 'sph', [switch] name = 'none')"
+            )
+        elif not isinstance(physics.switch, switches.NoSwitch):
+            why = (
+                f"[switch] name = {getattr(type(physics.switch), 'registered_name', '?')!r}:"
+                " leapfrog_individual evaluates grad-h SPH without a viscosity switch ('none')"
+            )
+        else:
+            for side, bc in (("left", system.left), ("right", system.right)):
+                if bc.periodic or bc.removes or system.frozen is not None:
+                    why = (
+                        f"[boundary.{side}] name = {getattr(type(bc), 'registered_name', '?')!r}:"
+                        " leapfrog_individual takes walls and mirror ends only (no periodic, open or"
+                        " buffer ends)"
+                    )
+                    break
+        if why is not None:
+            raise CaseError(why)
+
+    def check(self, system: MovingSystem, v0: MovingState, times: Sequence[float] | np.ndarray) -> None:
+        self._require(system, v0)
+        self._support(system)
+        super().check(system, v0, times)
+
+    # -- the time loop ---------------------------------------------------------------
+    # a moving system and state, not the flat vector of the fixed-particle integrators' signature
+    def solve(  # type: ignore[override]
+        self,
+        system: MovingSystem,
+        v0: MovingState,
+        times: Sequence[float] | np.ndarray,
+        progress: Callable[[float], None] | None = None,
+        *,
+        restart: Restart | None = None,
+    ) -> Iterator[tuple[float, MovingState]]:
+        """Yield ``(t, state)`` at each output time; all bins are synchronised there.
+
+        The restart record is ``leapfrog_kdk``'s (a settled state and the inputs of its
+        evaluation) with each particle's last step, from which its next may grow by one bin.
+        """
+        self._require(system, v0)
+        self._support(system)
+        s = v0.copy()
+        ev = self.evaluate(system, s)
+        system.freeze_state(ev)
+        targets = [float(t) for t in np.asarray(times, dtype=float)]
+        first = 0
+        last = np.full(s.x.size, np.inf)
+        if restart is not None and restart.start is not None:
+            first = restart.begin(targets)
+            s, ev = self._resume(system, restart)
+            last = _saved_steps(restart, s.x.size)
+            cost.record(s.step, system.pair_evaluations)
+        for index in range(first, len(targets)):
+            target = targets[index]
+            bins: _Bins | None = None
+            while s.t < target:
+                s, ev, bins, last = self._block(system, s, ev, bins, last, target, progress)
+            if bins is not None:
+                self._settle(s, ev, bins)
+            cost.record(s.step, system.pair_evaluations)
+            if restart is not None:
+                record = {INDEX: index + 1, TIME: target, **self._checkpoint(system, s), STEP_KEY: last}
+                restart.record(record)
+            yield s.t, s.copy()
+
+    def _dt_max(self, s: MovingState, dt: np.ndarray, target: float) -> float:
+        """The slowest bin's step: the largest particle limit, at most ``2**bins`` times the smallest."""
+        low = float(dt.min())
+        if not low > 0:
+            k = int(np.argmin(dt))
+            raise SimulationError(
+                f"unstable run at step {s.step} (t = {s.t:.6g}): the time-step limit of particle {k}"
+                f" (x = {s.x[k]:.6g}) is {low!r}"
+            )
+        step = min(float(dt.max()), low * 2.0**self.bins)
+        remaining = target - s.t
+        if step >= remaining * (1.0 - 1e-12):
+            return remaining
+        if 2.0 * step > remaining:  # two even steps rather than a long one and a sliver
+            return 0.5 * remaining
+        return step
+
+    def _block(
+        self,
+        system: MovingSystem,
+        s: MovingState,
+        ev: Evaluation,
+        bins: _Bins | None,
+        last: np.ndarray,
+        target: float,
+        progress: Callable[[float], None] | None,
+    ) -> tuple[MovingState, Evaluation, _Bins, np.ndarray]:
+        """One block of ``dt_max`` from a time where every particle is synchronised (evaluated: ``ev``).
+
+        ``bins`` holds the pending second kicks (None after an output: none pending). Returns the
+        state at the block's end with its full evaluation, the bins (second kicks pending) and the
+        steps taken last.
+        """
+        n, top = s.x.size, 1 << self.bins
+        dt = particle_limits(ev, self.cfl, self.force)
+        dt_max = self._dt_max(s, dt, target)
+        k = np.maximum(levels(dt_max, dt, self.bins), levels(dt_max, 2.0 * last, self.bins))
+        lo, hi = windows(s.x, system.table.support * ev.h)
+        k = limit(k, lo, hi)
+        if bins is None:
+            zero = np.zeros(n)
+            bins = _Bins(
+                np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), k, zero, ev.acceleration,
+                {f: zero for f in s.evolved}, zero, ev.rho, ev.h, ev.omega, np.full(n, s.t),
+            )  # fmt: skip
+            s.pending = None
+        everyone = np.ones(n, dtype=bool)
+        t0, tick, now = s.t, 0, 0
+        x, v, u_half = s.x, s.v, dict(s.evolved)
+        v, u_half = self._kick(bins, ev, everyone, k, 0, dt_max, v, u_half, v, s.t)
+        last = np.where(everyone, dt_max * np.ldexp(1.0, -k), last)
+        while True:
+            end = bins.start + bins.length
+            tick = int(end.min())
+            dt_sub = dt_max * ((tick - now) / top)
+            x = x + dt_sub * v
+            now = tick
+            t = t0 + dt_max * (tick / top)
+            active = end == tick
+            # predicted velocities, fields, smoothing lengths (for the active: at their steps' end)
+            elapsed = np.where(active, 2.0 * bins.half, (t - bins.t))
+            lag = np.where(active, bins.half, elapsed - bins.half)
+            v_pred = v + lag * bins.acc
+            f_pred = {f: u_half[f] + lag * bins.rate[f] for f in u_half}
+            h_pred = bins.h * np.exp(-elapsed * bins.rate_rho / bins.rho)
+            step = s.step + 1
+            new = MovingState(t, step, x, v_pred, f_pred, bins.rho * (bins.h / h_pred), h_pred)
+            if active.all():
+                ev = self.evaluate(system, new, dt_sub)
+            else:
+                self._check(system, new, dt_sub)
+                ev = evaluate_active(system, x, v_pred, f_pred, h_pred, (new.rho, h_pred, bins.omega), active)
+            s = new
+            if progress is not None and step % self.progress_every == 0:
+                progress(t)
+            if tick == top:  # the block's end: every particle is synchronised
+                s.v, s.evolved = v, u_half
+                bins.start[:] = 0  # for the next block: the pending kicks start over
+                return s, ev, bins, last
+            k_new, woken = self._rebin(system, bins, ev, active, tick, dt_max, x, h_pred, last)
+            if woken.any():
+                self._wake(bins, woken, k_new, tick, dt_max, top, v, u_half)
+            v, u_half = self._kick(bins, ev, active, k_new, tick, dt_max, v, u_half, v_pred, t)
+            last = np.where(active, dt_max * np.ldexp(1.0, -bins.k), last)
+
+    def _rebin(
+        self,
+        system: MovingSystem,
+        bins: _Bins,
+        ev: Evaluation,
+        active: np.ndarray,
+        tick: int,
+        dt_max: float,
+        x: np.ndarray,
+        h_pred: np.ndarray,
+        last: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """New bins of the active particles at ``tick`` and those of the neighbours they wake up."""
+        dt = particle_limits(ev, self.cfl, self.force, active)
+        want = np.maximum(levels(dt_max, dt, self.bins), bins.k - 1)  # one bin longer at most
+        # a longer step must start at a multiple of itself
+        aligned = (tick % (np.int64(1) << (self.bins - want).astype(np.int64))) == 0
+        want = np.where(aligned, want, bins.k)
+        k = np.where(active, want, bins.k)
+        h = np.where(active, ev.h, h_pred)
+        lo, hi = windows(x, system.table.support * h)
+        k = limit(k, lo, hi)
+        return k, (k > bins.k) & ~active
+
+    def _wake(
+        self,
+        bins: _Bins,
+        woken: np.ndarray,
+        k: np.ndarray,
+        tick: int,
+        dt_max: float,
+        top: int,
+        v: np.ndarray,
+        u_half: dict[str, np.ndarray],
+    ) -> None:
+        """End the woken particles' steps at the next tick of their new bin; correct their first kick."""
+        w = np.flatnonzero(woken)
+        size = np.int64(1) << (self.bins - k[w]).astype(np.int64)
+        end = (tick // size + 1) * size
+        half = 0.5 * (dt_max * ((end - bins.start[w]) / top))
+        cut = bins.half[w] - half
+        v[w] -= cut * bins.acc[w]
+        for f in u_half:
+            u_half[f][w] -= cut * bins.rate[f][w]
+        bins.length[w] = end - bins.start[w]
+        bins.half[w] = half
+        bins.k[w] = k[w]
+
+    def _kick(
+        self,
+        bins: _Bins,
+        ev: Evaluation,
+        active: np.ndarray,
+        k: np.ndarray,
+        tick: int,
+        dt_max: float,
+        v: np.ndarray,
+        u_half: dict[str, np.ndarray],
+        v_pred: np.ndarray,
+        t: float,
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Second kick of the active particles' last steps and first kick of their next (``k``).
+
+        The increments of the evolved fields take the work at the mean velocity of both kicks, one
+        call of the rates per pair of half steps (a handful of bins), the inactive neighbours at
+        their predicted velocities; with all particles in one bin these are ``leapfrog_kdk``'s
+        operations. Returns the velocities and evolved fields after the kicks.
+        """
+        top = 1 << self.bins
+        v_new, u_new = v.copy(), {f: a.copy() for f, a in u_half.items()}
+        acc = ev.acceleration
+        half_old = bins.half
+        length = np.int64(1) << (self.bins - k).astype(np.int64)
+        half_new = 0.5 * (dt_max * (length / top))
+        groups = np.unique(np.stack([half_old[active], half_new[active]]), axis=1)
+        for w_old, w_new in groups.T:
+            sel = active & (half_old == w_old) & (half_new == w_new)
+            v_end = v[sel] + w_old * acc[sel]
+            v_next = v_end + w_new * acc[sel]
+            weight = w_old + w_new
+            kick_v = weight * v_pred
+            kick_v[sel] = w_old * 0.5 * (v[sel] + v_end) + w_new * (0.5 * (v_end + v_next))
+            inc, drho = ev.rates(kick_v, weight)
+            for f in u_new:
+                u_new[f][sel] = u_half[f][sel] + inc[f][sel]
+                if weight > 0:
+                    bins.rate[f] = _set(bins.rate[f], sel, inc[f][sel] / weight)
+            if weight > 0:
+                bins.rate_rho = _set(bins.rate_rho, sel, drho[sel] / weight)
+            v_new[sel] = v_next
+        bins.start = np.where(active, tick, bins.start)
+        bins.length = np.where(active, length, bins.length)
+        bins.k = np.where(active, k, bins.k)
+        bins.half = np.where(active, half_new, bins.half)
+        bins.acc = np.where(active, acc, bins.acc)
+        bins.rho = np.where(active, ev.rho, bins.rho)
+        bins.h = np.where(active, ev.h, bins.h)
+        bins.omega = np.where(active, ev.omega, bins.omega)
+        bins.t = np.where(active, t, bins.t)
+        return v_new, u_new
+
+    def _settle(self, s: MovingState, ev: Evaluation, bins: _Bins) -> None:
+        """The pending second kicks at an output time (every particle synchronised): a complete state."""
+        acc, w = ev.acceleration, bins.half
+        groups = np.unique(w)
+        v_end = s.v + w * acc
+        evolved = {f: a.copy() for f, a in s.evolved.items()}
+        for w_old in groups:
+            sel = w == w_old
+            kick_v = w_old * 0.5 * (s.v + v_end)
+            inc, _ = ev.rates(kick_v, w_old)
+            for f in evolved:
+                evolved[f][sel] = s.evolved[f][sel] + inc[f][sel]
+        s.v, s.evolved, s.rho, s.h = v_end, evolved, ev.rho, ev.h
+        s.pending = None
+
+
+def _set(a: np.ndarray, sel: np.ndarray, values: np.ndarray) -> np.ndarray:
+    out = a.copy()
+    out[sel] = values
+    return out
+
+
+def _saved_steps(restart: Restart, n: int) -> np.ndarray:
+    """Each particle's last step from the saved state (refused if it is not one per particle)."""
+    st = restart.start
+    assert st is not None
+    if STEP_KEY not in st or np.shape(st[STEP_KEY]) != (n,):
+        raise RestartError(
+            f"the saved state has no {STEP_KEY} of {n} values: it was not saved by leapfrog_individual"
+        )
+    return np.array(st[STEP_KEY], dtype=float)
