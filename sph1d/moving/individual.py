@@ -204,7 +204,7 @@ def evaluate_active(
     system.pair_evaluations += int(i.size)
     return Evaluation(
         rho, h, omega, derived, forces.acceleration, inter, forces, 1.0 / omega, np.inf, np.inf, -1, -1,
-        src, sign, _EMPTY, dens.iterations, int(i.size),
+        src, sign, _EMPTY, dens.iterations, int(i.size), particles,
     )  # fmt: skip
 
 
@@ -229,16 +229,18 @@ def particle_limits(ev: Evaluation, cfl: float, force: float, active: np.ndarray
 
 @attrs.define(eq=False)
 class _Bins:
-    """Each particle's step in the current block: ticks of ``dt_max / 2**bins``, and its kick state.
+    """Each particle's step in the current block, in ticks of ``dt_max / 2**bins``, and its last evaluation.
 
-    ``start``, ``length``: the step's first tick and its ticks; ``k``: its bin; ``half``: the half
-    step of its pending second kick (s); ``acc``, ``rate``, ``rate_rho``: the acceleration and the
-    rates of its last evaluation (per unit time); ``rho``, ``h``, ``omega``, ``t``: that
-    evaluation's density, smoothing length, grad-h factor and time.
+    ``start``, ``end``: the ticks of its last synchronisation and of its next; ``k``: its bin;
+    ``half``: half its current step (s); ``acc``, ``rate``, ``rate_rho``: the acceleration and the
+    rates of the evolved fields and density at its last evaluation (per unit time), from which
+    its state is predicted; ``rho``, ``h``, ``omega``, ``t``: that evaluation's density, smoothing
+    length, grad-h factor and time.
     """
 
+    dt_max: float
     start: np.ndarray
-    length: np.ndarray
+    end: np.ndarray
     k: np.ndarray
     half: np.ndarray
     acc: np.ndarray
@@ -307,7 +309,6 @@ class IndividualLeapfrog(MovingIntegrator):
 
     def check(self, system: MovingSystem, v0: MovingState, times: Sequence[float] | np.ndarray) -> None:
         self._require(system, v0)
-        self._support(system)
         super().check(system, v0, times)
 
     # -- the time loop ---------------------------------------------------------------
@@ -345,7 +346,7 @@ class IndividualLeapfrog(MovingIntegrator):
             while s.t < target:
                 s, ev, bins, last = self._block(system, s, ev, bins, last, target, progress)
             if bins is not None:
-                self._settle(s, ev, bins)
+                self._settle(system, s, ev, bins)
             cost.record(s.step, system.pair_evaluations)
             if restart is not None:
                 record = {INDEX: index + 1, TIME: target, **self._checkpoint(system, s), STEP_KEY: last}
@@ -369,6 +370,10 @@ class IndividualLeapfrog(MovingIntegrator):
             return 0.5 * remaining
         return step
 
+    def _ticks(self, dt_max: float, ticks: np.ndarray) -> np.ndarray:
+        """``ticks`` in seconds (exact for every step of one bin: ``dt_max`` times a power of two)."""
+        return dt_max * (ticks / float(1 << self.bins))
+
     def _block(
         self,
         system: MovingSystem,
@@ -381,9 +386,9 @@ class IndividualLeapfrog(MovingIntegrator):
     ) -> tuple[MovingState, Evaluation, _Bins, np.ndarray]:
         """One block of ``dt_max`` from a time where every particle is synchronised (evaluated: ``ev``).
 
-        ``bins`` holds the pending second kicks (None after an output: none pending). Returns the
-        state at the block's end with its full evaluation, the bins (second kicks pending) and the
-        steps taken last.
+        ``bins`` holds the last block's steps, whose second kicks are pending (None after an
+        output: none are). Returns the state at the block's end with its full evaluation, the
+        bins and the steps taken last.
         """
         n, top = s.x.size, 1 << self.bins
         dt = particle_limits(ev, self.cfl, self.force)
@@ -391,26 +396,30 @@ class IndividualLeapfrog(MovingIntegrator):
         k = np.maximum(levels(dt_max, dt, self.bins), levels(dt_max, 2.0 * last, self.bins))
         lo, hi = windows(s.x, system.table.support * ev.h)
         k = limit(k, lo, hi)
-        if bins is None:
-            zero = np.zeros(n)
-            bins = _Bins(
-                np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), k, zero, ev.acceleration,
-                {f: zero for f in s.evolved}, zero, ev.rho, ev.h, ev.omega, np.full(n, s.t),
-            )  # fmt: skip
-            s.pending = None
         everyone = np.ones(n, dtype=bool)
-        t0, tick, now = s.t, 0, 0
+        if bins is None:  # nothing pending: a block of zero-length steps ends here
+            zero = np.zeros(n)
+            ticks = np.zeros(n, dtype=np.int64)
+            bins = _Bins(
+                dt_max, ticks, ticks, k, zero, ev.acceleration, {f: zero for f in s.evolved}, zero,
+                ev.rho, ev.h, ev.omega, np.full(n, s.t),
+            )  # fmt: skip
+            old = (zero, np.zeros(ev.interactions.i.size))
+        else:
+            old = self._pending(bins, ev, top)
+        bins.dt_max, bins.start = dt_max, np.zeros(n, dtype=np.int64)
+        t0, now = s.t, 0
         x, v, u_half = s.x, s.v, dict(s.evolved)
-        v, u_half = self._kick(bins, ev, everyone, k, 0, dt_max, v, u_half, v, s.t)
-        last = np.where(everyone, dt_max * np.ldexp(1.0, -k), last)
+        v, u_half = self._sync(system, bins, ev, everyone, k, 0, old, v, u_half, v, s.t)
+        last = dt_max * np.ldexp(1.0, -k)
+        s.pending = None
         while True:
-            end = bins.start + bins.length
-            tick = int(end.min())
-            dt_sub = dt_max * ((tick - now) / top)
+            tick = int(bins.end.min())
+            dt_sub = self._ticks(dt_max, np.array(tick - now))
             x = x + dt_sub * v
             now = tick
-            t = t0 + dt_max * (tick / top)
-            active = end == tick
+            t = t0 + float(self._ticks(dt_max, np.array(tick)))
+            active = bins.end == tick
             # predicted velocities, fields, smoothing lengths (for the active: at their steps' end)
             elapsed = np.where(active, 2.0 * bins.half, (t - bins.t))
             lag = np.where(active, bins.half, elapsed - bins.half)
@@ -420,22 +429,31 @@ class IndividualLeapfrog(MovingIntegrator):
             step = s.step + 1
             new = MovingState(t, step, x, v_pred, f_pred, bins.rho * (bins.h / h_pred), h_pred)
             if active.all():
-                ev = self.evaluate(system, new, dt_sub)
+                ev = self.evaluate(system, new, float(dt_sub))
             else:
-                self._check(system, new, dt_sub)
+                self._check(system, new, float(dt_sub))
                 ev = evaluate_active(system, x, v_pred, f_pred, h_pred, (new.rho, h_pred, bins.omega), active)
             s = new
             if progress is not None and step % self.progress_every == 0:
                 progress(t)
             if tick == top:  # the block's end: every particle is synchronised
                 s.v, s.evolved = v, u_half
-                bins.start[:] = 0  # for the next block: the pending kicks start over
                 return s, ev, bins, last
-            k_new, woken = self._rebin(system, bins, ev, active, tick, dt_max, x, h_pred, last)
-            if woken.any():
-                self._wake(bins, woken, k_new, tick, dt_max, top, v, u_half)
-            v, u_half = self._kick(bins, ev, active, k_new, tick, dt_max, v, u_half, v_pred, t)
+            old = self._pending(bins, ev, tick)
+            k_new = self._rebin(system, bins, ev, active, tick, dt_max, x, h_pred)
+            v, u_half = self._sync(system, bins, ev, active, k_new, tick, old, v, u_half, v_pred, t)
             last = np.where(active, dt_max * np.ldexp(1.0, -bins.k), last)
+
+    def _pending(self, bins: _Bins, ev: Evaluation, tick: int) -> tuple[np.ndarray, np.ndarray]:
+        """The half steps of the second kicks due at ``tick``: per particle, and per pair of ``ev``.
+
+        A pair is kicked whenever either member is synchronised, over the time since the later of
+        their last synchronisations.
+        """
+        owner = _owners(ev)
+        inter = ev.interactions
+        since = np.maximum(bins.start[owner[inter.i]], bins.start[owner[inter.j]])
+        return 0.5 * self._ticks(bins.dt_max, tick - bins.start), 0.5 * self._ticks(bins.dt_max, tick - since)
 
     def _rebin(
         self,
@@ -447,9 +465,9 @@ class IndividualLeapfrog(MovingIntegrator):
         dt_max: float,
         x: np.ndarray,
         h_pred: np.ndarray,
-        last: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """New bins of the active particles at ``tick`` and those of the neighbours they wake up."""
+    ) -> np.ndarray:
+        """New bins of the active particles at ``tick``; the neighbours they wake up end their steps
+        at the next tick of their new bin."""
         dt = particle_limits(ev, self.cfl, self.force, active)
         want = np.maximum(levels(dt_max, dt, self.bins), bins.k - 1)  # one bin longer at most
         # a longer step must start at a multiple of itself
@@ -459,105 +477,126 @@ class IndividualLeapfrog(MovingIntegrator):
         h = np.where(active, ev.h, h_pred)
         lo, hi = windows(x, system.table.support * h)
         k = limit(k, lo, hi)
-        return k, (k > bins.k) & ~active
+        woken = np.flatnonzero((k > bins.k) & ~active)
+        if woken.size:
+            size = np.int64(1) << (self.bins - k[woken]).astype(np.int64)
+            bins.end[woken] = (tick // size + 1) * size
+            bins.half[woken] = 0.5 * self._ticks(dt_max, bins.end[woken] - bins.start[woken])
+            bins.k[woken] = k[woken]
+        return k
 
-    def _wake(
+    def _sync(
         self,
-        bins: _Bins,
-        woken: np.ndarray,
-        k: np.ndarray,
-        tick: int,
-        dt_max: float,
-        top: int,
-        v: np.ndarray,
-        u_half: dict[str, np.ndarray],
-    ) -> None:
-        """End the woken particles' steps at the next tick of their new bin; correct their first kick."""
-        w = np.flatnonzero(woken)
-        size = np.int64(1) << (self.bins - k[w]).astype(np.int64)
-        end = (tick // size + 1) * size
-        half = 0.5 * (dt_max * ((end - bins.start[w]) / top))
-        cut = bins.half[w] - half
-        v[w] -= cut * bins.acc[w]
-        for f in u_half:
-            u_half[f][w] -= cut * bins.rate[f][w]
-        bins.length[w] = end - bins.start[w]
-        bins.half[w] = half
-        bins.k[w] = k[w]
-
-    def _kick(
-        self,
+        system: MovingSystem,
         bins: _Bins,
         ev: Evaluation,
         active: np.ndarray,
         k: np.ndarray,
         tick: int,
-        dt_max: float,
+        old: tuple[np.ndarray, np.ndarray],
         v: np.ndarray,
         u_half: dict[str, np.ndarray],
         v_pred: np.ndarray,
         t: float,
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Second kick of the active particles' last steps and first kick of their next (``k``).
+        """Second kicks due at ``tick`` and first kicks of the steps starting there (bins ``k``).
 
-        The increments of the evolved fields take the work at the mean velocity of both kicks, one
-        call of the rates per pair of half steps (a handful of bins), the inactive neighbours at
-        their predicted velocities; with all particles in one bin these are ``leapfrog_kdk``'s
-        operations. Returns the velocities and evolved fields after the kicks.
+        Returns the velocities and evolved fields after the kicks; the active particles' new steps
+        and evaluation go into ``bins``.
         """
-        top = 1 << self.bins
-        v_new, u_new = v.copy(), {f: a.copy() for f, a in u_half.items()}
-        acc = ev.acceleration
-        half_old = bins.half
         length = np.int64(1) << (self.bins - k).astype(np.int64)
-        half_new = 0.5 * (dt_max * (length / top))
-        groups = np.unique(np.stack([half_old[active], half_new[active]]), axis=1)
-        for w_old, w_new in groups.T:
-            sel = active & (half_old == w_old) & (half_new == w_new)
-            v_end = v[sel] + w_old * acc[sel]
-            v_next = v_end + w_new * acc[sel]
-            weight = w_old + w_new
-            kick_v = weight * v_pred
-            kick_v[sel] = w_old * 0.5 * (v[sel] + v_end) + w_new * (0.5 * (v_end + v_next))
-            inc, drho = ev.rates(kick_v, weight)
-            for f in u_new:
-                u_new[f][sel] = u_half[f][sel] + inc[f][sel]
-                if weight > 0:
-                    bins.rate[f] = _set(bins.rate[f], sel, inc[f][sel] / weight)
-            if weight > 0:
-                bins.rate_rho = _set(bins.rate_rho, sel, drho[sel] / weight)
-            v_new[sel] = v_next
+        end = np.where(active, tick + length, bins.end)
+        own_old, pair_old = old
+        owner = _owners(ev)
+        inter = ev.interactions
+        own_new = 0.5 * self._ticks(bins.dt_max, end - tick)
+        pair_new = 0.5 * self._ticks(bins.dt_max, np.minimum(end[owner[inter.i]], end[owner[inter.j]]) - tick)
+        w_own = np.where(active, own_old + own_new, 0.0)
+        w_pair = pair_old + pair_new
+        if active.all() and w_own.min() == w_own.max() and w_pair.min() == w_pair.max():
+            v, u_half, rate, rate_rho = self._kick(ev, own_old[0], own_new[0], v, u_half)
+        else:
+            v, u_half, rate, rate_rho = self._pair_kick(system, ev, w_own, w_pair, v, u_half)
         bins.start = np.where(active, tick, bins.start)
-        bins.length = np.where(active, length, bins.length)
+        bins.end = end
         bins.k = np.where(active, k, bins.k)
-        bins.half = np.where(active, half_new, bins.half)
-        bins.acc = np.where(active, acc, bins.acc)
+        bins.half = np.where(active, own_new, bins.half)
+        bins.acc = np.where(active, ev.acceleration, bins.acc)
+        bins.rate = {f: np.where(active, rate[f], bins.rate[f]) for f in rate}
+        bins.rate_rho = np.where(active, rate_rho, bins.rate_rho)
         bins.rho = np.where(active, ev.rho, bins.rho)
         bins.h = np.where(active, ev.h, bins.h)
         bins.omega = np.where(active, ev.omega, bins.omega)
         bins.t = np.where(active, t, bins.t)
-        return v_new, u_new
+        return v, u_half
 
-    def _settle(self, s: MovingState, ev: Evaluation, bins: _Bins) -> None:
+    @staticmethod
+    def _kick(
+        ev: Evaluation, w_old: float, w_new: float, v: np.ndarray, u_half: dict[str, np.ndarray]
+    ) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
+        """Every particle in one bin: ``leapfrog_kdk``'s kicks, operation for operation.
+
+        Returns the velocities and fields after them, and the rates of the fields and density.
+        """
+        acc = ev.acceleration
+        v_end = v + w_old * acc
+        v_next = v_end + w_new * acc
+        weight = w_old + w_new
+        inc, drho = ev.rates(w_old * 0.5 * (v + v_end) + w_new * (0.5 * (v_end + v_next)), weight)
+        return v_next, _add(u_half, inc), {f: a / weight for f, a in inc.items()}, drho / weight
+
+    @staticmethod
+    def _pair_kick(
+        system: MovingSystem,
+        ev: Evaluation,
+        w_own: np.ndarray,
+        w_pair: np.ndarray,
+        v: np.ndarray,
+        u_half: dict[str, np.ndarray],
+    ) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
+        """Kick every pair with an active member by its own weight, both members at once.
+
+        Each pair's terms are multiplied by its weight (the kernel gradient carries it), so both
+        of its particles receive equal and opposite impulses and the energy its work moves, taken
+        at the mean velocities of the kick: momentum and energy change only by the wall and the
+        per-particle (hoop) terms, which each active particle takes over its own step.
+        """
+        from .gas.geometry import CurvilinearForces
+
+        assert ev.particles is not None
+        scaled = attrs.evolve(ev.interactions, dw=ev.interactions.dw * w_pair)
+        f = system.physics.forces(scaled, ev.particles)
+        planar, source = (f.planar, f.source) if isinstance(f, CurvilinearForces) else (f, None)
+        dv = planar.acceleration if source is None else planar.acceleration + w_own * source
+        v_bar = v + 0.5 * dv
+        inc, div = planar.rates_at(scaled, ev.expand(v_bar), 1.0)
+        if source is not None:
+            inc = {**inc, "u": inc["u"] - w_own * source * v_bar}
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rate = {k: a / w_own for k, a in inc.items()}
+            rate_rho = div * ev.inv_omega / w_own
+        return v + dv, _add(u_half, inc), rate, rate_rho
+
+    def _settle(self, system: MovingSystem, s: MovingState, ev: Evaluation, bins: _Bins) -> None:
         """The pending second kicks at an output time (every particle synchronised): a complete state."""
-        acc, w = ev.acceleration, bins.half
-        groups = np.unique(w)
-        v_end = s.v + w * acc
-        evolved = {f: a.copy() for f, a in s.evolved.items()}
-        for w_old in groups:
-            sel = w == w_old
-            kick_v = w_old * 0.5 * (s.v + v_end)
-            inc, _ = ev.rates(kick_v, w_old)
-            for f in evolved:
-                evolved[f][sel] = s.evolved[f][sel] + inc[f][sel]
-        s.v, s.evolved, s.rho, s.h = v_end, evolved, ev.rho, ev.h
+        top = 1 << self.bins
+        own_old, pair_old = self._pending(bins, ev, top)
+        if own_old.min() == own_old.max() and pair_old.min() == pair_old.max():
+            s.v, s.evolved, _, _ = self._kick(ev, own_old[0], 0.0, s.v, s.evolved)
+        else:
+            s.v, s.evolved, _, _ = self._pair_kick(system, ev, own_old, pair_old, s.v, s.evolved)
+        s.rho, s.h = ev.rho, ev.h
         s.pending = None
 
 
-def _set(a: np.ndarray, sel: np.ndarray, values: np.ndarray) -> np.ndarray:
-    out = a.copy()
-    out[sel] = values
-    return out
+def _owners(ev: Evaluation) -> np.ndarray:
+    """The real particle each particle of ``ev``'s pairs is (itself, or the one a ghost images)."""
+    n = ev.h.size
+    return np.concatenate([np.arange(n), ev.ghost_source])
+
+
+def _add(base: dict[str, np.ndarray], inc: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    return {k: base[k] + inc[k] for k in base}
 
 
 def _saved_steps(restart: Restart, n: int) -> np.ndarray:

@@ -86,6 +86,8 @@ class Evaluation:
     frozen_v: np.ndarray
     iterations: int
     pairs: int
+    #: the per-particle arrays the forces were computed from (individual steps kick with them again)
+    particles: Particles | None = None
 
     def expand(self, v: np.ndarray) -> np.ndarray:
         """Velocities of real, ghost and frozen particles from those of the real ones."""
@@ -308,7 +310,7 @@ class MovingSystem(System):
         return Evaluation(
             rho_r, h, omega_r, derived_r, acc, inter, forces, 1.0 / omega_r,
             float(dt_cfl), float(np.sqrt(tf_min)), int(k_cfl) if k_cfl < n else -1, int(k_f),
-            src, sign, f_v, dens.iterations, i.size,
+            src, sign, f_v, dens.iterations, i.size, particles,
         )  # fmt: skip
 
     def images(self, x: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
