@@ -72,8 +72,13 @@ def _bins(instance: Any, attribute: attrs.Attribute, value: int) -> None:
         )
 
 
+#: limits this close are one: equal limits that differ in their last bits share a bin
+SAME = 1e-9
+
+
 def levels(dt_max: float, dt: np.ndarray, bins: int) -> np.ndarray:
-    """The smallest ``k`` in ``[0, bins]`` with ``dt_max / 2**k <= dt`` (``bins`` where none is)."""
+    """The smallest ``k`` in ``[0, bins]`` with ``dt_max / 2**k <= dt (1 + SAME)`` (``bins`` if none)."""
+    dt = dt * (1.0 + SAME)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         k = np.ceil(np.log2(dt_max / dt))
     k = np.clip(np.nan_to_num(k, nan=0.0, posinf=bins, neginf=0.0), 0, bins).astype(np.int64)
@@ -188,13 +193,21 @@ def evaluate_active(
 
     h_all, c_all = extend(h), extend(derived["c"])
     v_all = np.concatenate([v, sign * v[src]])
-    # the kernel at h_b of the inactive and ghost targets b, on their active neighbours
-    others = np.concatenate([np.flatnonzero(~active), n + np.arange(src.size)])
-    q = gather_pairs(x_all[others], x[idx], support * h_all[others])
-    i_b, j_b = others[q.i], idx[q.j]
-    _, dw_b = table(q.r / h_all[i_b])
+    # the kernel at h_b of the other targets b on active neighbours (the real targets gather from
+    # real and ghost particles, the ghosts from real ones), and of the active particles' ghosts
+    lively = np.concatenate([active, active[src]])
+    others, sources = np.flatnonzero(~lively), np.flatnonzero(lively)
+    q = gather_pairs(x_all[others], x_all[sources], support * h_all[others])
+    i_b, j_b, x_b, r_b = others[q.i], sources[q.j], q.x, q.r
+    onto_real = (i_b < n) | (j_b < n)
+    i_b, j_b, x_b, r_b = i_b[onto_real], j_b[onto_real], x_b[onto_real], r_b[onto_real]
+    images = n + np.flatnonzero(active[src])
+    g = gather_pairs(x_all[images], x, support * h_all[images])
+    i_b, j_b = np.concatenate([i_b, images[g.i]]), np.concatenate([j_b, g.j])
+    x_b, r_b = np.concatenate([x_b, g.x]), np.concatenate([r_b, g.r])
+    _, dw_b = table(r_b / h_all[i_b])
     i, j = np.concatenate([idx[i], i_b]), np.concatenate([j, j_b])
-    xij, dw = np.concatenate([xij, q.x]), np.concatenate([dens.dw, dw_b])
+    xij, dw = np.concatenate([xij, x_b]), np.concatenate([dens.dw, dw_b])
     inter = Interactions.build(n, i, j, xij, dw, table.sigma, m_all, h_all, c_all, v_all, equal=equal)
     particles = Particles(
         n, m_all, h_all, extend(rho), extend(omega), v_all, {k: extend(a) for k, a in derived.items()},
@@ -208,23 +221,41 @@ def evaluate_active(
     )  # fmt: skip
 
 
-def particle_limits(ev: Evaluation, cfl: float, force: float, active: np.ndarray | None = None) -> np.ndarray:
-    """Each particle's ``min(cfl min_b h_a / vsig_ab, force sqrt(h_a / |a_a|))`` (inf where not active)."""
+def particle_limits(
+    ev: Evaluation, cfl: float, force: float, active: np.ndarray | None = None, signal: bool = False
+) -> np.ndarray:
+    """Each particle's ``min(cfl min_b h_a / vsig_ab, force sqrt(h_a / |a_a|))`` (inf where not active).
+
+    ``signal``: the CFL term of the others instead, over their pairs with active particles (the
+    approach of a faster neighbour, which wakes them up).
+    """
+    if signal:
+        assert active is not None
+        return cfl * _cfl_terms(ev, ~active)
+    return np.minimum(cfl * _cfl_terms(ev, active), _force_terms(ev, force, active))
+
+
+def _force_terms(ev: Evaluation, force: float, active: np.ndarray | None) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        tf = force * np.sqrt(ev.h / np.abs(ev.acceleration))
+    if active is not None:
+        tf[~active] = np.inf
+    return tf
+
+
+def _cfl_terms(ev: Evaluation, targets: np.ndarray | None) -> np.ndarray:
+    """``min_b h_a / vsig_ab`` over the pairs of ``ev`` whose target ``a`` is one of ``targets``."""
     inter = ev.interactions
     n = ev.h.size
     i = inter.i
     with np.errstate(divide="ignore"):
         tcfl = inter.h[i] / (0.5 * inter.c_sum - inter.w_app)
-        tf = np.sqrt(ev.h / np.abs(ev.acceleration))
     real = i < n
-    if active is not None:
-        real &= np.concatenate([active, np.zeros(inter.n_all - n, dtype=bool)])[i]
+    if targets is not None:
+        real &= np.concatenate([targets, np.zeros(inter.n_all - n, dtype=bool)])[i]
     out = np.full(n, np.inf)
     np.minimum.at(out, i[real], tcfl[real])
-    dt = np.minimum(cfl * out, force * tf)
-    if active is not None:
-        dt[~active] = np.inf
-    return dt
+    return out
 
 
 @attrs.define(eq=False)
@@ -283,17 +314,20 @@ class IndividualLeapfrog(MovingIntegrator):
                 f"[density] name = {getattr(type(system.density), 'registered_name', '?')!r}:"
                 " leapfrog_individual needs the summation density (name = 'summation')"
             )
-        elif type(physics) is not GasPhysics or type(physics.scheme) is not schemes.StandardSPH:
-            scheme = getattr(physics, "scheme", None)
-            name = getattr(type(scheme), "registered_name", type(physics).__name__)
+        elif not isinstance(physics, GasPhysics):
             why = (
-                f"[scheme] name = {name!r} (or a physics other than the gas): leapfrog_individual"
-                " evaluates grad-h SPH gas only ([scheme] name = 'sph', [switch] name = 'none')"
+                f"[model]: leapfrog_individual evaluates the gas only, not {type(physics).__name__};"
+                " use leapfrog_kdk"
             )
         elif not isinstance(physics.switch, switches.NoSwitch):
             why = (
                 f"[switch] name = {getattr(type(physics.switch), 'registered_name', '?')!r}:"
-                " leapfrog_individual evaluates grad-h SPH without a viscosity switch ('none')"
+                " leapfrog_individual evaluates grad-h SPH without a viscosity switch (name = 'none')"
+            )
+        elif type(physics) is not GasPhysics or type(physics.scheme) is not schemes.StandardSPH:
+            why = (
+                f"[scheme] name = {getattr(type(physics.scheme), 'registered_name', '?')!r}:"
+                " leapfrog_individual evaluates grad-h SPH only (name = 'sph')"
             )
         else:
             for side, bc in (("left", system.left), ("right", system.right)):
@@ -309,6 +343,7 @@ class IndividualLeapfrog(MovingIntegrator):
 
     def check(self, system: MovingSystem, v0: MovingState, times: Sequence[float] | np.ndarray) -> None:
         self._require(system, v0)
+        self._support(system)
         super().check(system, v0, times)
 
     # -- the time loop ---------------------------------------------------------------
@@ -363,6 +398,8 @@ class IndividualLeapfrog(MovingIntegrator):
                 f" (x = {s.x[k]:.6g}) is {low!r}"
             )
         step = min(float(dt.max()), low * 2.0**self.bins)
+        # no particle's step above its own limit: limits within SAME of each other share a bin
+        step = min(step, float(np.min(dt * np.ldexp(1.0, levels(step, dt, self.bins)))))
         remaining = target - s.t
         if step >= remaining * (1.0 - 1e-12):
             return remaining
@@ -473,7 +510,9 @@ class IndividualLeapfrog(MovingIntegrator):
         # a longer step must start at a multiple of itself
         aligned = (tick % (np.int64(1) << (self.bins - want).astype(np.int64))) == 0
         want = np.where(aligned, want, bins.k)
-        k = np.where(active, want, bins.k)
+        # an inactive particle that a faster neighbour approaches too fast for its step wakes up
+        alert = levels(dt_max, particle_limits(ev, self.cfl, self.force, active, signal=True), self.bins)
+        k = np.where(active, want, np.maximum(bins.k, alert))
         h = np.where(active, ev.h, h_pred)
         lo, hi = windows(x, system.table.support * h)
         k = limit(k, lo, hi)
