@@ -13,7 +13,8 @@ The engine's sections:
 ``[kernel]``      any registered kernel (its shape; h is per particle)
 ``[boundary.left]``, ``[boundary.right]``  reflecting_wall, periodic, buffer, open
                   (the engine's own registry, :data:`sph1d.moving.boundaries.registry`)
-``[integrator]``  leapfrog_kdk or predictor_corrector (cfl, force, dt)
+``[integrator]``  leapfrog_kdk or predictor_corrector (cfl, force, dt), leapfrog_individual
+                  (cfl, force, bins)
 ``[output]``      time (list, s); window = [a, b] for the L1 norms
 
 and the physics reads its own (:attr:`MovingPhysics.SECTIONS`). Results
