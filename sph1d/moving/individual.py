@@ -104,8 +104,8 @@ def window_max(k: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     for d in range(1, depth):
         w = 1 << (d - 1)
         table[d, : n - 2 * w + 1] = np.maximum(table[d - 1, : n - 2 * w + 1], table[d - 1, w : n - w + 1])
-    d = _floor_log2(hi - lo)
-    return np.maximum(table[d, lo], table[d, hi - (1 << d)])
+    level = _floor_log2(hi - lo)
+    return np.maximum(table[level, lo], table[level, hi - (1 << level)])
 
 
 def spread_max(value: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -113,9 +113,9 @@ def spread_max(value: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     n = value.size
     depth = int(_floor_log2(np.array([n]))[0]) + 1
     table = np.full((depth, n), -1, dtype=np.int64)
-    d = _floor_log2(hi - lo)
-    np.maximum.at(table, (d, lo), value)
-    np.maximum.at(table, (d, hi - (1 << d)), value)
+    level = _floor_log2(hi - lo)
+    np.maximum.at(table, (level, lo), value)
+    np.maximum.at(table, (level, hi - (1 << level)), value)
     for d in range(depth - 1, 0, -1):  # a block of 2**d is two blocks of 2**(d - 1)
         w = 1 << (d - 1)
         m = n - 2 * w + 1
