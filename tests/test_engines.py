@@ -135,7 +135,7 @@ def test_a_third_engines_components_are_refused_by_the_others_naming_what_fits(t
     with pytest.raises(CaseError, match=bottom + "; a fixed-particle case takes: antisymmetric_ghost, "):
         load_case("channel_flow", ["boundary.bottom.name=toy_wall"])
     moving = r"'toy_step': this is a toy-particle integrator .*; a moving-particle case takes: leapfrog_drag,"
-    with pytest.raises(CaseError, match=moving + " leapfrog_kdk, predictor_corrector$"):
+    with pytest.raises(CaseError, match=moving + " leapfrog_individual, leapfrog_kdk, predictor_corrector$"):
         load_case("sod", ["integrator.name=toy_step"])
     with pytest.raises(
         CaseError, match=r"'toy_wall': this is a toy-particle boundary .* case takes: buffer,"

@@ -1,4 +1,4 @@
-"""Individual (block) time steps, ``leapfrog_individual`` (sph1d.moving.individual).
+"""Individual (block) time steps, ``leapfrog_individual`` (sph1d.moving.gas.individual).
 
 With every particle in one bin it is ``leapfrog_kdk`` bit for bit; on the spherical Sedov blast
 it evaluates about half the pairs at the global step's accuracy and conserves the energy to
@@ -18,7 +18,7 @@ import pytest
 
 import sph1d
 from sph1d.errors import SPH1DError
-from sph1d.moving import individual
+from sph1d.moving.gas import individual
 from sph1d.moving.pairs import gather_pairs
 
 pytestmark = pytest.mark.filterwarnings("ignore::sph1d.case.DroppedParameterWarning")

@@ -31,16 +31,4 @@ nothing here imports the fixed-particle engine.
 """
 
 # the engine's components register, then the bundled physics registers the 'gas' model
-from . import (  # noqa: F401
-    boundaries,
-    density,
-    dust,
-    engine,
-    gas,
-    individual,
-    integrators,
-    mhd,
-    model,
-    shallow_water,
-    species,
-)
+from . import boundaries, density, dust, engine, gas, integrators, mhd, model, shallow_water, species  # noqa: F401

@@ -16,11 +16,26 @@ pairs, density, ghosts, integrators and analysis are the engine's
 * :mod:`~sph1d.moving.gas.riemann` -- the exact Riemann solver (Toro ch. 4);
 * :mod:`~sph1d.moving.gas.exact` -- the linear acoustic wave;
 * :mod:`~sph1d.moving.gas.physics` -- the physics the engine evaluates;
-* :mod:`~sph1d.moving.gas.model` -- the ``gas`` model of the case files.
+* :mod:`~sph1d.moving.gas.model` -- the ``gas`` model of the case files;
+* :mod:`~sph1d.moving.gas.individual` -- ``leapfrog_individual``, individual time steps for the gas.
 
 Imports point one way: this package imports the engine and the core, and
 neither imports it (the engine's package ``__init__`` registers it as part
 of the ``moving`` bundle).
 """
 
-from . import eos, forces, gsph, model, physics, problems, schemes, solvers, states, suite, switches  # noqa: F401  (they register)
+# they register (individual: the leapfrog_individual integrator)
+from . import (  # noqa: F401
+    eos,
+    forces,
+    gsph,
+    individual,
+    model,
+    physics,
+    problems,
+    schemes,
+    solvers,
+    states,
+    suite,
+    switches,
+)

@@ -46,15 +46,18 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from .. import cost
-from ..errors import CaseError, RestartError, SimulationError
-from ..integrators import registry
-from ..restart import INDEX, TIME, Restart
-from .integrators import MovingIntegrator
-from .pairs import gather_pairs
-from .physics import Interactions, Particles
-from .state import MovingState
-from .system import MARGIN, WIDENINGS, Evaluation, MovingSystem, describe_particles
+from ... import cost
+from ...errors import CaseError, RestartError, SimulationError
+from ...integrators import registry
+from ...restart import INDEX, TIME, Restart
+from ..integrators import MovingIntegrator
+from ..pairs import gather_pairs
+from ..physics import Interactions, Particles
+from ..state import MovingState
+from ..system import MARGIN, WIDENINGS, Evaluation, MovingSystem, describe_particles
+from . import schemes, switches
+from .geometry import CurvilinearForces
+from .physics import GasPhysics
 
 #: the limiter's largest step ratio between neighbours, as a number of bins (4 = 2**2)
 LIMITER_BINS = 2
@@ -299,9 +302,6 @@ class IndividualLeapfrog(MovingIntegrator):
     # -- refusals ------------------------------------------------------------------
     def _support(self, system: MovingSystem) -> None:
         """Refuse, before the run, what the active-subset evaluation does not handle."""
-        from .gas import schemes, switches
-        from .gas.physics import GasPhysics
-
         physics = system.physics
         why = None
         if self.dt is not None:
@@ -600,8 +600,6 @@ class IndividualLeapfrog(MovingIntegrator):
         at the mean velocities of the kick: momentum and energy change only by the wall and the
         per-particle (hoop) terms, which each active particle takes over its own step.
         """
-        from .gas.geometry import CurvilinearForces
-
         assert ev.particles is not None
         scaled = attrs.evolve(ev.interactions, dw=ev.interactions.dw * w_pair)
         f = system.physics.forces(scaled, ev.particles)
