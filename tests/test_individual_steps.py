@@ -46,6 +46,23 @@ def test_sedov_with_individual_steps_evaluates_half_the_pairs_at_the_global_step
 
 
 @pytest.mark.parametrize(
+    ("case", "fewer", "l1"),
+    # measured: planar 149276 / 88775 = 1.68 times fewer pairs, L1 0.014558 / 0.014688 (+0.9 %);
+    # spherical 275640 / 87473 = 3.15 times fewer, L1 0.62871 / 0.62184 (-1.1 %)
+    [("noh_planar", 1.6, 1.02), ("noh_spherical", 3.0, 1.0)],
+)
+def test_noh_with_individual_steps_evaluates_fewer_pairs_at_the_same_accuracy(case, fewer, l1):
+    """The cold inflow steps long; the receding gas at the free edge is held by the expansion limit
+    (without it a cold particle there cooled below zero in one long step)."""
+    ref = sph1d.run(case)
+    ds = sph1d.run(case, [INDIVIDUAL])
+    assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
+    assert ds.attrs["sph1d_pair_evaluations"] * fewer <= ref.attrs["sph1d_pair_evaluations"]
+    norm = "l1_density"
+    assert float(ds.sph1d.norms()[norm][-1]) <= l1 * float(ref.sph1d.norms()[norm][-1])
+
+
+@pytest.mark.parametrize(
     "overrides",
     [
         ["integrator.bins=0"],  # one bin by definition

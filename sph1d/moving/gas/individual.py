@@ -1,41 +1,46 @@
-"""Individual (hierarchical, block) time steps for moving particles: ``leapfrog_individual``.
+"""Individual (hierarchical, block) time steps for the moving gas: ``leapfrog_individual``.
 
-Each particle takes a step ``dt_max / 2**k`` of its own, ``k = 0 .. bins``, the largest power-of-two
-fraction of ``dt_max`` below its own limit
+Each particle takes a step ``dt_max / 2**k`` of its own, ``k = 0 .. bins``, the largest such step
+within its own limit
 
-    dt_a = min( cfl * min_b h_a / vsig_ab ,  force * sqrt(h_a / |a_a|) )
+    dt_a = min( cfl * min_b h_a / vsig_ab ,  force * sqrt(h_a / |a_a|) ,  cfl * rho_a / |drho_a/dt| )
 
-(the limits of ``leapfrog_kdk``, :mod:`sph1d.moving.integrators`, taken per particle; the global
-step is their minimum). ``dt_max``, the step of the slowest bin, is chosen where every particle is
-synchronised, as the global step is: the largest ``dt_a``, at most ``2**bins`` times the smallest,
-landing exactly on the output times. The bins are the block steps of Springel (2005, MNRAS
-364:1105, GADGET-2, section 5): each particle is kicked, drifted and kicked again over its own
-step; every particle is drifted at every synchronisation point, and only the particles whose step
-ends there (the *active* ones) are evaluated: their density, forces and energy rates, on the pairs
-of active particles only (the others keep their accelerations and rates; their velocity, internal
-energy, density and smoothing length are predicted to the time, as GADGET-2 predicts them).
+The first two are ``leapfrog_kdk``'s limits (:mod:`sph1d.moving.integrators`) taken per particle,
+whose minimum is the global step; the third, never taken below that minimum, bounds a particle's
+own compression or expansion (the CFL term sees only approaching pairs, and a cold particle
+receding from its neighbours, at Noh's free edge, would cool below zero in one long step).
+``dt_max``, the slowest bin's step, is chosen where every particle is synchronised: the largest
+``dt_a``, at most ``2**bins`` times the smallest, landing exactly on the output times. These are
+the block steps of Springel (2005, MNRAS 364:1105, GADGET-2, section 5): every particle drifts at
+every synchronisation point, and only the particles whose step ends there (the *active* ones) are
+evaluated, their density, forces and rates, on the pairs with an active member only (the others'
+state is predicted to the time from their last evaluation, as GADGET-2 predicts it).
 ``sph1d_pair_evaluations`` counts those pairs. A particle may lengthen its step by one bin at a
-time, at a time that is a multiple of the longer step; it may shorten it at any of its own
+time, at a time that is a multiple of the longer step, and shorten it at any of its own
 synchronisation points.
 
 **Limiter** (Saitoh & Makino 2009, ApJ 697:L99): no particle's step is more than 4 times that of a
 neighbour (a particle within ``support h`` of it, or within its neighbour's ``support h``): ``k_a
->= k_b - 2``. Where a particle's new short step breaks that, the neighbour with the long step is
-woken up: its step ends at the next synchronisation point of the bin the limiter gives it, and the
-first half kick it received for its longer step is corrected to half of the shortened step (Durier
-& Dalla Vecchia 2012, MNRAS 419:465, who show that the wake-up is what keeps a blast wave
-running into cold gas right).
+>= k_b - 2``. Where a particle's new short step breaks that, or where an active neighbour
+approaches it faster than its own step allows, the particle with the long step is woken up: its
+step ends at the next synchronisation point of its new bin.
 
-**Energy.** Each kick of the internal energy takes the work at the mean of the velocities before
-and after the kick, as ``leapfrog_kdk`` does, with an inactive neighbour's velocity predicted to
-the time; since neighbours are kicked at different times, the total energy is no longer conserved
-to rounding (measured on ``sedov_spherical_individual`` in docs/gas_dynamics.md). With every
-particle in one bin (``bins = 0``, or any case whose particles all have the same step) the
-integrator is ``leapfrog_kdk``, operation for operation.
+**Kicks.** Every pair with an active member is kicked when evaluated, on both members at once
+(the active one and its inactive neighbour), by the pair's own half steps: the time since the later
+of its members' last synchronisations, and until the earlier of their next (the kernel gradient
+of each pair carries that weight into the physics' sums). The internal energy takes the work at
+the mean of the velocities before and after the kick, as in ``leapfrog_kdk``, so momentum and
+energy move between a pair's two particles and are conserved to rounding; the hoop terms off the
+plane, which are a particle's own, are kicked over its own step. Kicking each active particle by
+its own net force instead (GADGET-2's kick) loses 9 % of the energy on the Sedov blast. The price
+of pair kicks is noise where neighbours under pressure sit in different bins (a slower particle's
+pairs with faster neighbours are kicked more often than its others): docs/gas_dynamics.md. With
+every particle in one bin (``bins = 0``, or equal limits) these are ``leapfrog_kdk``'s operations,
+bit for bit.
 
 Supported: the summation density, grad-h SPH gas without a viscosity switch (planar or
-curvilinear), walls or mirror ends; anything else (continuity density, GSPH, switches, periodic or
-open ends, buffers, a fixed ``dt``) is refused before the run.
+curvilinear), walls at both ends; anything else (continuity density, GSPH, switches, periodic,
+open or buffer ends, another physics, a fixed ``dt``) is refused before the run.
 """
 
 from __future__ import annotations
@@ -261,18 +266,39 @@ def _cfl_terms(ev: Evaluation, targets: np.ndarray | None) -> np.ndarray:
     return out
 
 
+def expansion_limits(ev: Evaluation, cfl: float, active: np.ndarray | None = None) -> np.ndarray:
+    """``cfl rho_a / |drho_a/dt|`` per particle (inf where not active): the step within which a
+    particle's own compression or expansion stays a fraction ``cfl`` (the CFL term sees only
+    approaching pairs; a cold particle receding from its neighbours needs this one)."""
+    inter = ev.interactions
+    n = ev.h.size
+    i, j = inter.i, inter.j
+    real = i < n
+    if active is not None:
+        real &= np.concatenate([active, np.zeros(inter.n_all - n, dtype=bool)])[i]
+    d = inter.mg[real] * (inter.v[i[real]] - inter.v[j[real]])
+    div = np.bincount(i[real], weights=d, minlength=n)  # Omega drho/dt
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out: np.ndarray = cfl * ev.rho * ev.omega / np.abs(div)
+    out[~(out > 0)] = np.inf
+    if active is not None:
+        out[~active] = np.inf
+    return out
+
+
 @attrs.define(eq=False)
 class _Bins:
     """Each particle's step in the current block, in ticks of ``dt_max / 2**bins``, and its last evaluation.
 
-    ``start``, ``end``: the ticks of its last synchronisation and of its next; ``k``: its bin;
-    ``half``: half its current step (s); ``acc``, ``rate``, ``rate_rho``: the acceleration and the
-    rates of the evolved fields and density at its last evaluation (per unit time), from which
-    its state is predicted; ``rho``, ``h``, ``omega``, ``t``: that evaluation's density, smoothing
-    length, grad-h factor and time.
+    ``floor``: the smallest particle limit at the block's start; ``start``, ``end``: the ticks of
+    its last synchronisation and of its next; ``k``: its bin; ``half``: half its current step (s);
+    ``acc``, ``rate``, ``rate_rho``: the acceleration and the rates of the evolved fields and
+    density at its last evaluation (per unit time), from which its state is predicted; ``rho``,
+    ``h``, ``omega``, ``t``: that evaluation's density, smoothing length, grad-h factor and time.
     """
 
     dt_max: float
+    floor: float
     start: np.ndarray
     end: np.ndarray
     k: np.ndarray
@@ -429,6 +455,10 @@ class IndividualLeapfrog(MovingIntegrator):
         """
         n, top = s.x.size, 1 << self.bins
         dt = particle_limits(ev, self.cfl, self.force)
+        # the expansion limit lengthens no step beyond the others' limits, nor shortens any below
+        # the smallest of them (the global step, as stable as leapfrog_kdk's)
+        floor = float(dt.min())
+        dt = np.minimum(dt, np.maximum(expansion_limits(ev, self.cfl), floor))
         dt_max = self._dt_max(s, dt, target)
         k = np.maximum(levels(dt_max, dt, self.bins), levels(dt_max, 2.0 * last, self.bins))
         lo, hi = windows(s.x, system.table.support * ev.h)
@@ -438,13 +468,13 @@ class IndividualLeapfrog(MovingIntegrator):
             zero = np.zeros(n)
             ticks = np.zeros(n, dtype=np.int64)
             bins = _Bins(
-                dt_max, ticks, ticks, k, zero, ev.acceleration, {f: zero for f in s.evolved}, zero,
+                dt_max, floor, ticks, ticks, k, zero, ev.acceleration, {f: zero for f in s.evolved}, zero,
                 ev.rho, ev.h, ev.omega, np.full(n, s.t),
             )  # fmt: skip
             old = (zero, np.zeros(ev.interactions.i.size))
         else:
             old = self._pending(bins, ev, top)
-        bins.dt_max, bins.start = dt_max, np.zeros(n, dtype=np.int64)
+        bins.dt_max, bins.floor, bins.start = dt_max, floor, np.zeros(n, dtype=np.int64)
         t0, now = s.t, 0
         x, v, u_half = s.x, s.v, dict(s.evolved)
         v, u_half = self._sync(system, bins, ev, everyone, k, 0, old, v, u_half, v, s.t)
@@ -506,6 +536,7 @@ class IndividualLeapfrog(MovingIntegrator):
         """New bins of the active particles at ``tick``; the neighbours they wake up end their steps
         at the next tick of their new bin."""
         dt = particle_limits(ev, self.cfl, self.force, active)
+        dt = np.minimum(dt, np.maximum(expansion_limits(ev, self.cfl, active), bins.floor))
         want = np.maximum(levels(dt_max, dt, self.bins), bins.k - 1)  # one bin longer at most
         # a longer step must start at a multiple of itself
         aligned = (tick % (np.int64(1) << (self.bins - want).astype(np.int64))) == 0
