@@ -158,10 +158,12 @@ def evaluate_active(
 
     ``predicted``: density, smoothing length and grad-h factor of every particle (those of the
     active ones are replaced by their summation, started from ``h_guess``). The pairs are those
-    of the active targets (gather, ``r < support h_a``) and those whose other member is active
-    (``r < support h_b``, inactive and ghost targets): every term of an active particle's sums,
-    no other. Its accelerations and rates hold for the active particles only; the step limits are
-    left to the caller (:func:`particle_limits`).
+    the full evaluation has (:meth:`MovingSystem.evaluate`) with an active member, a ghost counting
+    as the particle it images: the active targets' (gather, ``r < support h_a``), then those of
+    the other targets with an active source and of the active particles' ghosts (``r < support
+    h_b``). Its accelerations and rates are whole for the active particles only, and its pair
+    terms are those of every pair kicked now; the step limits are left to the caller
+    (:func:`particle_limits`).
     """
     n = x.size
     table, physics = system.table, system.physics
