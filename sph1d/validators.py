@@ -29,3 +29,19 @@ def finite(instance: Any, attribute: attrs.Attribute, value: float | None) -> No
 def optional_float(value: Any) -> float | None:
     """``float(value)``, keeping ``None`` (a parameter left to its default rule)."""
     return None if value is None else float(value)
+
+
+#: the largest magnitude whose square a float holds with room for sums of a few of them
+SQUARE_MAX = 1e150
+
+
+def squarable(instance: Any, attribute: Any, value: float | None) -> None:
+    """The value is finite and its square a float (``|value| <= 1e150``), or None.
+
+    For a parameter the physics squares, such as a magnetic field (``B^2 / 2`` is a pressure).
+    """
+    if value is not None and not (math.isfinite(value) and abs(value) <= SQUARE_MAX):
+        raise ValueError(
+            f"{attribute.name} must be a finite number of magnitude at most {SQUARE_MAX:g} (the physics"
+            f" squares it), got {value!r}"
+        )

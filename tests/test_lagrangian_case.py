@@ -292,3 +292,34 @@ def test_a_gas_density_whose_square_overflows_is_refused_before_the_run(tmp_path
     with pytest.raises(CaseError, match=r"initial density ranges over \[0.125, 1e\+200\]"):
         sph1d.run("sod", ["problem.left_density=1e200", "domain.particles=80"])
     assert cli.main(["run", "sod", "--set", "problem.left_density=1e200"]) == 2
+
+
+@pytest.mark.parametrize(
+    ("case", "change"),
+    [
+        ("mhd_fast_wave", "domain.left=-1e308"),  # ran, and printed a NaN energy change with exit 0
+        ("dustyshock", "domain.left=-1e308"),  # an OverflowError placing the particles on [-1e308, 0.5]
+        ("alfven_wave", "domain.right=1e-300"),  # a NaN first step
+    ],
+)
+def test_a_tube_whose_lengths_a_float_cannot_sum_is_refused_when_the_case_is_read(case, change):
+    with pytest.raises(CaseError, match=r"the ends must lie within \+-1e\+100 m and the mean spacing"):
+        sph1d.load_case(case, [change])
+    assert sph1d.load_case("mhd_fast_wave", ["domain.left=-1e100"]).x_left == -1e100
+
+
+@pytest.mark.parametrize(
+    ("case", "change"),
+    [
+        # 100 particles on [0, 1e20] put none in the window [0.05, 0.35]: every L1 error printed 0
+        ("noh_cylindrical", ["domain.right=1e20"]),
+        ("sedov_spherical", ["domain.right=1e20"]),
+        ("dustyshock", ["domain.right=1e20"]),
+        ("sod", ["output.window=[0.1, 0.1001]"]),
+    ],
+)
+def test_a_window_too_narrow_to_hold_two_particles_is_refused(case, change):
+    with pytest.raises(CaseError, match=r"\[output\] window = .*: narrower than two mean spacings"):
+        sph1d.load_case(case, change)
+    spacing = 1.0 / 720  # sod's: two of them are the narrowest window it takes
+    assert sph1d.load_case("sod", [f"output.window=[0.1, {0.1 + 2.0 * spacing + 1e-12}]"]).window[0] == 0.1

@@ -84,6 +84,40 @@ def test_bad_input_is_refused_in_one_line_with_exit_2(capsys, setting, says):
     assert len(err.splitlines()) == 1 and "bundled:alfven_wave: " + says in err, err
 
 
+@pytest.mark.parametrize(
+    ("case", "setting", "says"),
+    [
+        # the Maxwell stress squares B: 1e308 overflowed in the set-up (an OverflowError's words)
+        ("alfven_wave", "problem.field_x=1e308", "field_x must be a finite number of magnitude at most"),
+        ("mhd_fast_wave", "problem.field_y=1e160", "field_y must be a finite number of magnitude at most"),
+        # B_y = 0 with B_x^2 > gamma p: c_f = v_A and the eigenvector divided by zero
+        ("mhd_fast_wave", "problem.field_y=0", "the fast wave is (nearly) the Alfven wave"),
+        ("mhd_fast_wave", "problem.field_y=1e-300", "the fast wave is (nearly) the Alfven wave"),
+        # gamma p = 1e200: the fast speed's square overflowed into a NaN density
+        ("mhd_fast_wave", "problem.pressure=1e200", "the fast speed is not a finite positive number"),
+        # 1e20 wavelengths on 256 particles ran, and printed aliased errors with exit status 0
+        ("alfven_wave", "problem.waves=100000000000000000000", "shorter than the kernels' reach"),
+        ("mhd_fast_wave", "problem.waves=54", "use at most 53 waves or more particles"),
+    ],
+)
+def test_fields_a_float_cannot_square_and_unresolved_waves_are_refused(capsys, case, setting, says):
+    from sph1d.cli import main
+
+    assert main(["run", case, "--set", setting]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"bundled:{case}: [problem]" in err and says in err, err
+
+
+def test_the_fast_wave_without_b_y_is_a_sound_wave_when_the_gas_pressure_dominates():
+    """B_y = 0 and B_x^2 < gamma p: c_f = a, B_y' = 0, and the wave converges at second order."""
+    errors = []
+    for n in (64, 128):
+        ds = sph1d.run("mhd_fast_wave", [f"domain.particles={n}", "problem.field_y=0", "problem.pressure=10"])
+        assert float(abs(ds["magnetic_field_y"]).max()) == 0.0
+        errors.append(float(abs(ds["density"] - ds["density_exact"]).max()))
+    assert math.log2(errors[0] / errors[1]) > 1.8, errors  # 1.99 measured
+
+
 def test_a_reference_problem_refuses_another_gamma_or_tube(capsys):
     from sph1d.cli import main
 

@@ -60,6 +60,11 @@ from .system import MARGIN, MovingSystem
 MAX_PARTICLES = 10**7
 
 
+#: the tube's ends and its smallest mean spacing, in metres: positions, h and the masses stay far
+#: from overflow and underflow in the sums the forces and the conserved totals take (ends at 1e308
+#: printed NaN energies, a tube of length inf failed placing its particles)
+TUBE_RANGE = (1e-100, 1e100)
+
 #: the densities the pair forces can divide by: they divide by rho**2 (grad-h SPH, the Maxwell
 #: stress, the drag), which a float holds only between about 1e-154 and 1e154
 DENSITY_RANGE = (1e-150, 1e150)
@@ -168,6 +173,14 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         if not b > a:
             raise rd.fail(f"[domain] right = {b!r}", f"must exceed left = {a!r}")
         n = rd.integer("[domain]", dom, "particles", minimum=8, maximum=MAX_PARTICLES)
+        lo, hi = TUBE_RANGE
+        if max(abs(a), abs(b)) > hi or not (b - a) / n >= lo:
+            raise rd.fail(
+                f"[domain] left = {a!r}, right = {b!r}, particles = {n!r}",
+                f"the ends must lie within +-{hi:g} m and the mean spacing (right - left) / particles"
+                f" be at least {lo:g} m (lengths are in metres); give the problem in units that bring"
+                " the tube near 1",
+            )
         masses = dom.get("masses", "lattice")
         if masses not in ("lattice", "nominal"):
             raise rd.fail(f"[domain] masses = {masses!r}", "expected 'lattice' or 'nominal'")
@@ -218,6 +231,14 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         ):
             raise rd.fail(
                 f"[output] window = {window!r}", f"expected [lo, hi] with {a:g} <= lo < hi <= {b:g}"
+            )
+        spacing = (b - a) / n
+        if window[1] - window[0] < 2.0 * spacing:  # the trapezoid rule needs two particles inside
+            raise rd.fail(
+                f"[output] window = {window!r}",
+                f"narrower than two mean spacings ({2.0 * spacing:.4g} m: {n} particles on [{a:g},"
+                f" {b:g}]): the trapezoid rule takes an L1 error over the particles inside, and over fewer"
+                " than two it is zero; widen the window or use more particles",
             )
         # the exact solution holds until the first wave reaches an end (less a kernel reach)
         reach = 2.0 * kern.support * dens.eta * (b - a) / n

@@ -264,6 +264,14 @@ class MhdPhysics(MovingPhysics):
         return self.problem.default_window(left, right)
 
     def check_output(self, rd, times, window, left, right, reach):
+        waves = getattr(self.problem, "waves", None)
+        if waves is not None and (right - left) / waves < reach:  # sin(k x) aliased on the lattice
+            raise rd.fail(
+                f"[problem] waves = {waves!r}",
+                f"its wavelength {(right - left) / waves:.4g} is shorter than the kernels' reach"
+                f" ({reach:.4g} = 2 x support x eta x the mean spacing), which the particles cannot"
+                f" resolve; use at most {int((right - left) / reach)} waves or more particles",
+            )
         why = self.problem.check_output(times, window, left, right)
         if why is not None:
             raise rd.fail(f"[output] time = {times.tolist()!r}, window = {list(window)!r}", why)

@@ -38,6 +38,7 @@ from ...errors import CaseError
 from ...registry import Registry
 from ...validators import finite as _finite
 from ...validators import positive as _positive
+from ...validators import squarable as _squarable
 from ..gas.problems import sine_lattice, two_lattices
 from ..physics import Placement
 
@@ -138,8 +139,8 @@ class AlfvenWave(Problem):
 
     density: float = attrs.field(default=1.0, converter=float, validator=_positive)
     pressure: float = attrs.field(default=0.1, converter=float, validator=_finite)
-    field_x: float = attrs.field(default=1.0, converter=float, validator=_finite)
-    amplitude: float = attrs.field(default=0.1, converter=float, validator=_finite)
+    field_x: float = attrs.field(default=1.0, converter=float, validator=_squarable)
+    amplitude: float = attrs.field(default=0.1, converter=float, validator=_squarable)
     waves: int = attrs.field(default=1, validator=_whole_waves)
 
     needs_periodic: ClassVar[bool] = True
@@ -192,8 +193,8 @@ class FastWave(Problem):
 
     density: float = attrs.field(default=1.0, converter=float, validator=_positive)
     pressure: float = attrs.field(default=0.6, converter=float, validator=_finite)
-    field_x: float = attrs.field(default=1.0, converter=float, validator=_finite)
-    field_y: float = attrs.field(default=1.0, converter=float, validator=_finite)
+    field_x: float = attrs.field(default=1.0, converter=float, validator=_squarable)
+    field_y: float = attrs.field(default=1.0, converter=float, validator=_squarable)
     amplitude: float = attrs.field(default=1e-6, converter=float, validator=_positive)
     waves: int = attrs.field(default=1, validator=_whole_waves)
 
@@ -216,6 +217,31 @@ class FastWave(Problem):
             raise CaseError(
                 f"{where} amplitude = {self.amplitude!r}: the linear solution needs a small amplitude"
                 " (< 0.01; its error is of order amplitude**2)"
+            )
+        given = (
+            f"density = {self.density!r}, pressure = {self.pressure!r}, field_x = {self.field_x!r},"
+            f" field_y = {self.field_y!r}"
+        )
+        with np.errstate(all="ignore"):
+            try:
+                c = self.speed(eos.gamma)
+            except (OverflowError, ValueError):
+                c = math.nan
+        if not (math.isfinite(c) and c > 0.0):
+            raise CaseError(
+                f"{where} {given}: the fast speed is not a finite positive number (its square sums"
+                " gamma p / rho and B^2 / rho); give the problem in units that bring them near 1"
+            )
+        # B_y' / B_y = rho c^2 A / (rho c^2 - B_x^2): as B_y -> 0 with B_x^2 > gamma p, c_f -> v_A and
+        # the denominator vanishes as B_y^2, so the relative perturbation grows as 1 / B_y
+        gap = self.density * c * c - self.field_x**2
+        rel = self.density * c * c * self.amplitude / gap if gap > 0.0 else math.inf
+        if (self.field_y != 0.0 or gap <= 0.0) and not rel < 0.01:
+            raise CaseError(
+                f"{where} {given}, amplitude = {self.amplitude!r}: the fast wave is (nearly) the Alfven"
+                " wave (c_f -> v_A as B_y -> 0 when B_x^2 > gamma p), so its relative B_y perturbation"
+                f" rho c^2 A / (rho c^2 - B_x^2) = {rel:.3g} is not small (< 0.01) and the linear"
+                " solution does not hold; give a larger |field_y| or a smaller amplitude"
             )
 
     def _k(self, left: float, right: float) -> float:
