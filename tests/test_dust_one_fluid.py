@@ -292,3 +292,18 @@ def test_resumed_runs_end_bit_for_bit(sets, tmp_path, monkeypatch):
     ref, done, written = chain("dustywave_one_fluid", ["domain.particles=50", *sets], tmp_path)
     assert_identical_values(done, ref)
     assert_identical_values(written, ref)
+
+
+@pytest.mark.parametrize(
+    ("case", "change", "says"),
+    [
+        # cs**2 overflowed in the set-up: 'the case cannot be set up: OverflowError'
+        ("dustywave_one_fluid", "problem.sound_speed=1e308", "one-fluid dust problem 'dustywave':"),
+        # the species' isothermal gas: 'the species model cannot read this case: OverflowError'
+        ("dustywave", "species.gas.eos.cs=1e308", "[species.gas] [eos]: equation of state 'isothermal':"),
+    ],
+)
+def test_a_sound_speed_whose_square_overflows_is_refused_naming_the_key(capsys, case, change, says):
+    assert main(["run", case, "--set", change]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and says in err and "magnitude at most 1e+150" in err, err

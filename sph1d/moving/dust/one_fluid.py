@@ -89,6 +89,7 @@ from ...registry import Registry
 from ...schema import Schema, Section
 from ...validators import finite as _finite
 from ...validators import positive as _positive
+from ...validators import squarable as _squarable
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import exact as exact_mod
 
@@ -211,7 +212,7 @@ class NoViscosity(Viscosity):
 class Problem:
     """Base class: the mixture at t = 0, its particles and the exact solution (gas and dust fields)."""
 
-    sound_speed: float = attrs.field(default=1.0, converter=float, validator=_positive)
+    sound_speed: float = attrs.field(default=1.0, converter=float, validator=[_positive, _squarable])
 
     needs_periodic: ClassVar[bool] = False
     forbids_periodic: ClassVar[bool] = False

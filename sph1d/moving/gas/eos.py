@@ -23,6 +23,7 @@ import numpy as np
 from ...errors import ParameterError
 from ...registry import Registry
 from ...validators import positive as _positive
+from ...validators import squarable as _squarable
 
 registry: Registry[Eos] = Registry(
     "equation of state", "sph1d.eos", key="eos", plural="equations of state (gas model)"
@@ -169,7 +170,7 @@ class Isothermal(Eos):
     carried along but does not feed back, as for :class:`Tait`.
     """
 
-    cs: float = attrs.field(default=1.0, converter=float, validator=_positive)
+    cs: float = attrs.field(default=1.0, converter=float, validator=[_positive, _squarable])
 
     positive_energy: ClassVar[bool] = False
     uses_energy: ClassVar[bool] = False
