@@ -323,3 +323,19 @@ def test_a_window_too_narrow_to_hold_two_particles_is_refused(case, change):
         sph1d.load_case(case, change)
     spacing = 1.0 / 720  # sod's: two of them are the narrowest window it takes
     assert sph1d.load_case("sod", [f"output.window=[0.1, {0.1 + 2.0 * spacing + 1e-12}]"]).window[0] == 0.1
+
+
+@pytest.mark.parametrize(
+    ("case", "change", "words"),
+    [
+        ("sod", "eos.name=isothermal", "the riemann problem's exact solution is for an ideal gas"),
+        ("sedov_spherical", "domain.left=0.1", "the blast is at the centre r = 0"),
+        ("acoustic_wave", "problem.pressure=-1", "an ideal gas needs a positive pressure"),
+    ],
+)
+def test_a_gas_problem_refusal_names_the_case_file_first(capsys, case, change, words):
+    # the gas problems' checks were printed without it ('sph1d: error: [problem]: ...'), unlike every
+    # other physics' refusals
+    assert cli.main(["run", case, "--set", change]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"sph1d: error: bundled:{case}: [problem]") and words in err, err

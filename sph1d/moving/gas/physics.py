@@ -20,7 +20,7 @@ import attrs
 import numpy as np
 
 from ...case import Reader
-from ...errors import CaseError
+from ...errors import CaseError, ParameterError
 from ...schema import Schema, Section
 from ..physics import Field, Forces, Initial, Interactions, MovingPhysics, Particles, Placement
 from . import eos as eos_mod
@@ -94,7 +94,10 @@ class GasPhysics(MovingPhysics):
         read = cls.SCHEMA.read
         eos = read(rd, doc, "eos")
         prob = read(rd, doc, "problem")
-        prob.check(eos, left, right, "[problem]")
+        try:
+            prob.check(eos, left, right, "[problem]")
+        except (CaseError, ParameterError) as exc:  # the file's name first, as other physics give it
+            raise type(exc)(f"{rd.source}: {exc}") from None
         scheme = read(rd, doc, "scheme")
         visc = read(rd, doc, "viscosity", default=scheme.default_viscosity)
         switch = read(rd, doc, "switch")
