@@ -339,3 +339,17 @@ def test_a_gas_problem_refusal_names_the_case_file_first(capsys, case, change, w
     assert cli.main(["run", case, "--set", change]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"sph1d: error: bundled:{case}: [problem]") and words in err, err
+
+
+@pytest.mark.parametrize(
+    ("case", "change", "cause"),
+    [
+        ("noh_spherical", "problem.density=1e308", "OverflowError"),
+        ("sedov_spherical", "eos.gamma=1e308", "ZeroDivisionError"),
+        ("dustyshock_one_fluid", "problem.dust_to_gas=1e308", "Riemann solver did not converge"),
+    ],
+)
+def test_an_exact_solution_float_arithmetic_cannot_compute_is_refused_for_the_problem(case, change, cause):
+    # each was "the 'gas' model cannot read this case: OverflowError: ...", naming no section
+    with pytest.raises(CaseError, match=r"\[problem\]: its exact solution cannot be computed .*" + cause):
+        sph1d.load_case(case, [change])

@@ -242,7 +242,16 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
             )
         # the exact solution holds until the first wave reaches an end (less a kernel reach)
         reach = 2.0 * kern.support * dens.eta * (b - a) / n
-        t_valid = physics.valid_until(a, b, reach)
+        try:
+            t_valid = physics.valid_until(a, b, reach)
+        except SPH1DError:
+            raise
+        except (ArithmeticError, ValueError, RuntimeError) as exc:  # e.g. a Riemann solve of 1e308
+            raise rd.fail(
+                "[problem]",
+                f"its exact solution cannot be computed for these values ({type(exc).__name__}: {exc});"
+                " give them in units that bring them near 1",
+            ) from None
         if not t_valid > 0:  # the waves start within a kernel reach of an end (or no number came out)
             raise rd.fail(
                 f"[output] time = {times.tolist()!r}",
