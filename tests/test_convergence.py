@@ -152,3 +152,12 @@ def test_the_study_history_names_its_resolutions_and_overrides():
     last = study.attrs["history"].splitlines()[-1]
     command = "sph1d convergence --particles 10,20 --set kernel.name=quintic"
     assert last.endswith(f": {command} (bundled:poiseuille)")
+
+
+def test_a_species_study_below_the_minimum_count_is_refused_not_raised_to_it(capsys):
+    # --particles 2,4 ran 8 and 8 particles per species and printed them as two resolutions
+    assert cli.main(["convergence", "dustywave", "-q", "--particles", "2,4"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "sph1d: error: bundled:dustywave: [species.gas] [domain] particles = 2: must be at least 8"
+    study = sph1d.load_case("dustywave").at_resolution(16)
+    assert [sp.model.particles for sp in study.species] == [16, 16]

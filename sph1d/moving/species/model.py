@@ -427,11 +427,15 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         return roles
 
     def at_resolution(self, particles: int) -> SpeciesModel:
-        """The same case with ``particles`` particles in the first species, the others in proportion."""
+        """The same case with ``particles`` particles in the first species, the others in proportion.
+
+        A count below a species' minimum is refused when the case is read, not raised to it: a
+        study of 2 and 4 ran 8 and 8 particles and printed them as two resolutions.
+        """
         doc = self.document()
         base = self.species[0].model.particles
         for sp in self.species:
-            doc["species"][sp.name]["particles"] = max(8, round(sp.model.particles * particles / base))
+            doc["species"][sp.name]["particles"] = max(1, round(sp.model.particles * particles / base))
         case = type(self).from_document(doc, self.source)
         return attrs.evolve(case, source=self.source)
 
