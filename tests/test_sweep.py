@@ -574,3 +574,19 @@ def test_a_200000_value_sweep_list_is_refused_quickly(tmp_path, capsys):
     values = ", ".join(str(v) for v in range(50_000)) + ", 7"
     with pytest.raises(sph1d.errors.CaseError, match="the value 7 is repeated"):
         parse_spec(f'case = "channel_flow"\n[sweep]\n"domain.particles" = [{values}]\n', "big.toml")
+
+
+def test_a_local_cluster_never_gets_more_workers_than_there_are_runs(tmp_path, capsys, monkeypatch):
+    # --workers 99999999999999999999 on a sweep of two runs asked LocalCluster for that many processes
+    from sph1d.sweep import engine
+
+    asked = []
+
+    def connect(workers, scheduler):
+        asked.append(workers)
+        raise engine.SweepError("no cluster in this test")
+
+    monkeypatch.setattr(engine, "connect", connect)
+    spec = _write(tmp_path / "s.toml", 'case = "heat_neumann"\n[sweep]\n"domain.particles" = [10, 20]\n')
+    code, _, err = _cli(["sweep", spec, "-o", tmp_path / "o.nc", "--workers", "99999999999999999999"], capsys)
+    assert code == 2 and "no cluster in this test" in err and asked == [2], (asked, err)

@@ -495,7 +495,8 @@ def _distributed(
     from distributed import as_completed
 
     begun = time.monotonic()
-    client, cluster = connect(workers, scheduler)
+    # never more processes than runs: --workers 10**20 on a sweep of two runs asked for 10**20
+    client, cluster = connect(None if workers is None else min(workers, len(pending)), scheduler)
     futures: dict[Any, Run] = {}
     token = uuid.uuid4().hex[:8]  # task keys unique to this call, even on a cluster shared with others
     try:
