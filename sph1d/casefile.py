@@ -142,8 +142,8 @@ def apply_overrides(document: dict[str, Any], overrides: list[str] | dict[str, A
     created as needed; a key that runs through a non-table is an error.
     """
     doc = _deepcopy(document)
-    if not overrides:
-        return doc
+    if overrides is None or (isinstance(overrides, dict | list | tuple) and not overrides):
+        return doc  # (an array's truth value is no answer: any other type is refused below)
     items: list[tuple[str, Any]]
     if isinstance(overrides, dict):
         items = list(overrides.items())

@@ -36,6 +36,7 @@ is a warning: the run continues, but the last bits may differ.
 
 from __future__ import annotations
 
+import os
 import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -295,6 +296,11 @@ def read(path: str | Path) -> Saved:
     from . import signals
     from .files import probe
 
+    if not isinstance(path, str | os.PathLike) or isinstance(path, bytes):
+        raise ResultError(
+            f"resume = {path!r:.60}: a partial result is given by its path, a str or a Path (got"
+            f" {type(path).__name__})"
+        )
     p = Path(path)
     what, why = probe(p)
     if what != "file":

@@ -387,3 +387,11 @@ def test_dumps_writes_toml_that_reads_back_for_any_text():
         assert tomllib.loads(dumps(doc)) == doc
 
     check()
+
+
+@pytest.mark.parametrize("overrides", [np.zeros(3), 0, "", "domain.particles=50"])
+def test_overrides_of_another_type_are_refused_not_taken_for_none(overrides):
+    # an array raised numpy's "truth value ... is ambiguous"; 0 and "" were taken for no overrides
+    with pytest.raises(CaseError, match="overrides must be a list of 'KEY=VALUE' strings or a mapping"):
+        load_case("channel_flow", overrides)
+    assert load_case("channel_flow", ()).particles == load_case("channel_flow", {}).particles == 25

@@ -353,3 +353,20 @@ def test_an_exact_solution_float_arithmetic_cannot_compute_is_refused_for_the_pr
     # each was "the 'gas' model cannot read this case: OverflowError: ...", naming no section
     with pytest.raises(CaseError, match=r"\[problem\]: its exact solution cannot be computed .*" + cause):
         sph1d.load_case(case, [change])
+
+
+def test_l1_norms_given_a_window_or_result_it_cannot_use_raise_a_result_error():
+    from sph1d.errors import ResultError
+    from sph1d.moving import analysis
+
+    ds = sph1d.run("sod", ["domain.particles=80", "output.time=[0.01]"])
+    for window in (0, "abc", [], [0.4, -0.4], [0.0, float("nan")]):  # TypeError, IndexError, ValueError
+        with pytest.raises(ResultError, match=r"expected \[lo, hi\], two finite numbers with lo < hi"):
+            analysis.l1_norms(ds, window=window)
+    edited = ds.copy()
+    edited.attrs["sph1d_window"] = "abc"
+    with pytest.raises(ResultError, match="the result's sph1d_window = 'abc'"):
+        analysis.l1_norms(edited)
+    with pytest.raises(ResultError, match="density_exact but no 'density'"):  # xarray's KeyError
+        ds.drop_vars("density").sph1d.error_table()
+    assert analysis.l1_norms(ds, window=(-0.4, 0.4)).attrs["window"] == [-0.4, 0.4]

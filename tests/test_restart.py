@@ -765,3 +765,10 @@ def test_two_signals_back_to_back_leave_the_partial(tmp_path):
     assert proc.returncode == 130, seen + err
     assert "sph1d run --resume r.partial.nc" in err and "Traceback" not in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.partial.nc"]
+
+
+@pytest.mark.parametrize("resume", [0, 1.5, [], {}, True, b"r.partial.nc", ("r.partial.nc",)])
+def test_resume_given_what_is_not_a_path_is_refused_in_sph1ds_words(resume):
+    # a TypeError from os.fspath or pathlib ("expected str, bytes or os.PathLike object, not int")
+    with pytest.raises(ResultError, match=r"a partial result is given by its path, a str or a Path \(got"):
+        sph1d.run(resume=resume)

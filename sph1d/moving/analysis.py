@@ -161,6 +161,19 @@ def check_result(ds: Any, physics: Any) -> None:
         raise ResultError("it has no sph1d_window attribute (where the L1 norms are taken)")
 
 
+def _window(ds: Any, window: Sequence[float] | None) -> list[float]:
+    """``window`` (default: the result's ``sph1d_window``) as two increasing finite numbers."""
+    given = ds.attrs["sph1d_window"] if window is None else window
+    try:
+        lo, hi = (float(w) for w in np.atleast_1d(np.asarray(given, dtype=object)))
+    except (TypeError, ValueError):
+        lo = hi = float("nan")
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        what = "the result's sph1d_window" if window is None else "window"
+        raise ResultError(f"{what} = {given!r:.60}: expected [lo, hi], two finite numbers with lo < hi")
+    return [lo, hi]
+
+
 def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[str] | None = None) -> Any:
     """Per output time, the L1 error of each field over ``window`` (default: the case's window).
 
@@ -172,8 +185,7 @@ def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[st
     import xarray as xr
 
     physics = physics_of(ds)
-    if window is None:
-        window = [float(w) for w in np.atleast_1d(ds.attrs["sph1d_window"])]
+    window = _window(ds, window)
     if fields is None:
         fields = [name for name in physics.FIELDS if f"{name}_exact" in ds]
     x = ds["x"].values
@@ -182,6 +194,8 @@ def l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequence[st
     for name in fields:
         if f"{name}_exact" not in ds:
             raise ResultError(f"the result has no exact solution for {name!r}")
+        if name not in ds:  # its exact solution without it: a result edited after the run
+            raise ResultError(f"the result has {name}_exact but no {name!r}, the field it is the solution of")
         q, qe = ds[name].values, ds[f"{name}_exact"].values
         vals = [l1(x[k], q[k], qe[k], window, period) for k in range(ds.sizes["time"])]
         if f"{name}_exact_beyond" in ds:  # the field is zero where there are no particles (a dry bed)
@@ -232,8 +246,7 @@ def grid_l1_norms(ds: Any, window: Sequence[float] | None = None, fields: Sequen
     import xarray as xr
 
     physics = physics_of(ds)
-    if window is None:
-        window = [float(w) for w in np.atleast_1d(ds.attrs["sph1d_window"])]
+    window = _window(ds, window)
     if fields is None:
         fields = [name for name in physics.FIELDS if f"{name}_exact" in ds]
     x = ds["x"].values
