@@ -725,6 +725,11 @@ def test_a_moving_state_of_another_particle_count_is_refused(tmp_path):
     damaged = {**state, "moving.x": np.where(np.arange(200) == 7, np.nan, state["moving.x"])}
     with pytest.raises(RestartError, match=r"non-finite values, which no run saves, in moving.x"):
         next(iter(sod.simulate(None, None, restart=Restart(damaged))))
+    # finite but no run's: a re-signed file resumed into negative densities with exit status 0
+    for key in ("moving.rho", "moving.h", "moving.eval.h"):
+        negative = {**state, key: -np.abs(state[key])}
+        with pytest.raises(RestartError, match=rf"non-positive values in {key}, a density or smoothing"):
+            next(iter(sod.simulate(None, None, restart=Restart(negative))))
 
 
 def _run_until_progress(tmp_path: Path, env: dict | None = None) -> tuple[subprocess.Popen, str]:

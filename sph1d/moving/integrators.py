@@ -548,3 +548,11 @@ def _check_saved_particles(system: MovingSystem, st: Mapping[str, Any], fields: 
     damaged = [k for k in keys if not np.isfinite(np.asarray(st[k], dtype=float)).all()]
     if damaged:
         raise RestartError(f"the saved state holds non-finite values, which no run saves, in {damaged[0]}")
+    # h = eta m / rho > 0 and rho > 0 for every particle a run keeps (an edited file resumed into
+    # negative densities with exit status 0)
+    positive = [k for k in keys if k.endswith((".h", ".rho")) and not bool(np.all(np.asarray(st[k]) > 0))]
+    if positive:
+        raise RestartError(
+            f"the saved state holds non-positive values in {positive[0]}, a density or smoothing length"
+            " no run saves"
+        )
