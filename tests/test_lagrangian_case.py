@@ -292,3 +292,81 @@ def test_a_gas_density_whose_square_overflows_is_refused_before_the_run(tmp_path
     with pytest.raises(CaseError, match=r"initial density ranges over \[0.125, 1e\+200\]"):
         sph1d.run("sod", ["problem.left_density=1e200", "domain.particles=80"])
     assert cli.main(["run", "sod", "--set", "problem.left_density=1e200"]) == 2
+
+
+@pytest.mark.parametrize(
+    ("case", "change"),
+    [
+        ("mhd_fast_wave", "domain.left=-1e308"),  # ran, and printed a NaN energy change with exit 0
+        ("dustyshock", "domain.left=-1e308"),  # an OverflowError placing the particles on [-1e308, 0.5]
+        ("alfven_wave", "domain.right=1e-300"),  # a NaN first step
+    ],
+)
+def test_a_tube_whose_lengths_a_float_cannot_sum_is_refused_when_the_case_is_read(case, change):
+    with pytest.raises(CaseError, match=r"the ends must lie within \+-1e\+100 m and the mean spacing"):
+        sph1d.load_case(case, [change])
+    assert sph1d.load_case("mhd_fast_wave", ["domain.left=-1e100"]).x_left == -1e100
+
+
+@pytest.mark.parametrize(
+    ("case", "change"),
+    [
+        # 100 particles on [0, 1e20] put none in the window [0.05, 0.35]: every L1 error printed 0
+        ("noh_cylindrical", ["domain.right=1e20"]),
+        ("sedov_spherical", ["domain.right=1e20"]),
+        ("dustyshock", ["domain.right=1e20"]),
+        ("sod", ["output.window=[0.1, 0.1001]"]),
+    ],
+)
+def test_a_window_too_narrow_to_hold_two_particles_is_refused(case, change):
+    with pytest.raises(CaseError, match=r"\[output\] window = .*: narrower than two mean spacings"):
+        sph1d.load_case(case, change)
+    spacing = 1.0 / 720  # sod's: two of them are the narrowest window it takes
+    assert sph1d.load_case("sod", [f"output.window=[0.1, {0.1 + 2.0 * spacing + 1e-12}]"]).window[0] == 0.1
+
+
+@pytest.mark.parametrize(
+    ("case", "change", "words"),
+    [
+        ("sod", "eos.name=isothermal", "the riemann problem's exact solution is for an ideal gas"),
+        ("sedov_spherical", "domain.left=0.1", "the blast is at the centre r = 0"),
+        ("acoustic_wave", "problem.pressure=-1", "an ideal gas needs a positive pressure"),
+    ],
+)
+def test_a_gas_problem_refusal_names_the_case_file_first(capsys, case, change, words):
+    # the gas problems' checks were printed without it ('sph1d: error: [problem]: ...'), unlike every
+    # other physics' refusals
+    assert cli.main(["run", case, "--set", change]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"sph1d: error: bundled:{case}: [problem]") and words in err, err
+
+
+@pytest.mark.parametrize(
+    ("case", "change", "cause"),
+    [
+        ("noh_spherical", "problem.density=1e308", "OverflowError"),
+        ("sedov_spherical", "eos.gamma=1e308", "ZeroDivisionError"),
+        ("dustyshock_one_fluid", "problem.dust_to_gas=1e308", "Riemann solver did not converge"),
+    ],
+)
+def test_an_exact_solution_float_arithmetic_cannot_compute_is_refused_for_the_problem(case, change, cause):
+    # each was "the 'gas' model cannot read this case: OverflowError: ...", naming no section
+    with pytest.raises(CaseError, match=r"\[problem\]: its exact solution cannot be computed .*" + cause):
+        sph1d.load_case(case, [change])
+
+
+def test_l1_norms_given_a_window_or_result_it_cannot_use_raise_a_result_error():
+    from sph1d.errors import ResultError
+    from sph1d.moving import analysis
+
+    ds = sph1d.run("sod", ["domain.particles=80", "output.time=[0.01]"])
+    for window in (0, "abc", [], [0.4, -0.4], [0.0, float("nan")]):  # TypeError, IndexError, ValueError
+        with pytest.raises(ResultError, match=r"expected \[lo, hi\], two finite numbers with lo < hi"):
+            analysis.l1_norms(ds, window=window)
+    edited = ds.copy()
+    edited.attrs["sph1d_window"] = "abc"
+    with pytest.raises(ResultError, match="the result's sph1d_window = 'abc'"):
+        analysis.l1_norms(edited)
+    with pytest.raises(ResultError, match="density_exact but no 'density'"):  # xarray's KeyError
+        ds.drop_vars("density").sph1d.error_table()
+    assert analysis.l1_norms(ds, window=(-0.4, 0.4)).attrs["window"] == [-0.4, 0.4]

@@ -725,6 +725,11 @@ def test_a_moving_state_of_another_particle_count_is_refused(tmp_path):
     damaged = {**state, "moving.x": np.where(np.arange(200) == 7, np.nan, state["moving.x"])}
     with pytest.raises(RestartError, match=r"non-finite values, which no run saves, in moving.x"):
         next(iter(sod.simulate(None, None, restart=Restart(damaged))))
+    # finite but no run's: a re-signed file resumed into negative densities with exit status 0
+    for key in ("moving.rho", "moving.h", "moving.eval.h"):
+        negative = {**state, key: -np.abs(state[key])}
+        with pytest.raises(RestartError, match=rf"non-positive values in {key}, a density or smoothing"):
+            next(iter(sod.simulate(None, None, restart=Restart(negative))))
 
 
 def _run_until_progress(tmp_path: Path, env: dict | None = None) -> tuple[subprocess.Popen, str]:
@@ -765,3 +770,10 @@ def test_two_signals_back_to_back_leave_the_partial(tmp_path):
     assert proc.returncode == 130, seen + err
     assert "sph1d run --resume r.partial.nc" in err and "Traceback" not in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.partial.nc"]
+
+
+@pytest.mark.parametrize("resume", [0, 1.5, [], {}, True, b"r.partial.nc", ("r.partial.nc",)])
+def test_resume_given_what_is_not_a_path_is_refused_in_sph1ds_words(resume):
+    # a TypeError from os.fspath or pathlib ("expected str, bytes or os.PathLike object, not int")
+    with pytest.raises(ResultError, match=r"a partial result is given by its path, a str or a Path \(got"):
+        sph1d.run(resume=resume)

@@ -587,3 +587,17 @@ def test_the_workers_get_the_largest_runs_first_and_the_result_keeps_the_sweeps_
     ]
     runs.append(SimpleNamespace(case=SimpleNamespace(), label="no count"))
     assert [r.label for r in largest_first(runs)] == ["1", "3", "2", "0", "no count"]
+def test_a_local_cluster_never_gets_more_workers_than_there_are_runs(tmp_path, capsys, monkeypatch):
+    # --workers 99999999999999999999 on a sweep of two runs asked LocalCluster for that many processes
+    from sph1d.sweep import engine
+
+    asked = []
+
+    def connect(workers, scheduler):
+        asked.append(workers)
+        raise engine.SweepError("no cluster in this test")
+
+    monkeypatch.setattr(engine, "connect", connect)
+    spec = _write(tmp_path / "s.toml", 'case = "heat_neumann"\n[sweep]\n"domain.particles" = [10, 20]\n')
+    code, _, err = _cli(["sweep", spec, "-o", tmp_path / "o.nc", "--workers", "99999999999999999999"], capsys)
+    assert code == 2 and "no cluster in this test" in err and asked == [2], (asked, err)
