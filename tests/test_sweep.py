@@ -587,6 +587,8 @@ def test_the_workers_get_the_largest_runs_first_and_the_result_keeps_the_sweeps_
     ]
     runs.append(SimpleNamespace(case=SimpleNamespace(), label="no count"))
     assert [r.label for r in largest_first(runs)] == ["1", "3", "2", "0", "no count"]
+
+
 def test_a_local_cluster_never_gets_more_workers_than_there_are_runs(tmp_path, capsys, monkeypatch):
     # --workers 99999999999999999999 on a sweep of two runs asked LocalCluster for that many processes
     from sph1d.sweep import engine
