@@ -181,11 +181,13 @@ def _stopped_study(
 ) -> Exception:
     """A stopped study: the resolutions done are kept (with ``output``, saved as a partial study)."""
     from . import results, signals
-    from .errors import SPH1DError
+    from .errors import CaseError, ParameterError, ResultError, SPH1DError
     from .runner import RunStoppedError
 
     if isinstance(exc, RunStoppedError) and isinstance(exc.__cause__, KeyboardInterrupt):
         exc = exc.__cause__
+    if not runs and isinstance(exc, (ResultError, CaseError, ParameterError)):  # a bad store, before any run
+        return exc
     partial, where = None, ""
     if runs:
         try:

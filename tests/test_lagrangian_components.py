@@ -380,3 +380,9 @@ def test_tait():
     assert not t.uses_energy and not t.positive_energy
     with pytest.raises(ParameterError, match="cavitation"):
         t.check_state("[problem]", 1000.0, -1e9)
+
+
+@pytest.mark.parametrize("gamma", [1.0, 1e3, 1e308])
+def test_an_ideal_gas_gamma_outside_one_to_a_hundred_is_refused_by_name(gamma):
+    with pytest.raises(ParameterError, match="gamma must exceed 1 and be at most 100"):
+        eos_mod.create("ideal_gas", gamma=gamma)

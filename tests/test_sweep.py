@@ -603,3 +603,12 @@ def test_a_local_cluster_never_gets_more_workers_than_there_are_runs(tmp_path, c
     spec = _write(tmp_path / "s.toml", 'case = "heat_neumann"\n[sweep]\n"domain.particles" = [10, 20]\n')
     code, _, err = _cli(["sweep", spec, "-o", tmp_path / "o.nc", "--workers", "99999999999999999999"], capsys)
     assert code == 2 and "no cluster in this test" in err and asked == [2], (asked, err)
+
+
+def test_a_convergence_study_with_a_store_it_cannot_create_is_bad_input(capsys):
+    # /proc takes no new folders: the store is refused before any run, as a sweep's is (exit 2)
+    code, _, err = _cli(
+        ["convergence", "heat_dirichlet", "--particles", "16,32", "--store", "/proc/sph1d-store"],
+        capsys,
+    )
+    assert code == 2 and "cannot be created" in err and "study failed" not in err, err

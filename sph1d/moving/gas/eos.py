@@ -81,9 +81,15 @@ class IdealGas(Eos):
 
     gamma: float = attrs.field(default=1.4, converter=float, validator=_positive)
 
+    #: the largest ratio of specific heats taken (5/3 monatomic, 1.4 diatomic; beyond it c**2 and the
+    #: exact solutions' powers of gamma overflow long before any gas is modelled)
+    MAX_GAMMA: ClassVar[float] = 100.0
+
     def __attrs_post_init__(self) -> None:
-        if not self.gamma > 1.0:
-            raise ValueError(f"gamma must exceed 1 for an ideal gas, got {self.gamma!r}")
+        if not 1.0 < self.gamma <= self.MAX_GAMMA:
+            raise ValueError(
+                f"gamma must exceed 1 and be at most {self.MAX_GAMMA:g} for an ideal gas, got {self.gamma!r}"
+            )
 
     def pressure(self, rho: Any, u: Any) -> np.ndarray:
         return (self.gamma - 1.0) * np.asarray(rho, dtype=float) * np.asarray(u, dtype=float)
