@@ -420,10 +420,12 @@ def cmd_convergence(args: argparse.Namespace) -> int:
 
     start = time.perf_counter()
     workers = args.workers if args.workers is not None else None if args.scheduler else 0
+    given = args.particles is not None
+    particles = args.particles if given else [25, 50, 100]
     try:
         study = convergence(
             args.case,
-            args.particles,
+            particles,
             args.set,
             output=args.output,
             progress=progress,
@@ -433,6 +435,21 @@ def cmd_convergence(args: argparse.Namespace) -> int:
         )
     except RunStoppedError as exc:
         return _stopped(exc)
+    except SPH1DError as exc:
+        if given:
+            raise
+        # the default resolutions are the reference case's; a case refusing one of them gets a hint
+        try:
+            from .case import load_case
+
+            n = int(getattr(load_case(args.case, args.set), "particles", 0) or 0)
+        except Exception:  # the case itself is bad: the error above says why
+            n = 0
+        hint = f"--particles {n},{2 * n},{4 * n}" if n else "--particles N,2N,4N"
+        raise SPH1DError(
+            f"{exc} (at the default --particles {','.join(map(str, particles))}; give resolutions"
+            f" this case runs at, e.g. {hint})"
+        ) from None
     print(f"{_safe(study.attrs['title'])}  [{_safe(study.attrs['sph1d_case_source'])}]")
     print(_safe(model_of(study).study_table(study)))
     print(f"{study.sizes['particles']} resolutions in {time.perf_counter() - start:.2f} s", end="")
@@ -698,7 +715,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--particles",
         type=_particle_list,
-        default=[25, 50, 100],
+        default=None,
         metavar="N1,N2,...",
         help="particle counts, at least two (default 25,50,100); h/dy stays at the case's smoothing_ratio",
     )

@@ -450,3 +450,11 @@ def test_the_title_says_which_components_set_changed():
     assert sph1d.load_case("channel_flow", ["domain.particles=50", "integrator.name='bdf'"]).title == base
     mine = sph1d.load_case("channel_flow", ["laplacian.correction='kernel_gradient'", "title='mine'"]).title
     assert mine == "mine"
+
+
+def test_a_case_the_default_convergence_resolutions_do_not_fit_is_told_which_to_give(capsys):
+    assert main(["convergence", "noh_spherical"]) == 2
+    err = capsys.readouterr().err
+    assert "the window must lie inside" in err
+    assert "(at the default --particles 25,50,100; give resolutions this case runs at," in err
+    assert "e.g. --particles 100,200,400)" in err

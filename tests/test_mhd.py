@@ -70,7 +70,8 @@ def test_without_the_tensile_correction_the_alfven_wave_clumps():
         ("problem.pressure=-0.1", "[problem]: pressure = -0.1; an ideal gas needs a positive pressure"),
         (
             "eos.gamma=1.0",
-            "[eos]: equation of state 'ideal_gas': gamma must exceed 1 and be at most 100 for an ideal gas, got 1.0",
+            "[eos]: equation of state 'ideal_gas': gamma must exceed 1 and be at most 100 for an ideal gas,"
+            " got 1.0",
         ),
         ("problem.field_x=0", "[problem] field_x = 0.0: an Alfven wave needs B_x != 0"),
         ("lorentz.correction='half'", "[lorentz] correction = 'half': expected one of 'borve', 'none'"),
