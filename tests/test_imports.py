@@ -16,8 +16,9 @@ import textwrap
 
 import pytest
 
-#: modules a fixed-particle run has no use for
-UNUSED = ("numba", "dask", "distributed", "sph1d.moving")
+#: modules a fixed-particle run has no use for (the reference case runs rk4: scipy.linalg's
+#: banded LU is for the implicit and exponential integrators and large steady states, 40 ms to import)
+UNUSED = ("numba", "dask", "distributed", "sph1d.moving", "scipy.linalg")
 
 _REPORT = textwrap.dedent(
     """

@@ -531,3 +531,13 @@ def test_a_run_that_would_not_end_is_refused_before_it_starts(overrides):
     # raised before the run starts, so there is nothing computed and nothing to keep
     with pytest.raises(ParameterError, match=r"steps, more than the 1e\+09 a run may take"):
         sph1d.run("channel_flow", overrides)
+
+
+def test_a_small_steady_state_by_numpys_dense_solve_is_the_banded_ones():
+    from sph1d.case import load_case
+    from sph1d.integrators.linalg import DENSE_STEADY, steady_state
+
+    for n in (25, DENSE_STEADY):
+        system = load_case("channel_flow", [f"domain.particles={n}"]).discretise().system
+        dense, banded = steady_state(system), steady_state(system, "banded")
+        np.testing.assert_allclose(dense, banded, rtol=1e-12, atol=1e-15 * np.abs(banded).max())

@@ -27,6 +27,9 @@ from .shared import cached, same_step
 
 #: Largest ``kl + ku`` for which the banded LU is preferred to SuperLU.
 MAX_BAND = 32
+#: Up to this many unknowns a steady state is one dense numpy solve (``auto``): the explicit
+#: integrators' fast path on a small case then needs no scipy.linalg, 40 ms of a run's start-up.
+DENSE_STEADY = 256
 
 
 class Factor(Protocol):
@@ -191,18 +194,26 @@ def steady_state(system: LinearSystem, method: str = "auto") -> np.ndarray:
 
     def compute() -> Any:
         hint = "(zero-gradient or periodic conditions at both ends leave it singular)"
-        try:
-            lu = LinearSolver(system, method).factor(1.0, 0.0)
-        except SimulationError as exc:
-            raise SimulationError(f"the system has no unique steady state: {exc} {hint}") from None
-        vs = lu.solve(-system.b)
+        probe = np.random.default_rng(7).standard_normal(system.b.size)
+        if method == "auto" and system.b.size <= DENSE_STEADY:
+            # numpy's dense LU: a small system's steady state without importing scipy.linalg
+            try:
+                both = np.linalg.solve(system.A.toarray(), np.column_stack((-system.b, probe)))
+            except np.linalg.LinAlgError as exc:
+                raise SimulationError(f"the system has no unique steady state: {exc} {hint}") from None
+            vs, solved_probe = np.ascontiguousarray(both[:, 0]), both[:, 1]
+        else:
+            try:
+                lu = LinearSolver(system, method).factor(1.0, 0.0)
+            except SimulationError as exc:
+                raise SimulationError(f"the system has no unique steady state: {exc} {hint}") from None
+            vs, solved_probe = lu.solve(-system.b), lu.solve(probe)
         # ||A|| ||A^-1 r|| / ||r|| bounds cond(A) from below; rounding leaves an exactly
         # singular A with a pivot ~ eps ||A|| and so this ratio ~ 1/eps, far above the
         # ~N^2 of a diffusion operator (1e12 at N = 1e6)
-        probe = np.random.default_rng(7).standard_normal(system.b.size)
         norm = abs(system.A).sum(axis=1).max()
         cond = max(
-            norm * np.abs(lu.solve(probe)).max() / np.abs(probe).max(),
+            norm * np.abs(solved_probe).max() / np.abs(probe).max(),
             norm * np.abs(vs).max() / max(np.abs(system.b).max(), np.finfo(float).tiny),
         )
         if not (np.isfinite(vs).all() and cond < 1e-2 / np.finfo(float).eps):
