@@ -533,7 +533,7 @@ def test_a_run_that_would_not_end_is_refused_before_it_starts(overrides):
         sph1d.run("channel_flow", overrides)
 
 
-def test_a_small_steady_state_by_numpys_dense_solve_is_the_banded_ones():
+def test_a_small_steady_state_by_the_dense_solve_is_the_banded_ones():
     from sph1d.case import load_case
     from sph1d.integrators.linalg import DENSE_STEADY, steady_state
 
@@ -541,3 +541,17 @@ def test_a_small_steady_state_by_numpys_dense_solve_is_the_banded_ones():
         system = load_case("channel_flow", [f"domain.particles={n}"]).discretise().system
         dense, banded = steady_state(system), steady_state(system, "banded")
         np.testing.assert_allclose(dense, banded, rtol=1e-12, atol=1e-15 * np.abs(banded).max())
+
+
+def test_the_dense_solve_pivots_and_refuses_a_singular_matrix():
+    from sph1d.errors import SimulationError
+    from sph1d.integrators.linalg import dense_solve
+
+    rng = np.random.default_rng(3)
+    M = rng.standard_normal((9, 9))
+    M[0, 0] = 0.0  # the first pivot must come from another row
+    rhs = rng.standard_normal((9, 2))
+    np.testing.assert_allclose(M @ dense_solve(M, rhs), rhs, atol=1e-12)
+    np.testing.assert_allclose(M @ dense_solve(M, rhs[:, 0]), rhs[:, 0], atol=1e-12)
+    with pytest.raises(SimulationError, match="singular"):
+        dense_solve(np.ones((3, 3)), np.ones(3))

@@ -27,9 +27,9 @@ from .shared import cached, same_step
 
 #: Largest ``kl + ku`` for which the banded LU is preferred to SuperLU.
 MAX_BAND = 32
-#: Up to this many unknowns a steady state is one dense numpy solve (``auto``): the explicit
-#: integrators' fast path on a small case then needs no scipy.linalg, 40 ms of a run's start-up.
-DENSE_STEADY = 256
+#: Up to this many unknowns a steady state is one dense solve (:func:`dense_solve`, ``auto``): the
+#: explicit integrators' fast path on a small case then needs no scipy.linalg, 40 ms of a run's start-up.
+DENSE_STEADY = 128
 
 
 class Factor(Protocol):
@@ -185,6 +185,33 @@ def _band(A: sp.spmatrix, kl: int, ku: int) -> np.ndarray:
     return band
 
 
+def dense_solve(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``M^-1 rhs`` by Gaussian elimination with partial pivoting, in numpy's elementwise operations.
+
+    For small systems only (O(n**3), n steps in Python). numpy.linalg.solve would give the
+    same numbers to rounding, but through a threaded BLAS whose rounding depends on the number
+    of threads: a sweep's worker (one thread) and this process (two) then disagreed in the
+    last digits. Elementwise operations round the same way everywhere. A zero pivot is a
+    :class:`SimulationError`.
+    """
+    a = np.array(M, dtype=float)
+    x = np.array(rhs, dtype=float).reshape(a.shape[0], -1)
+    n = a.shape[0]
+    for k in range(n):
+        p = k + int(np.argmax(np.abs(a[k:, k])))
+        if a[p, k] == 0.0:
+            raise SimulationError(f"the matrix is singular (no pivot in column {k})")
+        if p != k:
+            a[[k, p]] = a[[p, k]]
+            x[[k, p]] = x[[p, k]]
+        factors = a[k + 1 :, k] / a[k, k]
+        a[k + 1 :, k:] -= factors[:, None] * a[k, k:][None, :]
+        x[k + 1 :] -= factors[:, None] * x[k][None, :]
+    for k in range(n - 1, -1, -1):
+        x[k] = (x[k] - np.sum(a[k, k + 1 :, None] * x[k + 1 :], axis=0)) / a[k, k]
+    return x.reshape(np.shape(rhs))
+
+
 def steady_state(system: LinearSystem, method: str = "auto") -> np.ndarray:
     """The steady state ``v_s = -A^{-1} b`` (one sparse solve, cached per system).
 
@@ -196,10 +223,10 @@ def steady_state(system: LinearSystem, method: str = "auto") -> np.ndarray:
         hint = "(zero-gradient or periodic conditions at both ends leave it singular)"
         probe = np.random.default_rng(7).standard_normal(system.b.size)
         if method == "auto" and system.b.size <= DENSE_STEADY:
-            # numpy's dense LU: a small system's steady state without importing scipy.linalg
+            # a small system's steady state without importing scipy.linalg
             try:
-                both = np.linalg.solve(system.A.toarray(), np.column_stack((-system.b, probe)))
-            except np.linalg.LinAlgError as exc:
+                both = dense_solve(system.A.toarray(), np.column_stack((-system.b, probe)))
+            except SimulationError as exc:
                 raise SimulationError(f"the system has no unique steady state: {exc} {hint}") from None
             vs, solved_probe = np.ascontiguousarray(both[:, 0]), both[:, 1]
         else:
