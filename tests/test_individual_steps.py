@@ -128,6 +128,7 @@ def test_a_run_stopped_and_resumed_ends_bit_for_bit(tmp_path, monkeypatch):
         ("sod", [INDIVIDUAL, "boundary.right.name='open'"], r"\[boundary.right\] name = 'open'"),
         ("acoustic_wave", [INDIVIDUAL], r"\[boundary.left\] name = 'periodic'"),
         ("dam_break_wet", [INDIVIDUAL], r"\[model\]: leapfrog_individual evaluates the gas only"),
+        ("dustywave", [INDIVIDUAL], r"\[integrator\] name = 'leapfrog_individual': a species case steps"),
     ],
 )  # fmt: skip
 def test_what_it_cannot_advance_is_refused_before_the_run(case, overrides, message, monkeypatch):

@@ -221,6 +221,12 @@ class SpeciesModel(Model[tuple[CoupledLoop, list[MovingState]]]):
         out = rd.table(doc, "output")
         integ_table = rd.table(doc, "integrator")
         integ = cls.SCHEMA.read(rd, doc, "integrator")
+        if type(integ).advance is MovingIntegrator.advance:  # its own time loop only (solve)
+            raise rd.fail(
+                f"[integrator] name = {getattr(type(integ), 'registered_name', type(integ).__name__)!r}",
+                "a species case steps every species by one common step, which this integrator does not"
+                " take (it has its own time loop); use leapfrog_kdk or predictor_corrector",
+            )
 
         table = rd.table(doc, "species")
         if len(table) < 1:
