@@ -198,12 +198,22 @@ def test_the_interpoint_force_converges_only_with_two_spacings_per_h():
         ([*CRK, 'scheme.riemann="hllc"'], "riemann"),
         ([*CRK, "scheme.cl=-1"], "cl must be a non-negative finite number"),
         ([*CRK, "scheme.eta_fold=0"], "eta_fold must be a positive finite number"),
+        ([*CRK, 'boundary.right.name="buffer"'], "[boundary.right] name = 'buffer': [scheme] name = "),
     ],
 )
 def test_what_crksph_cannot_take_is_refused_in_one_line(overrides, message):
     with pytest.raises(CaseError) as err:
         sph1d.load_case("sod", overrides)
     assert message in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("end", ["reflecting_wall", "open"])
+def test_a_gas_at_rest_stays_at_rest_at_the_ends_it_takes(end):
+    # a buffer's uncorrected frozen kernels moved it (max |v| 3.8e-3 by t = 0.15): refused above
+    rest = ["problem.right_density=1.0", "problem.right_pressure=1.0", "domain.particles=100"]
+    ends = [f"boundary.{side}.name={end!r}" for side in ("left", "right")]
+    ds = sph1d.run("sod", [*CRK, *rest, *ends])
+    assert float(np.abs(ds["velocity"]).max()) < 1e-13  # measured 2e-15 (wall), 3e-15 (open)
 
 
 def test_crksph_off_the_plane_is_refused_before_the_run(capsys):

@@ -199,6 +199,9 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
         if periodic[0] != periodic[1]:
             raise rd.fail("[boundary]", "periodic must be used at both ends or at neither")
         physics.check_domain(rd, a, b, periodic[0])
+        for side, bc in sides.items():
+            if (why := physics.boundary_refusal(bc)) is not None:
+                raise rd.fail(f"[boundary.{side}] name = {getattr(type(bc), 'registered_name', '?')!r}", why)
         geometry = dom.get("geometry", "planar")
         if geometry != "planar":
             physics = cls.curvilinear(rd, physics, geometry, a, sides)

@@ -519,6 +519,10 @@ class MovingPhysics:
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         """Refuse (``raise rd.fail(...)``) a tube or boundaries the physics' problem cannot use."""
 
+    def boundary_refusal(self, boundary: Any) -> str | None:
+        """Why this physics, with its components, cannot take ``boundary`` at an end (None if it can)."""
+        return None
+
     def geometry_refusal(self, geometry: str) -> str | None:
         """Why this physics, with its components, cannot run in ``geometry`` (None if it can).
 

@@ -60,9 +60,10 @@ leapfrog's joined kicks need); ``"equal"`` splits every pair's work in halves.
 ``h_a / ((c_a + c_b) / 2 - w_ab + 1.2 (C_l max(c_a, c_b) + C_q |mu|))`` (Monaghan 1992, ARA&A
 30:543, sect. 10.3), through :attr:`CRKForces.limits`.
 
-The density is the engine's summation density; ``V`` only weights the corrected sums. Planar
-geometry only; the scheme brings its own viscosity, so ``[viscosity]``, ``[conductivity]`` and
-``[switch]`` must be ``none``.
+The density is the engine's (``[density]``, summation or continuity, with the uncorrected kernel);
+``V`` only weights the corrected sums. Planar geometry only, and no ``buffer`` end (its frozen
+particles keep ``A = 1``, ``B = 0``, so the forces beside them do not balance); the scheme brings
+its own viscosity, so ``[viscosity]``, ``[conductivity]`` and ``[switch]`` must be ``none``.
 """
 
 from __future__ import annotations
@@ -252,6 +253,10 @@ class CRKSPH(Scheme):
     default_viscosity: ClassVar[str] = "none"
     planar_reason: ClassVar[str] = (
         "its corrected kernels reproduce linear fields in x, not the area-weighted r**k form"
+    )
+    frozen_reason: ClassVar[str | None] = (
+        "leaves the kernels of a buffer's frozen particles uncorrected (A = 1, B = 0), so their pair"
+        " forces do not balance and a gas at rest beside them moves"
     )
 
     def refuse(self, eos, viscosity, conductivity, switch):

@@ -128,6 +128,16 @@ class GasPhysics(MovingPhysics):
         """The power of the radius in a shell's area: 0 planar, 1 cylindrical, 2 spherical."""
         return power(self.geometry)
 
+    def boundary_refusal(self, boundary: Any) -> str | None:
+        """A scheme with a :attr:`~.schemes.Scheme.frozen_reason` takes no end with frozen particles."""
+        from ..boundaries import MovingBoundary
+
+        reason = self.scheme.frozen_reason
+        if reason is None or type(boundary).frozen is MovingBoundary.frozen:
+            return None
+        name = getattr(type(self.scheme), "registered_name", type(self.scheme).__name__)
+        return f"[scheme] name = {name!r} {reason}; use reflecting_wall or open"
+
     def geometry_refusal(self, geometry: str) -> str | None:
         """The curvilinear form is grad-h SPH without a switch, for a problem solved in that geometry."""
         if geometry == "planar":
