@@ -724,7 +724,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", metavar="FIG.png", help="the figure file (default: RESULT.png)")
     s.set_defaults(func=cmd_plot)
 
-    s = sub.add_parser("animate", help="animate a run's output times, one frame each, as a GIF")
+    s = sub.add_parser("animate", help="animate a run's output times, a frame each (at most 300), GIF or MP4")
     s.add_argument("result", help="a result .nc from 'sph1d run -o' with two or more output times")
     s.add_argument(
         "-o", "--output", metavar="MOVIE.gif", help="the animation file, .gif or .mp4 (default: RESULT.gif)"

@@ -76,6 +76,8 @@ def test_frame_times_thin_long_runs_evenly():
     assert animation.frame_times(5) == [0, 1, 2, 3, 4]
     picked = animation.frame_times(1000, limit=10)
     assert picked[0] == 0 and picked[-1] == 999 and len(picked) == 10
+    default = animation.frame_times(1000)  # the 300 of the user guide and 'sph1d animate --help'
+    assert len(default) == 300 and default[0] == 0 and default[-1] == 999
 
 
 def test_an_mp4_holds_one_frame_per_output_time(dam, tmp_path, capsys):
