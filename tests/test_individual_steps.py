@@ -143,6 +143,21 @@ def test_what_it_cannot_advance_is_refused_before_the_run(case, overrides, messa
         sph1d.run(case, overrides)
 
 
+def test_a_subclass_of_the_gas_physics_is_refused_as_itself_not_as_its_scheme(monkeypatch):
+    import attrs
+
+    from sph1d.moving.gas.physics import GasPhysics
+
+    class Heated(GasPhysics):  # may change any formula; its scheme is still 'sph'
+        pass
+
+    case = sph1d.load_case("sod", [INDIVIDUAL, "domain.particles=60"])
+    physics = Heated(**{f.name: getattr(case.physics, f.name) for f in attrs.fields(GasPhysics) if f.init})
+    monkeypatch.setattr(individual.IndividualLeapfrog, "_block", lambda *a: pytest.fail("the run started"))
+    with pytest.raises(SPH1DError, match=r"\[model\]: leapfrog_individual .* not its subclass Heated"):
+        sph1d.run(attrs.evolve(case, physics=physics))
+
+
 def test_the_cli_refuses_a_bad_number_of_bins_in_one_line_with_exit_2(tmp_path):
     run = subprocess.run(
         [sys.executable, "-m", "sph1d", "run", "sedov_spherical_individual", "--set", "integrator.bins=99",

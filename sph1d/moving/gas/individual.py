@@ -352,7 +352,12 @@ class IndividualLeapfrog(MovingIntegrator):
                 f"[switch] name = {getattr(type(physics.switch), 'registered_name', '?')!r}:"
                 " leapfrog_individual evaluates grad-h SPH without a viscosity switch (name = 'none')"
             )
-        elif type(physics) is not GasPhysics or type(physics.scheme) is not schemes.StandardSPH:
+        elif type(physics) is not GasPhysics:  # a subclass may change the formulas it evaluates
+            why = (
+                f"[model]: leapfrog_individual evaluates the gas physics itself, not its subclass"
+                f" {type(physics).__name__}; use leapfrog_kdk"
+            )
+        elif type(physics.scheme) is not schemes.StandardSPH:
             why = (
                 f"[scheme] name = {getattr(type(physics.scheme), 'registered_name', '?')!r}:"
                 " leapfrog_individual evaluates grad-h SPH only (name = 'sph')"
