@@ -216,6 +216,15 @@ def test_a_gas_at_rest_stays_at_rest_at_the_ends_it_takes(end):
     assert float(np.abs(ds["velocity"]).max()) < 1e-13  # measured 2e-15 (wall), 3e-15 (open)
 
 
+def test_an_unstable_crksph_run_is_advised_on_its_own_viscosity():
+    from sph1d.runner import RunStoppedError
+
+    # Woodward-Colella's 1e5 pressure ratio at cfl 0.5: a negative energy at the first step
+    with pytest.raises(RunStoppedError, match=r"\[scheme\] cl and cq") as err:
+        sph1d.run("woodward_colella", [*CRK, "domain.particles=200"])
+    assert "[viscosity] alpha" not in str(err.value)  # the gas's advice, for a section set to none
+
+
 def test_crksph_off_the_plane_is_refused_before_the_run(capsys):
     with pytest.raises(CaseError, match=r"\[scheme\] name = 'crksph' is planar .*reproduce linear fields"):
         sph1d.load_case("noh_spherical", CRK)

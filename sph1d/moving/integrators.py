@@ -344,7 +344,7 @@ class MovingIntegrator(Integrator):
 
         def fail(what: str) -> SimulationError:  # the message is built only when something failed
             return SimulationError(
-                f"unstable run at step {s.step} (t = {s.t:.6g}, dt = {dt:.3g}): {what}; {system.physics.HINT}"
+                f"unstable run at step {s.step} (t = {s.t:.6g}, dt = {dt:.3g}): {what}; {system.physics.hint}"
             )
 
         physics = system.physics

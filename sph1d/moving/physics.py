@@ -441,7 +441,7 @@ class MovingPhysics:
     EVOLVED: ClassVar[Mapping[str, str]] = {}
     TOTALS: ClassVar[Mapping[str, tuple[str, str]]] = {}
     SECTIONS: ClassVar[tuple[str, ...]] = ("physics",)
-    #: what an unstable run's message advises
+    #: what an unstable run's message advises (through :attr:`hint`)
     HINT: ClassVar[str] = "reduce [integrator] cfl"
     COMPONENTS: ClassVar[Mapping[str, tuple[Registry[Any], tuple[str, ...]]]] = {}
     #: the physics' component sections, declared once (:mod:`sph1d.schema`): a class that
@@ -518,6 +518,11 @@ class MovingPhysics:
 
     def check_domain(self, rd: Reader, left: float, right: float, periodic: bool) -> None:
         """Refuse (``raise rd.fail(...)``) a tube or boundaries the physics' problem cannot use."""
+
+    @property
+    def hint(self) -> str:
+        """What an unstable run's message advises: :attr:`HINT`, unless the components know better."""
+        return self.HINT
 
     def boundary_refusal(self, boundary: Any) -> str | None:
         """Why this physics, with its components, cannot take ``boundary`` at an end (None if it can)."""

@@ -254,6 +254,9 @@ class CRKSPH(Scheme):
     planar_reason: ClassVar[str] = (
         "its corrected kernels reproduce linear fields in x, not the area-weighted r**k form"
     )
+    hint: ClassVar[str | None] = (
+        "reduce [integrator] cfl, or check [scheme] cl and cq (CRKSPH's own viscosity; [viscosity] is none)"
+    )
     frozen_reason: ClassVar[str | None] = (
         "leaves the kernels of a buffer's frozen particles uncorrected (A = 1, B = 0), so their pair"
         " forces do not balance and a gas at rest beside them moves"

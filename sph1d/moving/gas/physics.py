@@ -128,6 +128,11 @@ class GasPhysics(MovingPhysics):
         """The power of the radius in a shell's area: 0 planar, 1 cylindrical, 2 spherical."""
         return power(self.geometry)
 
+    @property
+    def hint(self) -> str:
+        """The scheme's advice to an unstable run, if it has its own (CRKSPH has no ``[viscosity]``)."""
+        return self.scheme.hint or self.HINT
+
     def boundary_refusal(self, boundary: Any) -> str | None:
         """A scheme with a :attr:`~.schemes.Scheme.frozen_reason` takes no end with frozen particles."""
         from ..boundaries import MovingBoundary

@@ -44,6 +44,8 @@ class Scheme:
     default_viscosity: ClassVar[str] = "signal_velocity"
     #: why a scheme other than grad-h SPH runs in planar geometry only (``{geometry}``: the one refused)
     planar_reason: ClassVar[str] = "it has no curvilinear form"
+    #: what an unstable run's message advises with this scheme (None: the gas's HINT)
+    hint: ClassVar[str | None] = None
     #: why the scheme cannot take a buffer end's frozen particles (None: it can)
     frozen_reason: ClassVar[str | None] = None
 
