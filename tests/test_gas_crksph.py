@@ -216,6 +216,18 @@ def test_a_gas_at_rest_stays_at_rest_at_the_ends_it_takes(end):
     assert float(np.abs(ds["velocity"]).max()) < 1e-13  # measured 2e-15 (wall), 3e-15 (open)
 
 
+def test_the_acoustic_wave_is_unstable_at_1_2_spacings_per_h_and_stable_at_2():
+    # docs/gas_dynamics.md: with no shock to damp it, a spacing mode grows at h = 1.2 dx; at h = 2 dx
+    # the error grows like grad-h SPH's phase error, about linearly in t (x 3 from t = 1 to 3)
+    growth = {}
+    for eta in (1.2, 2.0):
+        ds = sph1d.run("acoustic_wave", [*CRK, "output.time=[1.0, 3.0]", f"density.eta={eta}"])
+        l1 = ds.sph1d.norms()["l1_density"].values
+        growth[eta] = l1[1] / l1[0]
+    assert growth[1.2] > 20.0  # measured 67 (8.0e-8 to 5.4e-6)
+    assert growth[2.0] < 4.0  # measured 2.2 (2.3e-8 to 4.9e-8); grad-h SPH's is 2.9
+
+
 def test_an_unstable_crksph_run_is_advised_on_its_own_viscosity():
     from sph1d.runner import RunStoppedError
 
