@@ -126,6 +126,7 @@ def test_a_run_stopped_and_resumed_ends_bit_for_bit(tmp_path, monkeypatch):
         ("sod", [INDIVIDUAL, "switch.name='morris_monaghan'"], r"\[switch\] name = 'morris_monaghan'"),
         ("sod_gsph", [INDIVIDUAL], r"\[scheme\] name = 'gsph': leapfrog_individual"),
         ("sod", [INDIVIDUAL, "boundary.right.name='open'"], r"\[boundary.right\] name = 'open'"),
+        ("sod", [INDIVIDUAL, "boundary.right.name='buffer'"], r"\[boundary.right\] name = 'buffer'"),
         ("acoustic_wave", [INDIVIDUAL], r"\[boundary.left\] name = 'periodic'"),
         ("dam_break_wet", [INDIVIDUAL], r"\[model\]: leapfrog_individual evaluates the gas only"),
         ("dustywave", [INDIVIDUAL], r"\[integrator\] name = 'leapfrog_individual': a species case steps"),

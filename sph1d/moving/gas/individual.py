@@ -55,6 +55,7 @@ from ... import cost
 from ...errors import CaseError, RestartError, SimulationError
 from ...integrators import registry
 from ...restart import INDEX, TIME, Restart
+from ..boundaries import MovingBoundary
 from ..integrators import MovingIntegrator
 from ..pairs import gather_pairs
 from ..physics import Interactions, Particles
@@ -364,7 +365,7 @@ class IndividualLeapfrog(MovingIntegrator):
             )
         else:
             for side, bc in (("left", system.left), ("right", system.right)):
-                if bc.periodic or bc.removes or system.frozen is not None:
+                if bc.periodic or bc.removes or type(bc).frozen is not MovingBoundary.frozen:
                     why = (
                         f"[boundary.{side}] name = {getattr(type(bc), 'registered_name', '?')!r}:"
                         " leapfrog_individual takes walls and mirror ends only (no periodic, open or"
