@@ -198,12 +198,43 @@ def test_the_interpoint_force_converges_only_with_two_spacings_per_h():
         ([*CRK, 'scheme.riemann="hllc"'], "riemann"),
         ([*CRK, "scheme.cl=-1"], "cl must be a non-negative finite number"),
         ([*CRK, "scheme.eta_fold=0"], "eta_fold must be a positive finite number"),
+        ([*CRK, 'boundary.right.name="buffer"'], "[boundary.right] name = 'buffer': [scheme] name = "),
     ],
 )
 def test_what_crksph_cannot_take_is_refused_in_one_line(overrides, message):
     with pytest.raises(CaseError) as err:
         sph1d.load_case("sod", overrides)
     assert message in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("end", ["reflecting_wall", "open"])
+def test_a_gas_at_rest_stays_at_rest_at_the_ends_it_takes(end):
+    # a buffer's uncorrected frozen kernels moved it (max |v| 3.8e-3 by t = 0.15): refused above
+    rest = ["problem.right_density=1.0", "problem.right_pressure=1.0", "domain.particles=100"]
+    ends = [f"boundary.{side}.name={end!r}" for side in ("left", "right")]
+    ds = sph1d.run("sod", [*CRK, *rest, *ends])
+    assert float(np.abs(ds["velocity"]).max()) < 1e-13  # measured 2e-15 (wall), 3e-15 (open)
+
+
+def test_the_acoustic_wave_is_unstable_at_1_2_spacings_per_h_and_stable_at_2():
+    # docs/gas_dynamics.md: with no shock to damp it, a spacing mode grows at h = 1.2 dx; at h = 2 dx
+    # the error grows like grad-h SPH's phase error, about linearly in t (x 3 from t = 1 to 3)
+    growth = {}
+    for eta in (1.2, 2.0):
+        ds = sph1d.run("acoustic_wave", [*CRK, "output.time=[1.0, 3.0]", f"density.eta={eta}"])
+        l1 = ds.sph1d.norms()["l1_density"].values
+        growth[eta] = l1[1] / l1[0]
+    assert growth[1.2] > 20.0  # measured 67 (8.0e-8 to 5.4e-6)
+    assert growth[2.0] < 4.0  # measured 2.2 (2.3e-8 to 4.9e-8); grad-h SPH's is 2.9
+
+
+def test_an_unstable_crksph_run_is_advised_on_its_own_viscosity():
+    from sph1d.runner import RunStoppedError
+
+    # Woodward-Colella's 1e5 pressure ratio at cfl 0.5: a negative energy at the first step
+    with pytest.raises(RunStoppedError, match=r"\[scheme\] cl and cq") as err:
+        sph1d.run("woodward_colella", [*CRK, "domain.particles=200"])
+    assert "[viscosity] alpha" not in str(err.value)  # the gas's advice, for a section set to none
 
 
 def test_crksph_off_the_plane_is_refused_before_the_run(capsys):

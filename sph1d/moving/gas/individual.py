@@ -55,6 +55,7 @@ from ... import cost
 from ...errors import CaseError, RestartError, SimulationError
 from ...integrators import registry
 from ...restart import INDEX, TIME, Restart
+from ..boundaries import MovingBoundary
 from ..integrators import MovingIntegrator
 from ..pairs import gather_pairs
 from ..physics import Interactions, Particles
@@ -352,14 +353,19 @@ class IndividualLeapfrog(MovingIntegrator):
                 f"[switch] name = {getattr(type(physics.switch), 'registered_name', '?')!r}:"
                 " leapfrog_individual evaluates grad-h SPH without a viscosity switch (name = 'none')"
             )
-        elif type(physics) is not GasPhysics or type(physics.scheme) is not schemes.StandardSPH:
+        elif type(physics) is not GasPhysics:  # a subclass may change the formulas it evaluates
+            why = (
+                f"[model]: leapfrog_individual evaluates the gas physics itself, not its subclass"
+                f" {type(physics).__name__}; use leapfrog_kdk"
+            )
+        elif type(physics.scheme) is not schemes.StandardSPH:
             why = (
                 f"[scheme] name = {getattr(type(physics.scheme), 'registered_name', '?')!r}:"
                 " leapfrog_individual evaluates grad-h SPH only (name = 'sph')"
             )
         else:
             for side, bc in (("left", system.left), ("right", system.right)):
-                if bc.periodic or bc.removes or system.frozen is not None:
+                if bc.periodic or bc.removes or type(bc).frozen is not MovingBoundary.frozen:
                     why = (
                         f"[boundary.{side}] name = {getattr(type(bc), 'registered_name', '?')!r}:"
                         " leapfrog_individual takes walls and mirror ends only (no periodic, open or"
