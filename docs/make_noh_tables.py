@@ -27,6 +27,7 @@ from sph1d.moving.analysis import grid_l1_norms
 
 FIELDS = ("density", "velocity", "internal_energy")
 CRK = ['scheme.name="crksph"', 'viscosity.name="none"', 'conductivity.name="none"']
+CRK_TUBE = ["density.eta=1.7", "domain.right=1.2", "domain.particles=120"]
 GSPH = ['scheme.name="gsph"', 'scheme.riemann="hllc"', 'viscosity.name="none"', 'conductivity.name="none"']
 PLANAR = {
     "sph (bundled: alpha = 1, conductivity, eta = 1.0)": [],
@@ -39,14 +40,11 @@ PLANAR = {
     "gsph, hllc, muscl van leer, eta = 1.2": [*GSPH, "density.eta=1.2"],
     "gsph, hllc, constant": [*GSPH, 'scheme.reconstruction="constant"'],
     "gsph, exact, constant": [*GSPH, 'scheme.riemann="exact"', 'scheme.reconstruction="constant"'],
-    "crksph (cl 2, cq 1, van leer, eta_crit 1, owen's split)": CRK,
-    "crksph, equal split": [*CRK, 'scheme.energy_split="equal"'],
-    "crksph, cl 3": [*CRK, "scheme.cl=3.0"],
-    "crksph, cl 3, equal split": [*CRK, "scheme.cl=3.0", 'scheme.energy_split="equal"'],
-    "crksph, minmod": [*CRK, 'scheme.limiter="minmod"'],
-    "crksph, pair reconstruction": [*CRK, 'scheme.reconstruction="pair"'],
-    "crksph, no close-pair fade": [*CRK, "scheme.eta_crit=0"],
-    "crksph, no limiter": [*CRK, 'scheme.limiter="none"'],
+    # crksph refuses eta < 1.7 (a growing mode on smooth flow); at that reach Spheral's window needs
+    # a longer tube, at Spheral's dx
+    "crksph, eta 1.7, tube to 1.2 (owen's split)": [*CRK, *CRK_TUBE],
+    "crksph, eta 1.7, tube to 1.2, equal split": [*CRK, *CRK_TUBE, 'scheme.energy_split="equal"'],
+    "crksph, eta 2.0, tube to 1.2": [*CRK, *CRK_TUBE, "density.eta=2.0"],
 }
 CURVED = {
     "sph (bundled: alpha = 0.5, alpha_u = 2, eta = 1.0)": [],

@@ -28,7 +28,8 @@ from sph1d.moving.system import MovingSystem
 
 pytestmark = pytest.mark.filterwarnings("ignore::sph1d.case.DroppedParameterWarning")
 
-CRK = ['scheme.name="crksph"', 'viscosity.name="none"', 'conductivity.name="none"']
+#: crksph at h = 2 particle spacings, the tested one (below eta = 1.7 it is refused: a growing mode)
+CRK = ['scheme.name="crksph"', 'viscosity.name="none"', 'conductivity.name="none"', "density.eta=2.0"]
 
 
 class _Capture(crksph.CRKSPH):
@@ -105,6 +106,7 @@ def test_periodic_runs_conserve_momentum_and_energy_to_rounding(limiter):
     doc = sph1d.casefile.read_case("acoustic_wave")[0]
     doc["scheme"] = {"name": "crksph", "limiter": limiter}
     doc["viscosity"] = {"name": "none"}
+    doc["density"]["eta"] = 2.0
     doc["problem"]["amplitude"] = 0.05  # a wave steep enough for the viscosity to act
     ds = sph1d.run(doc, ["domain.particles=64", "output.time=[0.5]"])
     tot = totals(ds)
@@ -113,16 +115,19 @@ def test_periodic_runs_conserve_momentum_and_energy_to_rounding(limiter):
     assert abs(float(tot["momentum"][-1]) - p0) < 1e-13 * abs(e0)
 
 
-#: measured grid L1 errors on Spheral's planar Noh (100 particles, t = 0.6, [0.05, 0.35])
+#: measured grid L1 errors on Spheral's planar Noh (t = 0.6, [0.05, 0.35]) at eta = 1.7, the least
+#: crksph takes, on a tube to 1.2 (120 particles, Spheral's dx) that keeps the window clear of the
+#: cold gas's free edge at that kernel reach
 NOH = {
-    "owen": (0.05369, 0.02217, 0.009143),
-    "equal": (0.04877, 0.02204, 0.007752),
+    "owen": (0.06641, 0.02711, 0.01172),
+    "equal": (0.06619, 0.02666, 0.01020),
 }
 
 
 @pytest.mark.parametrize("split", ["owen", "equal"])
 def test_noh_planar_figures_and_the_energy_to_rounding(split):
-    ds = sph1d.run("noh_planar", [*CRK, f'scheme.energy_split="{split}"'])
+    tube = ["density.eta=1.7", "domain.right=1.2", "domain.particles=120"]
+    ds = sph1d.run("noh_planar", [*CRK, *tube, f'scheme.energy_split="{split}"'])
     g = grid_l1_norms(ds)
     got = [float(g[f"l1_{f}"][-1]) for f in ("density", "velocity", "internal_energy")]
     assert got == pytest.approx(list(NOH[split]), rel=0.02)
@@ -144,7 +149,7 @@ def test_sod_converges_at_first_order_with_two_spacings_per_h():
     """
     errs = {}
     for n in (180, 360):
-        ds = sph1d.run("sod", [*CRK, "density.eta=2.0", f"domain.particles={n}", "output.time=[0.15]"])
+        ds = sph1d.run("sod", [*CRK, f"domain.particles={n}", "output.time=[0.15]"])
         norms = l1_norms(ds)
         errs[n] = {f: float(norms[f"l1_{f}"][-1]) for f in SOD_180}
         assert abs(ds.attrs["sph1d_energy_error"]) <= 1e-13
@@ -199,6 +204,8 @@ def test_the_interpoint_force_converges_only_with_two_spacings_per_h():
         ([*CRK, "scheme.cl=-1"], "cl must be a non-negative finite number"),
         ([*CRK, "scheme.eta_fold=0"], "eta_fold must be a positive finite number"),
         ([*CRK, 'boundary.right.name="buffer"'], "[boundary.right] name = 'buffer': [scheme] name = "),
+        ([*CRK, "density.eta=1.2"], "[density] eta = 1.2: [scheme] name = 'crksph' needs eta >= 1.7"),
+        ([*CRK, "density.eta=1.5"], "has a growing mode on smooth flow"),
     ],
 )
 def test_what_crksph_cannot_take_is_refused_in_one_line(overrides, message):
@@ -216,16 +223,14 @@ def test_a_gas_at_rest_stays_at_rest_at_the_ends_it_takes(end):
     assert float(np.abs(ds["velocity"]).max()) < 1e-13  # measured 2e-15 (wall), 3e-15 (open)
 
 
-def test_the_acoustic_wave_is_unstable_at_1_2_spacings_per_h_and_stable_at_2():
-    # docs/gas_dynamics.md: with no shock to damp it, a spacing mode grows at h = 1.2 dx; at h = 2 dx
-    # the error grows like grad-h SPH's phase error, about linearly in t (x 3 from t = 1 to 3)
-    growth = {}
-    for eta in (1.2, 2.0):
+def test_the_acoustic_wave_is_stable_from_the_smallest_eta_taken():
+    # docs/gas_dynamics.md: with no shock to damp it, a spacing mode grew at h = 1.2, 1.3 and 1.5 dx
+    # (those are refused); from 1.7 dx the error grows like grad-h SPH's phase error, about
+    # linearly in t (x 2-3 from t = 1 to 3; grad-h SPH's is 2.9)
+    for eta in (crksph.CRKSPH.min_eta[0], 2.0):
         ds = sph1d.run("acoustic_wave", [*CRK, "output.time=[1.0, 3.0]", f"density.eta={eta}"])
         l1 = ds.sph1d.norms()["l1_density"].values
-        growth[eta] = l1[1] / l1[0]
-    assert growth[1.2] > 20.0  # measured 67 (8.0e-8 to 5.4e-6)
-    assert growth[2.0] < 4.0  # measured 2.2 (2.3e-8 to 4.9e-8); grad-h SPH's is 2.9
+        assert l1[1] / l1[0] < 4.0, (eta, l1)  # measured 2.05 (1.7), 2.15 (2.0)
 
 
 def test_an_unstable_crksph_run_is_advised_on_its_own_viscosity():

@@ -205,6 +205,9 @@ class MovingModel(Model[tuple[MovingSystem, MovingState]]):
                 f" {n / kern.support:g} (1.2 is usual)",
             )
 
+        if (why := physics.density_refusal(dens)) is not None:
+            raise rd.fail(f"[density] eta = {dens.eta!r}", why)
+
         bnd = rd.table(doc, "boundary")
         rd.only("[boundary]", bnd, ["left", "right"])
         sides = {side: read(rd, doc, f"boundary.{side}") for side in ("left", "right")}

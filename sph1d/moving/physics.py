@@ -528,6 +528,10 @@ class MovingPhysics:
         """Why this physics, with its components, cannot take ``boundary`` at an end (None if it can)."""
         return None
 
+    def density_refusal(self, density: Any) -> str | None:
+        """Why this physics, with its components, cannot run with the ``[density]`` given (None if it can)."""
+        return None
+
     def geometry_refusal(self, geometry: str) -> str | None:
         """Why this physics, with its components, cannot run in ``geometry`` (None if it can).
 

@@ -257,6 +257,13 @@ class CRKSPH(Scheme):
     hint: ClassVar[str | None] = (
         "reduce [integrator] cfl, or check [scheme] cl and cq (CRKSPH's own viscosity; [viscosity] is none)"
     )
+    min_eta: ClassVar[tuple[float, str] | None] = (
+        1.7,
+        "CRKSPH's corrected kernel has a growing mode on smooth flow at fewer spacings per h: an"
+        " acoustic wave's density error grew 35 to 24000-fold from t = 1 to 3-6 at eta = 1.2, 1.3 and"
+        " 1.5 (128 particles), and grew as grad-h SPH's does (3-4-fold) from eta = 1.7 to 2.5; use"
+        " eta >= 1.7 (2.0 is the tested one)",
+    )
     frozen_reason: ClassVar[str | None] = (
         "leaves the kernels of a buffer's frozen particles uncorrected (A = 1, B = 0), so their pair"
         " forces do not balance and a gas at rest beside them moves"

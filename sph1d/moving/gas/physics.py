@@ -136,6 +136,15 @@ class GasPhysics(MovingPhysics):
         """The scheme's advice to an unstable run, if it has its own (CRKSPH has no ``[viscosity]``)."""
         return self.scheme.hint or self.HINT
 
+    def density_refusal(self, density: Any) -> str | None:
+        """A scheme with a :attr:`~.schemes.Scheme.min_eta` takes no smaller ``eta``."""
+        least = self.scheme.min_eta
+        eta = getattr(density, "eta", None)
+        if least is None or eta is None or not eta < least[0]:
+            return None
+        name = getattr(type(self.scheme), "registered_name", type(self.scheme).__name__)
+        return f"[scheme] name = {name!r} needs eta >= {least[0]:g}: {least[1]}"
+
     def boundary_refusal(self, boundary: Any) -> str | None:
         """A scheme with a :attr:`~.schemes.Scheme.frozen_reason` takes no end with frozen particles."""
         from ..boundaries import MovingBoundary

@@ -48,6 +48,8 @@ class Scheme:
     hint: ClassVar[str | None] = None
     #: why the scheme cannot take a buffer end's frozen particles (None: it can)
     frozen_reason: ClassVar[str | None] = None
+    #: the smallest ``[density] eta`` (h in particle spacings) the scheme is stable at, and why (None: any)
+    min_eta: ClassVar[tuple[float, str] | None] = None
 
     def refuse(self, eos: Any, viscosity: Any, conductivity: Any, switch: Any) -> tuple[str, str] | None:
         """``(section, reason)`` if this scheme cannot run with these components, else None."""
