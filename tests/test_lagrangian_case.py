@@ -345,7 +345,8 @@ def test_a_gas_problem_refusal_names_the_case_file_first(capsys, case, change, w
     ("case", "change", "cause"),
     [
         ("noh_spherical", "problem.density=1e308", "OverflowError"),
-        ("sedov_spherical", "eos.gamma=1e308", "ZeroDivisionError"),
+        # (sedov_spherical with eos.gamma=1e308 failed here with a ZeroDivisionError; the equation
+        # of state now refuses a gamma above 100 first: tests/test_lagrangian_components.py)
         ("dustyshock_one_fluid", "problem.dust_to_gas=1e308", "Riemann solver did not converge"),
     ],
 )
