@@ -9,6 +9,7 @@ a :class:`~sph1d.errors.ParameterError`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import attrs
@@ -18,6 +19,18 @@ def positive(instance: Any, attribute: attrs.Attribute, value: float | None) -> 
     """The value is a positive finite number (or None)."""
     if value is not None and not (value > 0 and math.isfinite(value)):
         raise ValueError(f"{attribute.name} must be a positive finite number, got {value!r}")
+
+
+def one_of(*allowed: str) -> Callable[[Any, attrs.Attribute, str], None]:
+    """A validator: the value is one of the ``allowed`` names."""
+
+    def check(instance: Any, attribute: attrs.Attribute, value: str) -> None:
+        if value not in allowed:
+            raise ValueError(
+                f"{attribute.name} must be one of {', '.join(map(repr, allowed))}, got {value!r}"
+            )
+
+    return check
 
 
 def finite(instance: Any, attribute: attrs.Attribute, value: float | None) -> None:

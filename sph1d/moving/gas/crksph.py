@@ -74,6 +74,7 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
+from ...validators import one_of, positive
 from ..physics import Forces, Interactions, Particles
 from .forces import _non_negative
 from .gradients import minmod, van_leer
@@ -109,21 +110,6 @@ PAIR_LIMITERS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
     "none": lambda a, b: np.zeros_like(a),
 }
 SPLITS = ("owen", "equal")
-
-
-def _positive(instance: object, attribute: attrs.Attribute, value: float) -> None:
-    if not (value > 0 and np.isfinite(value)):
-        raise ValueError(f"{attribute.name} must be a positive finite number, got {value!r}")
-
-
-def _one_of(*allowed: str):
-    def check(instance: object, attribute: attrs.Attribute, value: str) -> None:
-        if value not in allowed:
-            raise ValueError(
-                f"{attribute.name} must be one of {', '.join(map(repr, allowed))}, got {value!r}"
-            )
-
-    return check
 
 
 @attrs.frozen(eq=False)
@@ -244,11 +230,11 @@ class CRKSPH(Scheme):
     cl: float = attrs.field(default=2.0, converter=float, validator=_non_negative)
     cq: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
     epsilon2: float = attrs.field(default=0.01, converter=float, validator=_non_negative)
-    limiter: str = attrs.field(default="van_leer", validator=_one_of(*LIMITERS))
-    reconstruction: str = attrs.field(default="ratio", validator=_one_of("ratio", "pair"))
+    limiter: str = attrs.field(default="van_leer", validator=one_of(*LIMITERS))
+    reconstruction: str = attrs.field(default="ratio", validator=one_of("ratio", "pair"))
     eta_crit: float = attrs.field(default=1.0, converter=float, validator=_non_negative)
-    eta_fold: float = attrs.field(default=0.2, converter=float, validator=_positive)
-    energy_split: str = attrs.field(default="owen", validator=_one_of(*SPLITS))
+    eta_fold: float = attrs.field(default=0.2, converter=float, validator=positive)
+    energy_split: str = attrs.field(default="owen", validator=one_of(*SPLITS))
 
     default_viscosity: ClassVar[str] = "none"
     planar_reason: ClassVar[str] = (

@@ -48,21 +48,12 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
+from ...validators import one_of
 from ..physics import Forces, Interactions, Particles
 from . import eos as eos_mod
 from . import solvers
 from .gradients import LIMITERS, normalised
 from .schemes import Scheme, registry
-
-
-def _one_of(*allowed: str):
-    def check(instance: object, attribute: attrs.Attribute, value: str) -> None:
-        if value not in allowed:
-            raise ValueError(
-                f"{attribute.name} must be one of {', '.join(map(repr, allowed))}, got {value!r}"
-            )
-
-    return check
 
 
 def _solver_name(instance: object, attribute: attrs.Attribute, value: str) -> None:
@@ -102,8 +93,8 @@ class GSPH(Scheme):
         return "; ".join(("Inutsuka S. 2002, J. Comput. Phys. 179:238", self.solver.references))
 
     riemann: str = attrs.field(default="exact", validator=_solver_name)
-    reconstruction: str = attrs.field(default="muscl", validator=_one_of("muscl", "constant"))
-    limiter: str = attrs.field(default="van_leer", validator=_one_of(*LIMITERS))
+    reconstruction: str = attrs.field(default="muscl", validator=one_of("muscl", "constant"))
+    limiter: str = attrs.field(default="van_leer", validator=one_of(*LIMITERS))
 
     default_viscosity: ClassVar[str] = "none"
     planar_reason: ClassVar[str] = (
